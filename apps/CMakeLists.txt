@@ -1,0 +1,2 @@
+# One thin main per tool (design.md, "Tools"); each calls roverkit::cli::run_<tool>.
+roverkit_add_tool(evaluate-trajectory evaluate_trajectory.cpp)

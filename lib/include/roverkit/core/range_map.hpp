@@ -1,0 +1,31 @@
+#pragma once
+/// @file A range map: an unorganised point cloud with optional per-point intensity and range
+/// sigma. Eigen-backed so that no PCL header reaches roverkit's public headers.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace roverkit {
+
+struct RangeMap {
+  /// Points, one per column [m]; in the rover frame unless `frame` says otherwise.
+  Eigen::Matrix3Xf points;
+  /// Per-point intensity (grey value 0..255 from stereo), empty when absent.
+  std::vector<float> intensity;
+  /// Per-point 1-sigma range uncertainty [m], empty when absent.
+  std::vector<float> sigma;
+  /// Frame the points are expressed in ("rover", "camera", ...); informative only.
+  std::string frame = "rover";
+
+  std::size_t size() const { return static_cast<std::size_t>(points.cols()); }
+  bool empty() const { return points.cols() == 0; }
+  bool has_intensity() const { return !intensity.empty(); }
+  bool has_sigma() const { return !sigma.empty(); }
+  /// Throws InternalError when the optional fields' sizes disagree with the point count.
+  void check_consistent() const;
+  /// Removes points with a non-finite coordinate (and their fields); returns how many went.
+  std::size_t remove_non_finite();
+};
+
+}  // namespace roverkit

@@ -1,0 +1,64 @@
+#pragma once
+/// @file Atomic outputs (design.md: a failed or interrupted run never leaves a half-written file).
+/// Each output is written to a temporary file in the target's directory, checked, then renamed
+/// over the target. `-` as a path means standard output (no atomicity needed, nothing to clean).
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <ostream>
+#include <string>
+
+namespace roverkit::io {
+
+/// A temporary file beside `target`; commit() renames it over the target, the destructor removes
+/// it when commit() was not reached (an exception unwinding, a failed computation).
+class AtomicFile {
+ public:
+  explicit AtomicFile(std::filesystem::path target, bool binary = false);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  /// The stream to write to (classic locale set).
+  std::ostream& stream() { return out_; }
+  /// The temporary path, for writers that want a file name (PCL, OpenCV). It keeps the target's
+  /// extension, so format-by-extension writers choose the right format.
+  const std::filesystem::path& temp_path() const { return temp_; }
+  /// Flushes, checks the stream, renames the temporary file over the target. Throws OutputError.
+  void commit();
+
+ private:
+  std::filesystem::path target_;
+  std::filesystem::path temp_;
+  std::ofstream out_;
+  bool committed_ = false;
+};
+
+/// Writes `target` atomically through `writer`. Throws OutputError when it cannot be written.
+void write_text_atomically(const std::filesystem::path& target,
+                           const std::function<void(std::ostream&)>& writer);
+/// Same for binary content.
+void write_binary_atomically(const std::filesystem::path& target,
+                             const std::function<void(std::ostream&)>& writer);
+/// For writers that need a path: `writer(temp_path)` writes the file, then it is renamed.
+void write_path_atomically(const std::filesystem::path& target,
+                           const std::function<void(const std::filesystem::path&)>& writer);
+
+/// `-` -> standard output; anything else -> write_text_atomically.
+void write_text_output(const std::string& path_or_dash,
+                       const std::function<void(std::ostream&)>& writer);
+
+/// True for the path `-` (standard input or output).
+inline bool is_stdio(const std::string& path) { return path == "-"; }
+
+/// Opens an input for reading, with a clear InputError when missing or unreadable. `-` is not
+/// handled here (see read_input_text).
+std::ifstream open_input(const std::filesystem::path& path, bool binary = false);
+/// The whole content of a file, or of standard input for `-`.
+std::string read_input_text(const std::string& path_or_dash);
+
+/// A path's text for messages: `-` is shown as "<stdin>".
+std::string display_name(const std::string& path_or_dash);
+
+}  // namespace roverkit::io

@@ -1,0 +1,67 @@
+#pragma once
+/// @file The dataset directory of design.md, the unit of batch processing:
+///   dataset.yaml, rig.yaml, odometry.csv, frames/NNNNNN_{left,right}.png, events.log,
+///   groundtruth.tum (simulation), and derived files (maps/NNNNNN.pcd, registration.csv, ...).
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace roverkit::io {
+
+/// What made a dataset (dataset.yaml).
+struct DatasetInfo {
+  std::string source = "simulation";  ///< "hardware" or "simulation"
+  std::string rover;                  ///< rover config it was driven with (path or name)
+  std::string rig = "rig.yaml";       ///< stereo rig file, relative to the dataset
+  std::string plan;                   ///< plan file it followed
+  std::uint64_t seed = 1;             ///< simulation / run seed
+  std::string start_time;             ///< ISO 8601 UTC
+  std::string tool_version;           ///< roverkit version that wrote it
+};
+
+enum class Camera { kLeft, kRight };
+
+class Dataset {
+ public:
+  /// Opens an existing dataset; reads and checks dataset.yaml (unknown keys are errors).
+  static Dataset open(const std::filesystem::path& dir);
+  /// Creates a new dataset directory and writes dataset.yaml. An existing non-empty directory is
+  /// an InputError unless `force` (then its contents are removed first).
+  static Dataset create(const std::filesystem::path& dir, const DatasetInfo& info, bool force);
+
+  const std::filesystem::path& dir() const { return dir_; }
+  const DatasetInfo& info() const { return info_; }
+
+  std::filesystem::path info_path() const { return dir_ / "dataset.yaml"; }
+  std::filesystem::path rig_path() const { return dir_ / info_.rig; }
+  std::filesystem::path odometry_path() const { return dir_ / "odometry.csv"; }
+  std::filesystem::path events_path() const { return dir_ / "events.log"; }
+  std::filesystem::path groundtruth_path() const { return dir_ / "groundtruth.tum"; }
+  std::filesystem::path registration_path() const { return dir_ / "registration.csv"; }
+  std::filesystem::path trajectory_path() const { return dir_ / "trajectory.tum"; }
+  std::filesystem::path frame_path(long long step, Camera camera) const;
+  std::filesystem::path map_path(long long step) const;
+
+  /// Steps that have both frames, in increasing order.
+  std::vector<long long> frame_steps() const;
+  /// Steps that have a range map, in increasing order.
+  std::vector<long long> map_steps() const;
+
+  /// Appends one line "<UTC ISO time> <step> <kind> <detail>" to events.log and flushes it.
+  void append_event(long long step, const std::string& kind, const std::string& detail) const;
+
+ private:
+  std::filesystem::path dir_;
+  DatasetInfo info_;
+};
+
+/// "000012" for step 12 (the file-name stem of frames and maps).
+std::string step_stem(long long step);
+void write_dataset_info(const DatasetInfo& info, const std::filesystem::path& path);
+DatasetInfo read_dataset_info(const std::filesystem::path& path);
+/// The current UTC time as ISO 8601 with milliseconds ("2026-12-13T19:43:01.123Z").
+std::string utc_timestamp();
+
+}  // namespace roverkit::io

@@ -1,0 +1,41 @@
+#pragma once
+/// @file A strict parser of PCD v0.7 headers (PCL's format). range_map_io checks every header
+/// with it before PCL reads the data, so a corrupt header gets a precise message and never
+/// reaches PCL's reader.
+
+#include <cstdint>
+#include <istream>
+#include <string>
+#include <vector>
+
+namespace roverkit::io {
+
+struct PcdField {
+  std::string name;
+  int size = 4;     ///< bytes per element: 1, 2, 4 or 8
+  char type = 'F';  ///< 'I' signed, 'U' unsigned, 'F' float
+  int count = 1;    ///< elements per point
+};
+
+struct PcdHeader {
+  std::vector<PcdField> fields;
+  std::uint64_t width = 0;
+  std::uint64_t height = 1;
+  std::uint64_t points = 0;
+  std::string data;                 ///< "ascii", "binary" or "binary_compressed"
+  std::uint64_t header_bytes = 0;   ///< offset of the first data byte
+  std::uint64_t point_step() const;
+};
+
+/// Parses the header from the start of `in` (up to and including the DATA line). Throws
+/// InputError naming the line for unknown or missing entries, inconsistent counts, fields
+/// without x/y/z, or a point count over 1e9.
+PcdHeader parse_pcd_header(std::istream& in, const std::string& file);
+/// Checks that a file of `file_bytes` can hold the data the header promises (binary: exactly
+/// enough bytes; ascii: at least one byte per value). Throws InputError ("truncated").
+/// For binary_compressed data, `compressed` and `uncompressed` are the two u32 sizes that
+/// follow the header; they must fit the file and match POINTS x point step.
+void check_pcd_size(const PcdHeader& header, std::uint64_t file_bytes, const std::string& file,
+                    std::uint32_t compressed = 0, std::uint32_t uncompressed = 0);
+
+}  // namespace roverkit::io

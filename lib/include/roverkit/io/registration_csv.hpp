@@ -1,0 +1,39 @@
+#pragma once
+/// @file Registration deltas CSV (design.md): from,to,dx,dy,dz,droll,dpitch,dyaw,rmse,inliers,
+/// iterations,converged,degenerate,cov00..cov55 (21 upper-triangle terms, x y z roll pitch yaw).
+/// `d*` is T_from_to: the pose of step `to` in the frame of step `from` (ZYX roll-pitch-yaw).
+
+#include <istream>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "roverkit/core/pose.hpp"
+
+namespace roverkit::io {
+
+struct RegistrationRow {
+  long long from = 0;
+  long long to = 0;
+  Vector6d delta = Vector6d::Zero();  ///< (dx, dy, dz [m], droll, dpitch, dyaw [rad])
+  double rmse_m = 0.0;
+  long long inliers = 0;
+  long long iterations = 0;
+  bool converged = false;
+  bool degenerate = false;
+  std::optional<Matrix6d> covariance;  ///< absent when the columns are empty
+
+  Eigen::Isometry3d T_from_to() const { return pose_from_xyzrpy(delta); }
+};
+
+/// Each row's covariance columns are either all empty or all set (symmetric positive definite);
+/// from != to; values finite. Throws InputError with file:line.
+std::vector<RegistrationRow> read_registration_csv(std::istream& in, const std::string& file);
+std::vector<RegistrationRow> read_registration_csv(const std::string& path_or_dash);
+void write_registration_csv(const std::vector<RegistrationRow>& rows, std::ostream& out);
+void write_registration_csv(const std::vector<RegistrationRow>& rows,
+                            const std::string& path_or_dash);
+const std::vector<std::string>& registration_columns();
+
+}  // namespace roverkit::io

@@ -1,0 +1,28 @@
+#pragma once
+/// @file Strict number parsing and round-trip formatting for every text format (classic locale,
+/// 17 significant digits, design.md "Files").
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace roverkit::io {
+
+/// Parses a whole token as a double (no trailing garbage; "nan"/"inf" rejected unless
+/// allow_non_finite). Throws InputError "<what>: '<token>' is not a number" with file and line.
+double parse_double(std::string_view token, const std::string& what, const std::string& file,
+                    int line, bool allow_non_finite = false);
+/// Parses a whole token as a signed 64-bit integer; same errors.
+std::int64_t parse_int(std::string_view token, const std::string& what, const std::string& file,
+                       int line);
+
+/// Shortest text that round-trips the double ("%.17g" semantics, classic locale).
+std::string format_double(double v);
+
+/// Splits on any run of spaces/tabs (TUM, KITTI lines); empty tokens never appear.
+void split_whitespace(std::string_view line, std::vector<std::string_view>& tokens);
+/// Trims spaces, tabs and CR from both ends.
+std::string_view trim(std::string_view s);
+
+}  // namespace roverkit::io

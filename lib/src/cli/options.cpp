@@ -1,0 +1,306 @@
+#include "roverkit/cli/options.hpp"
+
+#include <boost/program_options.hpp>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "roverkit/core/error.hpp"
+#include "roverkit/core/log.hpp"
+#include "roverkit/core/version.hpp"
+#include "roverkit/io/atomic_file.hpp"
+#include "roverkit/io/text_format.hpp"
+#include "roverkit/io/yaml.hpp"
+
+namespace roverkit::cli {
+
+namespace po = boost::program_options;
+
+namespace {
+
+enum class Kind { kString, kDouble, kInt, kUint64, kBool };
+
+struct Entry {
+  std::string name;  // flag spelling, with '-'
+  Kind kind = Kind::kString;
+  void* ptr = nullptr;
+  std::string help;
+  std::string default_text;
+  std::vector<std::string> choices;
+  std::string short_name;
+  bool required = false;
+  bool given = false;
+};
+
+std::string key_of(const std::string& flag) {
+  std::string k = flag;
+  for (char& c : k)
+    if (c == '-') c = '_';
+  return k;
+}
+std::string flag_of(const std::string& key) {
+  std::string f = key;
+  for (char& c : f)
+    if (c == '_') c = '-';
+  return f;
+}
+
+std::string value_text(const Entry& e) {
+  switch (e.kind) {
+    case Kind::kString: return *static_cast<std::string*>(e.ptr);
+    case Kind::kDouble: return io::format_double(*static_cast<double*>(e.ptr));
+    case Kind::kInt: return std::to_string(*static_cast<int*>(e.ptr));
+    case Kind::kUint64: return std::to_string(*static_cast<std::uint64_t*>(e.ptr));
+    case Kind::kBool: return *static_cast<bool*>(e.ptr) ? "true" : "false";
+  }
+  return {};
+}
+
+const char* metavar(Kind k) {
+  switch (k) {
+    case Kind::kString: return "TEXT";
+    case Kind::kDouble: return "NUM";
+    case Kind::kInt:
+    case Kind::kUint64: return "INT";
+    case Kind::kBool: return "";
+  }
+  return "";
+}
+
+// Sets the bound field from text. `where` says where the text came from, for messages; bad
+// values throw `Err` (UsageError for flags, InputError for a config file's line).
+template <typename Err>
+void assign(Entry& e, const std::string& text, const std::string& where, const std::string& file,
+            int line) {
+  const std::string what = where;
+  try {
+    switch (e.kind) {
+      case Kind::kString: {
+        if (!e.choices.empty() &&
+            std::find(e.choices.begin(), e.choices.end(), text) == e.choices.end()) {
+          std::string list;
+          for (const auto& c : e.choices) list += (list.empty() ? "" : ", ") + c;
+          throw Err(what + ": '" + text + "' is not one of " + list, file, line);
+        }
+        *static_cast<std::string*>(e.ptr) = text;
+        break;
+      }
+      case Kind::kDouble:
+        *static_cast<double*>(e.ptr) = io::parse_double(text, what, "", 0);
+        break;
+      case Kind::kInt: {
+        const auto v = io::parse_int(text, what, "", 0);
+        if (v < INT32_MIN || v > INT32_MAX) throw Err(what + ": integer out of range", file, line);
+        *static_cast<int*>(e.ptr) = static_cast<int>(v);
+        break;
+      }
+      case Kind::kUint64: {
+        const auto v = io::parse_int(text, what, "", 0);
+        if (v < 0) throw Err(what + ": must not be negative", file, line);
+        *static_cast<std::uint64_t*>(e.ptr) = static_cast<std::uint64_t>(v);
+        break;
+      }
+      case Kind::kBool:
+        if (text == "true" || text == "1" || text == "yes" || text == "on") {
+          *static_cast<bool*>(e.ptr) = true;
+        } else if (text == "false" || text == "0" || text == "no" || text == "off") {
+          *static_cast<bool*>(e.ptr) = false;
+        } else {
+          throw Err(what + ": expected true or false, got '" + text + "'", file, line);
+        }
+        break;
+    }
+  } catch (const InputError& ie) {
+    if (std::is_same<Err, InputError>::value && !ie.file().empty()) throw;
+    throw Err(ie.message(), file, line);  // re-tag number errors with the right kind and place
+  }
+  e.given = true;
+}
+
+}  // namespace
+
+struct OptionSet::Impl {
+  std::string tool;
+  std::string summary;
+  std::string example;
+  std::vector<Entry> entries;
+  std::map<std::string, std::size_t> index;  // flag name -> entry
+
+  Entry& add(const std::string& name, Kind kind, void* ptr, const std::string& help) {
+    if (index.count(name) || name == "help" || name == "version" || name == "config" ||
+        name == "quiet" || name == "verbose") {
+      throw InternalError("option --" + name + " declared twice");
+    }
+    Entry e;
+    e.name = name;
+    e.kind = kind;
+    e.ptr = ptr;
+    e.help = help;
+    index[name] = entries.size();
+    entries.push_back(e);
+    entries.back().default_text = value_text(entries.back());
+    return entries.back();
+  }
+  Entry& get(const std::string& name) {
+    const auto it = index.find(name);
+    if (it == index.end()) throw InternalError("no option --" + name);
+    return entries[it->second];
+  }
+};
+
+OptionSet::OptionSet(std::string tool, std::string summary) : impl_(std::make_unique<Impl>()) {
+  impl_->tool = std::move(tool);
+  impl_->summary = std::move(summary);
+}
+OptionSet::~OptionSet() = default;
+
+void OptionSet::add(const std::string& n, std::string* v, const std::string& h) { impl_->add(n, Kind::kString, v, h); }
+void OptionSet::add(const std::string& n, double* v, const std::string& h) { impl_->add(n, Kind::kDouble, v, h); }
+void OptionSet::add(const std::string& n, int* v, const std::string& h) { impl_->add(n, Kind::kInt, v, h); }
+void OptionSet::add(const std::string& n, std::uint64_t* v, const std::string& h) { impl_->add(n, Kind::kUint64, v, h); }
+void OptionSet::add(const std::string& n, bool* v, const std::string& h) { impl_->add(n, Kind::kBool, v, h); }
+
+void OptionSet::add_choice(const std::string& name, std::string* value,
+                           std::vector<std::string> choices, const std::string& help) {
+  impl_->add(name, Kind::kString, value, help).choices = std::move(choices);
+}
+
+void OptionSet::require(const std::string& name) { impl_->get(name).required = true; }
+void OptionSet::alias(const std::string& s, const std::string& name) { impl_->get(name).short_name = s; }
+void OptionSet::set_example(const std::string& example) { impl_->example = example; }
+const std::string& OptionSet::tool() const { return impl_->tool; }
+
+bool OptionSet::given(const std::string& name) const {
+  const auto it = impl_->index.find(name);
+  return it != impl_->index.end() && impl_->entries[it->second].given;
+}
+
+std::string OptionSet::help_text() const {
+  std::ostringstream s;
+  s << "usage: " << impl_->tool << " [options]\n" << impl_->summary << "\n\nOptions:\n";
+  const auto line = [&](const std::string& flags, const std::string& text) {
+    s << "  " << flags;
+    if (flags.size() < 30) s << std::string(30 - flags.size(), ' ');
+    else s << "\n" << std::string(32, ' ');
+    s << text << '\n';
+  };
+  for (const Entry& e : impl_->entries) {
+    std::string flags = e.short_name.empty() ? "    " : "-" + e.short_name + ", ";
+    flags += "--" + e.name;
+    if (e.kind != Kind::kBool) flags += std::string(" ") + metavar(e.kind);
+    std::string text = e.help;
+    if (!e.choices.empty()) {
+      text += " {";
+      for (std::size_t i = 0; i < e.choices.size(); ++i) text += (i ? "|" : "") + e.choices[i];
+      text += "}";
+    }
+    if (e.required) text += " (required)";
+    else if (e.kind == Kind::kBool) text += e.default_text == "true" ? " (default: on)" : "";
+    else if (!e.default_text.empty()) text += " (default: " + e.default_text + ")";
+    line(flags, text);
+  }
+  s << "\nCommon options:\n";
+  line("    --config FILE", "read options from a YAML file (keys: option names with '_'); "
+                          "flags override it");
+  line("-q, --quiet", "only errors on stderr");
+  line("-v, --verbose", "more detail on stderr");
+  line("-h, --help", "this help");
+  line("    --version", "print the version");
+  s << "\n'-' as a file name means standard input or output.\n"
+       "Exit codes: 0 success, 1 computation failed, 2 bad usage or bad input.\n";
+  if (!impl_->example.empty()) s << "\nExample:\n  " << impl_->example << '\n';
+  return s.str();
+}
+
+bool OptionSet::parse(int argc, char** argv) {
+  po::options_description desc;
+  desc.add_options()("help,h", "")("version", "")("config", po::value<std::string>(), "")(
+      "quiet,q", "")("verbose,v", "");
+  for (const Entry& e : impl_->entries) {
+    const std::string spec = e.short_name.empty() ? e.name : e.name + "," + e.short_name;
+    if (e.kind == Kind::kBool) {
+      desc.add_options()(spec.c_str(), po::value<std::string>()->implicit_value("true"), "");
+    } else {
+      desc.add_options()(spec.c_str(), po::value<std::string>(), "");
+    }
+  }
+  po::variables_map vm;
+  try {
+    const int style = po::command_line_style::default_style &
+                      ~po::command_line_style::allow_guessing;
+    po::store(po::command_line_parser(argc, argv).options(desc).style(style).run(), vm);
+  } catch (const po::error& e) {
+    throw UsageError(e.what());
+  }
+  if (vm.count("help")) {
+    std::cout << help_text();
+    return false;
+  }
+  if (vm.count("version")) {
+    std::cout << impl_->tool << " (roverkit) " << version_string() << '\n';
+    return false;
+  }
+  if (vm.count("quiet") && vm.count("verbose")) throw UsageError("--quiet and --verbose conflict");
+  if (vm.count("quiet")) set_log_level(LogLevel::kQuiet);
+  if (vm.count("verbose")) set_log_level(LogLevel::kInfo);
+
+  if (vm.count("config")) {
+    const std::string path = vm["config"].as<std::string>();
+    const YAML::Node doc = io::load_yaml_file(path);
+    const std::string file = io::display_name(path);
+    if (!doc.IsMap()) throw InputError("config must be a mapping of option names to values", file);
+    for (const auto& kv : doc) {
+      const int line = io::yaml_line(kv.first);
+      if (!kv.first.IsScalar()) throw InputError("config keys must be option names", file, line);
+      const std::string key = kv.first.Scalar();
+      const auto it = impl_->index.find(flag_of(key));
+      if (it == impl_->index.end() || key.find('-') != std::string::npos) {
+        throw InputError("unknown key '" + key + "'", file, line);
+      }
+      if (!kv.second.IsScalar()) {
+        throw InputError("key '" + key + "' needs a single value", file, io::yaml_line(kv.second));
+      }
+      assign<InputError>(impl_->entries[it->second], kv.second.Scalar(), "key '" + key + "'",
+                         file, io::yaml_line(kv.second));
+    }
+  }
+  for (Entry& e : impl_->entries) {
+    if (vm.count(e.name)) {
+      assign<UsageError>(e, vm[e.name].as<std::string>(), "option --" + e.name, "", 0);
+    }
+  }
+  for (const Entry& e : impl_->entries) {
+    if (e.required && !e.given) throw UsageError("missing required option --" + e.name);
+  }
+  return true;
+}
+
+std::string OptionSet::resolved_yaml() const {
+  YAML::Emitter out;
+  io::configure_emitter(out);
+  out << YAML::BeginMap;
+  for (const Entry& e : impl_->entries) {
+    out << YAML::Key << key_of(e.name) << YAML::Value;
+    switch (e.kind) {
+      case Kind::kString: out << YAML::DoubleQuoted << *static_cast<std::string*>(e.ptr); break;
+      case Kind::kBool: out << *static_cast<bool*>(e.ptr); break;
+      default: out << value_text(e); break;
+    }
+  }
+  out << YAML::EndMap;
+  return "# resolved configuration of " + impl_->tool + " " + version_string() +
+         " (replay with --config)\n" + out.c_str() + "\n";
+}
+
+std::filesystem::path resolved_config_path(const std::string& output_path) {
+  return std::filesystem::path(output_path + ".config.yaml");
+}
+
+void OptionSet::write_resolved_config(const std::string& output_path) const {
+  if (output_path.empty() || io::is_stdio(output_path)) return;
+  const std::string text = resolved_yaml();
+  io::write_text_atomically(resolved_config_path(output_path),
+                            [&](std::ostream& out) { out << text; });
+}
+
+}  // namespace roverkit::cli

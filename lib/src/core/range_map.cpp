@@ -1,0 +1,32 @@
+#include "roverkit/core/range_map.hpp"
+
+#include "roverkit/core/error.hpp"
+
+namespace roverkit {
+
+void RangeMap::check_consistent() const {
+  ROVERKIT_ASSERT(intensity.empty() || intensity.size() == size(), "intensity size");
+  ROVERKIT_ASSERT(sigma.empty() || sigma.size() == size(), "sigma size");
+}
+
+std::size_t RangeMap::remove_non_finite() {
+  check_consistent();
+  std::size_t kept = 0;
+  const std::size_t n = size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto c = static_cast<Eigen::Index>(i);
+    if (!points.col(c).allFinite()) continue;
+    if (kept != i) {
+      points.col(static_cast<Eigen::Index>(kept)) = points.col(c);
+      if (has_intensity()) intensity[kept] = intensity[i];
+      if (has_sigma()) sigma[kept] = sigma[i];
+    }
+    ++kept;
+  }
+  points.conservativeResize(3, static_cast<Eigen::Index>(kept));
+  if (has_intensity()) intensity.resize(kept);
+  if (has_sigma()) sigma.resize(kept);
+  return n - kept;
+}
+
+}  // namespace roverkit

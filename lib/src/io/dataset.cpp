@@ -1,0 +1,153 @@
+#include "roverkit/io/dataset.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <sstream>
+
+#include "roverkit/core/error.hpp"
+#include "roverkit/io/atomic_file.hpp"
+#include "roverkit/io/text_format.hpp"
+#include "roverkit/io/yaml.hpp"
+
+namespace roverkit::io {
+
+namespace fs = std::filesystem;
+
+std::string step_stem(long long step) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%06lld", step);
+  return buf;
+}
+
+std::string utc_timestamp() {
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t t = std::chrono::system_clock::to_time_t(now);
+  const auto ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900,
+                tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms));
+  return buf;
+}
+
+void write_dataset_info(const DatasetInfo& info, const fs::path& path) {
+  write_text_atomically(path, [&](std::ostream& out) {
+    YAML::Emitter e;
+    configure_emitter(e);
+    e << YAML::BeginMap;
+    e << YAML::Key << "source" << YAML::Value << info.source;
+    e << YAML::Key << "rover" << YAML::Value << info.rover;
+    e << YAML::Key << "rig" << YAML::Value << info.rig;
+    e << YAML::Key << "plan" << YAML::Value << info.plan;
+    e << YAML::Key << "seed" << YAML::Value << info.seed;
+    e << YAML::Key << "start_time" << YAML::Value << info.start_time;
+    e << YAML::Key << "tool_version" << YAML::Value << info.tool_version;
+    e << YAML::EndMap;
+    out << "# roverkit dataset: what made it (design.md, Files)\n" << e.c_str() << '\n';
+  });
+}
+
+DatasetInfo read_dataset_info(const fs::path& path) {
+  YamlMap m(load_yaml_file(path.string()), path.string());
+  DatasetInfo info;
+  info.source = m.get_string("source");
+  if (info.source != "hardware" && info.source != "simulation") {
+    throw InputError("'source' must be hardware or simulation", path.string(),
+                     yaml_line(m.node()["source"]));
+  }
+  info.rover = m.get_string("rover", "");
+  info.rig = m.get_string("rig", "rig.yaml");
+  info.plan = m.get_string("plan", "");
+  const int seed = m.get_int("seed", 1);
+  if (seed < 0) throw InputError("'seed' must be >= 0", path.string());
+  info.seed = static_cast<std::uint64_t>(seed);
+  info.start_time = m.get_string("start_time", "");
+  info.tool_version = m.get_string("tool_version", "");
+  m.finish();
+  return info;
+}
+
+Dataset Dataset::open(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw InputError("not a dataset directory", dir.string());
+  Dataset d;
+  d.dir_ = dir;
+  if (!fs::exists(d.info_path(), ec)) {
+    throw InputError("not a dataset (no dataset.yaml)", dir.string());
+  }
+  d.info_ = read_dataset_info(d.info_path());
+  return d;
+}
+
+Dataset Dataset::create(const fs::path& dir, const DatasetInfo& info, bool force) {
+  std::error_code ec;
+  if (fs::exists(dir, ec)) {
+    if (!fs::is_directory(dir, ec)) throw InputError("exists and is not a directory", dir.string());
+    if (!fs::is_empty(dir, ec)) {
+      if (!force) {
+        throw InputError("dataset directory exists and is not empty (use --force to replace it)",
+                         dir.string());
+      }
+      for (const auto& entry : fs::directory_iterator(dir)) fs::remove_all(entry.path());
+    }
+  }
+  fs::create_directories(dir / "frames", ec);
+  if (ec) throw OutputError("cannot create the dataset directory (" + ec.message() + ")", dir.string());
+  Dataset d;
+  d.dir_ = dir;
+  d.info_ = info;
+  write_dataset_info(info, d.info_path());
+  return d;
+}
+
+fs::path Dataset::frame_path(long long step, Camera camera) const {
+  return dir_ / "frames" / (step_stem(step) + (camera == Camera::kLeft ? "_left.png" : "_right.png"));
+}
+
+fs::path Dataset::map_path(long long step) const { return dir_ / "maps" / (step_stem(step) + ".pcd"); }
+
+namespace {
+// Steps whose file name is "<6+ digits><suffix>" in `dir`.
+std::vector<long long> steps_with_suffix(const fs::path& dir, const std::string& suffix) {
+  std::vector<long long> steps;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return steps;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    if (name.size() <= suffix.size() || name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+      continue;
+    const std::string digits = name.substr(0, name.size() - suffix.size());
+    if (digits.size() < 6 || !std::all_of(digits.begin(), digits.end(), ::isdigit)) continue;
+    steps.push_back(std::stoll(digits));
+  }
+  std::sort(steps.begin(), steps.end());
+  return steps;
+}
+}  // namespace
+
+std::vector<long long> Dataset::frame_steps() const {
+  const std::vector<long long> left = steps_with_suffix(dir_ / "frames", "_left.png");
+  const std::vector<long long> right = steps_with_suffix(dir_ / "frames", "_right.png");
+  std::vector<long long> both;
+  std::set_intersection(left.begin(), left.end(), right.begin(), right.end(),
+                        std::back_inserter(both));
+  return both;
+}
+
+std::vector<long long> Dataset::map_steps() const { return steps_with_suffix(dir_ / "maps", ".pcd"); }
+
+void Dataset::append_event(long long step, const std::string& kind, const std::string& detail) const {
+  std::ofstream out(events_path(), std::ios::app);
+  if (!out) throw OutputError("cannot append to the event log", events_path().string());
+  out << utc_timestamp() << ' ' << step << ' ' << kind << (detail.empty() ? "" : " ") << detail
+      << '\n';
+  out.flush();
+  if (!out) throw OutputError("writing the event log failed", events_path().string());
+}
+
+}  // namespace roverkit::io

@@ -1,0 +1,114 @@
+#include "roverkit/io/image_io.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "roverkit/core/error.hpp"
+#include "roverkit/io/atomic_file.hpp"
+
+namespace roverkit::io {
+
+cv::Mat read_image(const std::string& path) {
+  open_input(path, true);  // clear errors for missing or unreadable files
+  cv::Mat img;
+  try {
+    img = cv::imread(path, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    throw InputError("cannot decode image (" + e.msg + ")", path);
+  }
+  if (img.empty()) throw InputError("cannot decode image (corrupt or unsupported format)", path);
+  return img;
+}
+
+void write_png(const cv::Mat& image, const std::string& path) {
+  if (image.empty()) throw InternalError("write_png: empty image", path);
+  write_path_atomically(path, [&](const std::filesystem::path& tmp) {
+    bool ok = false;
+    try {
+      ok = cv::imwrite(tmp.string(), image);
+    } catch (const cv::Exception& e) {
+      throw OutputError("cannot encode PNG (" + e.msg + ")", path);
+    }
+    if (!ok) throw OutputError("cannot write PNG", path);
+  });
+}
+
+namespace {
+bool host_is_little_endian() {
+  const std::uint16_t one = 1;
+  unsigned char b;
+  std::memcpy(&b, &one, 1);
+  return b == 1;
+}
+
+// Reads one whitespace-delimited header token (PFM headers are "Pf\n<w> <h>\n<scale>\n").
+std::string header_token(std::istream& in) {
+  std::string tok;
+  char c;
+  while (in.get(c) && std::isspace(static_cast<unsigned char>(c))) {
+  }
+  if (!in) return tok;
+  tok.push_back(c);
+  while (tok.size() < 64 && in.get(c) && !std::isspace(static_cast<unsigned char>(c))) tok.push_back(c);
+  return tok;  // the single whitespace after the token has been consumed
+}
+}  // namespace
+
+cv::Mat read_pfm(std::istream& in, const std::string& file) {
+  const std::string magic = header_token(in);
+  int channels = 0;
+  if (magic == "Pf") channels = 1;
+  else if (magic == "PF") channels = 3;
+  else throw InputError("not a PFM file (magic '" + magic.substr(0, 8) + "')", file);
+  const std::string ws = header_token(in), hs = header_token(in), ss = header_token(in);
+  char* end = nullptr;
+  const long w = std::strtol(ws.c_str(), &end, 10);
+  if (ws.empty() || *end) throw InputError("bad PFM width", file);
+  const long h = std::strtol(hs.c_str(), &end, 10);
+  if (hs.empty() || *end) throw InputError("bad PFM height", file);
+  const double scale = std::strtod(ss.c_str(), &end);
+  if (ss.empty() || *end || !std::isfinite(scale) || scale == 0.0) {
+    throw InputError("bad PFM scale", file);
+  }
+  if (w <= 0 || h <= 0 || w > 100000 || h > 100000) throw InputError("bad PFM size", file);
+  const bool file_little = scale < 0;
+  cv::Mat img(static_cast<int>(h), static_cast<int>(w), channels == 1 ? CV_32FC1 : CV_32FC3);
+  const std::size_t row_bytes = static_cast<std::size_t>(w) * static_cast<std::size_t>(channels) * 4;
+  for (long r = h - 1; r >= 0; --r) {  // rows are stored bottom-up
+    char* dst = reinterpret_cast<char*>(img.ptr(static_cast<int>(r)));
+    if (!in.read(dst, static_cast<std::streamsize>(row_bytes))) {
+      throw InputError("truncated PFM data", file);
+    }
+    if (file_little != host_is_little_endian()) {
+      for (std::size_t i = 0; i < row_bytes; i += 4) {
+        std::swap(dst[i], dst[i + 3]);
+        std::swap(dst[i + 1], dst[i + 2]);
+      }
+    }
+  }
+  return img;
+}
+
+cv::Mat read_pfm(const std::string& path) {
+  std::istringstream in(read_input_text(path));
+  return read_pfm(in, display_name(path));
+}
+
+void write_pfm(const cv::Mat& image, std::ostream& out) {
+  if (image.type() != CV_32FC1) throw InternalError("write_pfm needs a CV_32FC1 image");
+  out << "Pf\n" << image.cols << ' ' << image.rows << "\n" << (host_is_little_endian() ? "-1" : "1")
+      << "\n";
+  for (int r = image.rows - 1; r >= 0; --r) {
+    out.write(reinterpret_cast<const char*>(image.ptr(r)),
+              static_cast<std::streamsize>(image.cols) * 4);
+  }
+}
+
+void write_pfm(const cv::Mat& image, const std::string& path) {
+  write_binary_atomically(path, [&](std::ostream& out) { write_pfm(image, out); });
+}
+
+}  // namespace roverkit::io

@@ -1,0 +1,169 @@
+#include "roverkit/io/pcd_header.hpp"
+
+#include <algorithm>
+#include <sstream>
+
+#include "roverkit/core/error.hpp"
+#include "roverkit/io/text_format.hpp"
+
+namespace roverkit::io {
+
+std::uint64_t PcdHeader::point_step() const {
+  std::uint64_t s = 0;
+  for (const auto& f : fields) s += static_cast<std::uint64_t>(f.size) * static_cast<std::uint64_t>(f.count);
+  return s;
+}
+
+namespace {
+constexpr std::uint64_t kMaxPoints = 1000000000ULL;
+constexpr std::size_t kMaxHeaderLine = 4096;
+constexpr std::size_t kMaxFields = 256;
+
+std::uint64_t parse_count(std::string_view tok, const std::string& what, const std::string& file,
+                          int line) {
+  const auto v = parse_int(tok, what, file, line);
+  if (v < 0) throw InputError(what + " must not be negative", file, line);
+  return static_cast<std::uint64_t>(v);
+}
+}  // namespace
+
+PcdHeader parse_pcd_header(std::istream& in, const std::string& file) {
+  PcdHeader h;
+  std::vector<std::string> names, sizes, types, counts;
+  bool have_fields = false, have_size = false, have_type = false, have_width = false,
+       have_points = false;
+  std::string raw;
+  std::vector<std::string_view> tok;
+  int line_no = 0;
+  std::uint64_t consumed = 0;
+  while (true) {
+    raw.clear();
+    char c;
+    bool got_newline = false;
+    while (in.get(c)) {
+      ++consumed;
+      if (c == '\n') {
+        got_newline = true;
+        break;
+      }
+      raw.push_back(c);
+      if (raw.size() > kMaxHeaderLine) throw InputError("PCD header line too long", file, line_no + 1);
+    }
+    ++line_no;
+    if (!got_newline && raw.empty()) throw InputError("truncated PCD header (no DATA line)", file);
+    const std::string_view content = trim(raw);
+    if (content.empty() || content.front() == '#') {
+      if (!got_newline) throw InputError("truncated PCD header (no DATA line)", file);
+      continue;
+    }
+    split_whitespace(content, tok);
+    const std::string key(tok[0]);
+    const auto rest = [&] {
+      std::vector<std::string> v;
+      for (std::size_t i = 1; i < tok.size(); ++i) v.emplace_back(tok[i]);
+      return v;
+    };
+    if (key == "VERSION") {
+      // 0.7 and the older .7 / 0.6 spellings are accepted as PCL does.
+    } else if (key == "FIELDS" || key == "COLUMNS") {
+      names = rest();
+      have_fields = true;
+    } else if (key == "SIZE") {
+      sizes = rest();
+      have_size = true;
+    } else if (key == "TYPE") {
+      types = rest();
+      have_type = true;
+    } else if (key == "COUNT") {
+      counts = rest();
+    } else if (key == "WIDTH") {
+      if (tok.size() != 2) throw InputError("WIDTH needs one value", file, line_no);
+      h.width = parse_count(tok[1], "WIDTH", file, line_no);
+      have_width = true;
+    } else if (key == "HEIGHT") {
+      if (tok.size() != 2) throw InputError("HEIGHT needs one value", file, line_no);
+      h.height = parse_count(tok[1], "HEIGHT", file, line_no);
+    } else if (key == "VIEWPOINT") {
+      if (tok.size() != 8) throw InputError("VIEWPOINT needs 7 values", file, line_no);
+      for (std::size_t i = 1; i < 8; ++i) parse_double(tok[i], "VIEWPOINT", file, line_no);
+    } else if (key == "POINTS") {
+      if (tok.size() != 2) throw InputError("POINTS needs one value", file, line_no);
+      h.points = parse_count(tok[1], "POINTS", file, line_no);
+      have_points = true;
+    } else if (key == "DATA") {
+      if (tok.size() != 2) throw InputError("DATA needs one value", file, line_no);
+      h.data = std::string(tok[1]);
+      if (h.data != "ascii" && h.data != "binary" && h.data != "binary_compressed") {
+        throw InputError("unknown PCD DATA type '" + h.data.substr(0, 32) + "'", file, line_no);
+      }
+      if (!got_newline && h.data != "ascii") throw InputError("truncated PCD file (no data)", file);
+      h.header_bytes = consumed;
+      break;
+    } else {
+      throw InputError("unknown PCD header entry '" + key.substr(0, 32) + "'", file, line_no);
+    }
+    if (!got_newline) throw InputError("truncated PCD header (no DATA line)", file);
+  }
+  if (!have_fields || !have_size || !have_type || !have_width || !have_points) {
+    throw InputError("PCD header lacks FIELDS, SIZE, TYPE, WIDTH or POINTS", file, line_no);
+  }
+  if (names.empty() || names.size() > kMaxFields) throw InputError("bad PCD FIELDS", file);
+  if (sizes.size() != names.size() || types.size() != names.size() ||
+      (!counts.empty() && counts.size() != names.size())) {
+    throw InputError("PCD FIELDS, SIZE, TYPE and COUNT differ in length", file);
+  }
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    PcdField f;
+    f.name = names[i];
+    const auto size = parse_int(sizes[i], "SIZE", file, 0);
+    if (size != 1 && size != 2 && size != 4 && size != 8) throw InputError("PCD SIZE must be 1, 2, 4 or 8", file);
+    f.size = static_cast<int>(size);
+    if (types[i].size() != 1 || std::string("IUF").find(types[i][0]) == std::string::npos) {
+      throw InputError("PCD TYPE must be I, U or F", file);
+    }
+    f.type = types[i][0];
+    if (f.type == 'F' && f.size != 4 && f.size != 8) throw InputError("PCD float fields need SIZE 4 or 8", file);
+    const auto count = counts.empty() ? 1 : parse_int(counts[i], "COUNT", file, 0);
+    if (count < 1 || count > 100000) throw InputError("PCD COUNT out of range", file);
+    f.count = static_cast<int>(count);
+    h.fields.push_back(f);
+  }
+  for (const char* axis : {"x", "y", "z"}) {
+    const auto it = std::find_if(h.fields.begin(), h.fields.end(),
+                                 [&](const PcdField& f) { return f.name == axis; });
+    if (it == h.fields.end()) throw InputError(std::string("PCD has no '") + axis + "' field", file);
+    if (it->type != 'F' || it->count != 1) throw InputError("PCD x, y, z must be float scalars", file);
+  }
+  if (h.points > kMaxPoints || h.width > kMaxPoints || h.height > kMaxPoints) {
+    throw InputError("PCD point count is implausibly large", file);
+  }
+  if (h.width * h.height != h.points) {
+    throw InputError("PCD WIDTH x HEIGHT does not equal POINTS", file);
+  }
+  return h;
+}
+
+void check_pcd_size(const PcdHeader& h, std::uint64_t file_bytes, const std::string& file,
+                    std::uint32_t compressed, std::uint32_t uncompressed) {
+  if (file_bytes < h.header_bytes) throw InputError("truncated PCD file", file);
+  const std::uint64_t available = file_bytes - h.header_bytes;
+  if (h.data == "binary") {
+    if (available < h.points * h.point_step()) {
+      throw InputError("truncated PCD file: " + std::to_string(h.points) + " points need " +
+                           std::to_string(h.points * h.point_step()) + " bytes, " +
+                           std::to_string(available) + " present",
+                       file);
+    }
+  } else if (h.data == "ascii") {
+    std::uint64_t values = 0;
+    for (const auto& f : h.fields) values += static_cast<std::uint64_t>(f.count);
+    if (available < h.points * values) throw InputError("truncated PCD file", file);
+  } else {  // binary_compressed: two u32 sizes, then the LZF data
+    if (available < 8 || compressed > available - 8) throw InputError("truncated PCD file", file);
+    if (uncompressed != h.points * h.point_step()) {
+      throw InputError("compressed PCD data size does not match POINTS", file);
+    }
+  }
+}
+
+}  // namespace roverkit::io

@@ -1,1 +1,123 @@
+#include "roverkit/cli/evaluate_trajectory.hpp"
 
+#include <sstream>
+
+#include "roverkit/cli/options.hpp"
+#include "roverkit/cli/tool.hpp"
+#include "roverkit/core/error.hpp"
+#include "roverkit/core/log.hpp"
+#include "roverkit/evaluation/trajectory_metrics.hpp"
+#include "roverkit/evaluation/trajectory_plot.hpp"
+#include "roverkit/io/atomic_file.hpp"
+#include "roverkit/io/text_format.hpp"
+#include "roverkit/io/trajectory_io.hpp"
+
+namespace roverkit::cli {
+
+namespace {
+
+constexpr const char* kTool = "evaluate-trajectory";
+
+std::vector<double> parse_lengths(const std::string& text) {
+  std::vector<double> v;
+  std::stringstream s(text);
+  std::string item;
+  while (std::getline(s, item, ',')) {
+    double len = 0;
+    try {
+      len = io::parse_double(item, "--kitti-lengths", "", 0);
+    } catch (const InputError& e) {
+      throw UsageError(e.message());
+    }
+    if (!(len > 0)) throw UsageError("--kitti-lengths: lengths must be > 0");
+    v.push_back(len);
+  }
+  if (v.empty()) throw UsageError("--kitti-lengths: give at least one length");
+  return v;
+}
+
+Trajectory read_trajectory(const std::string& path, const std::string& times,
+                           const std::string& format) {
+  if (format == "kitti") return io::read_kitti(path, times);
+  if (!times.empty()) throw UsageError("--estimate-times/--reference-times need --format kitti");
+  return io::read_tum(path);
+}
+
+int evaluate(int argc, char** argv) {
+  EvaluateTrajectoryOptions o;
+  OptionSet opts(kTool,
+                 "Absolute and relative trajectory error of an estimate against a reference "
+                 "(TUM text or KITTI poses),\nas the TUM benchmark tools, evo and the KITTI "
+                 "devkit compute them; report as YAML.");
+  opts.add("estimate", &o.estimate, "estimated trajectory");
+  opts.add("reference", &o.reference, "reference (ground-truth) trajectory");
+  opts.add("output", &o.output, "report YAML ('-': standard output)");
+  opts.alias("o", "output");
+  opts.add_choice("format", &o.format, {"tum", "kitti"}, "file format of both trajectories");
+  opts.add("estimate-times", &o.estimate_times, "KITTI times file of the estimate (else row index)");
+  opts.add("reference-times", &o.reference_times, "KITTI times file of the reference (else row index)");
+  opts.add("max-difference", &o.max_difference, "association: max |t_ref - t_est| [s]");
+  opts.add("offset", &o.offset, "added to estimate timestamps [s]");
+  opts.add_choice("align", &o.align, {"none", "first", "se3", "sim3"},
+                  "alignment before the absolute error (se3: Umeyama without scale)");
+  opts.add("delta", &o.delta, "RPE: distance between the poses of a pair");
+  opts.add_choice("delta-unit", &o.delta_unit, {"frames", "m", "s"}, "RPE: unit of --delta");
+  opts.add_choice("rpe-pairs", &o.rpe_pairs, {"all", "consecutive"},
+                  "RPE pairs: every pose (TUM fixed delta) or consecutive (evo)");
+  opts.add("kitti", &o.kitti, "also compute the KITTI odometry metric");
+  opts.add("kitti-lengths", &o.kitti_lengths, "KITTI metric: segment lengths [m], comma-separated");
+  opts.add("plot", &o.plot, "write a PNG plot: paths from above, error over time");
+  opts.add_choice("plot-plane", &o.plot_plane, {"xy", "xz", "yz"}, "plot: the top view's axes");
+  opts.require("estimate");
+  opts.require("reference");
+  opts.set_example(
+      "evaluate-trajectory --estimate KITTI_00_ORB.txt --reference KITTI_00_gt.txt "
+      "--format kitti --kitti --delta 10 --delta-unit m -o report.yaml --plot report.png");
+  if (!opts.parse(argc, argv)) return kExitOk;
+
+  evaluation::EvaluationOptions eo;
+  eo.align = evaluation::parse_alignment_mode(o.align);
+  if (!(o.max_difference > 0)) throw UsageError("--max-difference must be > 0");
+  eo.max_difference_s = o.max_difference;
+  eo.offset_s = o.offset;
+  if (!(o.delta > 0)) throw UsageError("--delta must be > 0");
+  eo.delta = o.delta;
+  eo.delta_unit = evaluation::parse_delta_unit(o.delta_unit);
+  eo.rpe_pairs = evaluation::parse_rpe_pairs(o.rpe_pairs);
+  eo.kitti = o.kitti;
+  eo.kitti_lengths_m = parse_lengths(o.kitti_lengths);
+  if (io::is_stdio(o.estimate) && io::is_stdio(o.reference)) {
+    throw UsageError("only one of --estimate and --reference can be standard input");
+  }
+
+  const Trajectory estimate = read_trajectory(o.estimate, o.estimate_times, o.format);
+  const Trajectory reference = read_trajectory(o.reference, o.reference_times, o.format);
+  if (estimate.size() < 2) throw InputError("needs at least 2 poses", io::display_name(o.estimate));
+  if (reference.size() < 2) throw InputError("needs at least 2 poses", io::display_name(o.reference));
+  log_info("read ", estimate.size(), " estimated and ", reference.size(), " reference poses");
+
+  const evaluation::EvaluationReport report =
+      evaluation::evaluate_trajectory(estimate, reference, eo);
+  log_info("matched ", report.matched, " poses; ATE rmse ", report.ate.rmse, " m");
+  if (report.matched < std::min(estimate.size(), reference.size()) / 2) {
+    log_warning("only ", report.matched, " of ", estimate.size(),
+                " estimated poses matched a reference pose");
+  }
+  const std::string yaml = evaluation::report_yaml(report, eo);
+  if (!o.plot.empty()) {
+    evaluation::PlotOptions po;
+    po.plane = o.plot_plane;
+    evaluation::write_trajectory_plot(report, po, o.plot);
+  }
+  io::write_text_output(o.output, [&](std::ostream& out) { out << yaml; });
+  opts.write_resolved_config(o.output);
+  return kExitOk;
+}
+
+}  // namespace
+
+int run_evaluate_trajectory(int argc, char** argv) {
+  return run_guarded(kTool, [&] { return evaluate(argc, argv); });
+}
+
+}  // namespace roverkit::cli

@@ -1,0 +1,42 @@
+# evaluate-trajectory report: errors in metres and degrees
+poses: {estimate: 120, reference: 120, matched: 120}
+alignment:
+  mode: first
+  scale: 1
+  T_ref_est: [0.9999996192282494, 0.0008726645152351495, 0, 0.0030000000000000027, -0.0008726645152351495, 0.9999996192282494, 0, -1.3552527156068805e-20, 0, 0, 1, 0, 0, 0, 0, 1]
+reference_length_m: 11.899999999999975
+ate:
+  rmse: 0.2536631314802553
+  mean: 0.2156547518474924
+  median: 0.2143838372824345
+  std: 0.13355902170188924
+  min: 0
+  max: 0.48198716188429935
+  count: 120
+ate_rotation_deg:
+  rmse: 3.442443415172685
+  mean: 2.9749999999999037
+  median: 2.974999999999916
+  std: 1.731990665871603
+  min: 0
+  max: 5.949999999999728
+  count: 120
+rpe:
+  delta: 1
+  delta_unit: s
+  pairs: all
+  pair_count: 118
+  trans_rmse: 0.0030012309094704665
+  trans_mean: 0.0030012309094704635
+  trans_median: 0.0030012309094704192
+  trans_max: 0.003001230909471071
+  rot_rmse_deg: 0.04999999999999776
+  rot_mean_deg: 0.049999999999997755
+  rot_max_deg: 0.05000000000002417
+final:
+  position: 0.48198716188429935
+  heading_deg: 5.94999999999968
+  rotation_deg: 5.949999999999728
+  position_percent_of_path: 4.050312284742019
+max_error: 0.48198716188429935
+max_error_stamp: 119

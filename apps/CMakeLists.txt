@@ -1,2 +1,3 @@
 # One thin main per tool (design.md, "Tools"); each calls roverkit::cli::run_<tool>.
 roverkit_add_tool(evaluate-trajectory evaluate_trajectory.cpp)
+roverkit_add_tool(inspect-file inspect_file.cpp)

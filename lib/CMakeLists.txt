@@ -27,7 +27,8 @@ set(ROVERKIT_EVALUATION_SOURCES
 set(ROVERKIT_CLI_SOURCES
   src/cli/options.cpp
   src/cli/tool.cpp
-  src/cli/evaluate_trajectory.cpp)
+  src/cli/evaluate_trajectory.cpp
+  src/cli/inspect_file.cpp)
 
 # The git revision, when built from a checkout, goes into --version.
 execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}

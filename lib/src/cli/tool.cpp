@@ -11,8 +11,10 @@ namespace roverkit::cli {
 namespace {
 void print_error(const char* tool, const std::string& what) {
   std::string line = what;
-  for (char& c : line)
-    if (c == '\n' || c == '\r') c = ' ';  // one line, always
+  for (char& c : line) {
+    if (c == '\n' || c == '\r' || c == '\t') c = ' ';  // one line, always
+    else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';  // bytes from corrupt files
+  }
   std::cerr << tool << ": error: " << line << std::endl;
 }
 }  // namespace

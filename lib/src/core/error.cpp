@@ -3,6 +3,14 @@
 namespace roverkit {
 
 namespace {
+// Messages quote bytes from corrupt files: keep them printable (a NUL would cut what() short).
+std::string printable(std::string s) {
+  for (char& c : s) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  }
+  return s;
+}
+
 std::string compose_what(const std::string& what, const std::string& file, int line) {
   if (file.empty()) return what;
   std::string s = what + ", in " + file;
@@ -12,8 +20,8 @@ std::string compose_what(const std::string& what, const std::string& file, int l
 }  // namespace
 
 Error::Error(const std::string& what, std::string file, int line)
-    : std::runtime_error(compose_what(what, file, line)),
-      message_(what),
+    : std::runtime_error(compose_what(printable(what), file, line)),
+      message_(printable(what)),
       file_(std::move(file)),
       line_(line) {}
 

@@ -1,0 +1,201 @@
+#include "roverkit/cli/inspect_file.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "roverkit/cli/options.hpp"
+#include "roverkit/cli/tool.hpp"
+#include "roverkit/core/error.hpp"
+#include "roverkit/core/pose.hpp"
+#include "roverkit/io/atomic_file.hpp"
+#include "roverkit/io/dataset.hpp"
+#include "roverkit/io/image_io.hpp"
+#include "roverkit/io/odometry_csv.hpp"
+#include "roverkit/io/range_map_io.hpp"
+#include "roverkit/io/registration_csv.hpp"
+#include "roverkit/io/text_format.hpp"
+#include "roverkit/io/trajectory_io.hpp"
+#include "roverkit/io/transform_yaml.hpp"
+
+namespace roverkit::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kTool = "inspect-file";
+using io::format_double;
+
+std::string vec3(const Eigen::Vector3d& v) {
+  return "[" + format_double(v.x()) + ", " + format_double(v.y()) + ", " + format_double(v.z()) + "]";
+}
+
+// Guesses the kind from the name (and, for CSV, the header line).
+std::string detect_kind(const std::string& path) {
+  if (io::is_stdio(path)) throw UsageError("give --kind when reading standard input");
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) return "dataset";
+  const fs::path p(path);
+  const std::string ext = p.extension().string();
+  if (ext == ".pcd" || ext == ".ply") return "pcd";
+  if (ext == ".tum") return "tum";
+  if (ext == ".png") return "png";
+  if (ext == ".pfm") return "pfm";
+  if (ext == ".yaml" || ext == ".yml") return p.filename() == "dataset.yaml" ? "dataset" : "transform";
+  if (ext == ".csv") {
+    std::string line;
+    std::ifstream in = io::open_input(path);
+    std::getline(in, line);
+    if (line.rfind("step,time_s", 0) == 0) return "odometry";
+    if (line.rfind("from,to", 0) == 0) return "registration";
+    if (line.rfind("step,alpha", 0) == 0) return "covariance";
+    throw InputError("unrecognised CSV header (not odometry, registration or covariance)", path, 1);
+  }
+  if (ext == ".txt") return "tum";
+  throw UsageError("cannot tell the kind of '" + path + "' from its name: give --kind");
+}
+
+std::string summarise_cloud(const std::string& path) {
+  const RangeMap m = io::read_range_map(path);
+  std::ostringstream o;
+  o << "kind: range_map\npoints: " << m.size() << "\nfields: [x, y, z"
+    << (m.has_intensity() ? ", intensity" : "") << (m.has_sigma() ? ", sigma" : "") << "]\n";
+  if (!m.empty()) {
+    const Eigen::Vector3d lo = m.points.rowwise().minCoeff().cast<double>();
+    const Eigen::Vector3d hi = m.points.rowwise().maxCoeff().cast<double>();
+    o << "min: " << vec3(lo) << "\nmax: " << vec3(hi) << '\n';
+    if (m.has_sigma()) {
+      float smin = std::numeric_limits<float>::max(), smax = 0;
+      for (const float s : m.sigma) {
+        smin = std::min(smin, s);
+        smax = std::max(smax, s);
+      }
+      o << "sigma_range_m: [" << format_double(smin) << ", " << format_double(smax) << "]\n";
+    }
+  }
+  return o.str();
+}
+
+std::string summarise_trajectory(const Trajectory& t, const char* kind) {
+  std::ostringstream o;
+  double length = 0;
+  for (std::size_t i = 1; i < t.size(); ++i)
+    length += (t.poses[i].translation() - t.poses[i - 1].translation()).norm();
+  o << "kind: " << kind << "\nposes: " << t.size() << '\n';
+  if (!t.empty()) {
+    o << "first_stamp: " << format_double(t.stamps.front())
+      << "\nlast_stamp: " << format_double(t.stamps.back()) << "\npath_length_m: "
+      << format_double(length) << "\nlast_position: " << vec3(t.poses.back().translation())
+      << "\nlast_heading_deg: " << format_double(rad_to_deg(planar_from_pose(t.poses.back()).phi))
+      << '\n';
+  }
+  return o.str();
+}
+
+std::string summarise_dataset(const std::string& dir) {
+  const io::Dataset d = io::Dataset::open(dir);
+  std::ostringstream o;
+  o << "kind: dataset\nsource: " << d.info().source << "\nrover: \"" << d.info().rover
+    << "\"\nplan: \"" << d.info().plan << "\"\nseed: " << d.info().seed << '\n';
+  const auto frames = d.frame_steps();
+  o << "stereo_frames: " << frames.size() << "\nrange_maps: " << d.map_steps().size() << '\n';
+  std::error_code ec;
+  if (fs::exists(d.odometry_path(), ec)) {
+    o << "odometry_rows: " << io::read_odometry_csv(d.odometry_path().string()).size() << '\n';
+  }
+  if (fs::exists(d.groundtruth_path(), ec)) {
+    o << "groundtruth_poses: " << io::read_tum(d.groundtruth_path().string()).size() << '\n';
+  }
+  if (fs::exists(d.registration_path(), ec)) {
+    o << "registration_rows: " << io::read_registration_csv(d.registration_path().string()).size()
+      << '\n';
+  }
+  return o.str();
+}
+
+std::string summarise(const InspectFileOptions& o) {
+  const std::string kind = o.kind == "auto" ? detect_kind(o.input) : o.kind;
+  if (kind == "pcd") return summarise_cloud(o.input);
+  if (kind == "tum") return summarise_trajectory(io::read_tum(o.input), "tum_trajectory");
+  if (kind == "kitti") return summarise_trajectory(io::read_kitti(o.input), "kitti_trajectory");
+  if (kind == "dataset") {
+    const fs::path p(o.input);
+    return summarise_dataset(p.filename() == "dataset.yaml" ? p.parent_path().string() : o.input);
+  }
+  std::ostringstream s;
+  if (kind == "odometry") {
+    const auto rows = io::read_odometry_csv(o.input);
+    s << "kind: odometry\nrows: " << rows.size() << '\n';
+    if (!rows.empty()) {
+      s << "steps: [" << rows.front().step << ", " << rows.back().step << "]\nlast_wheel_rad: ["
+        << format_double(rows.back().left_rad) << ", " << format_double(rows.back().right_rad) << "]\n";
+    }
+  } else if (kind == "registration") {
+    const auto rows = io::read_registration_csv(o.input);
+    std::size_t converged = 0, degenerate = 0, with_cov = 0;
+    for (const auto& r : rows) {
+      converged += r.converged;
+      degenerate += r.degenerate;
+      with_cov += r.covariance.has_value();
+    }
+    s << "kind: registration\nrows: " << rows.size() << "\nconverged: " << converged
+      << "\ndegenerate: " << degenerate << "\nwith_covariance: " << with_cov << '\n';
+  } else if (kind == "covariance") {
+    s << "kind: planar_covariance\nrows: " << io::read_planar_covariance(o.input).size() << '\n';
+  } else if (kind == "transform") {
+    const io::TransformRecord r = io::read_transform_yaml(o.input);
+    const Vector6d v = xyzrpy_from_pose(r.T);
+    s << "kind: transform\nname: T_" << r.to_frame << "_" << r.from_frame
+      << "\ntranslation_m: " << vec3(v.head<3>()) << "\nroll_pitch_yaw_deg: "
+      << vec3(v.tail<3>() * (180.0 / M_PI)) << "\ncovariance: " << (r.covariance ? "true" : "false")
+      << "\ndiagnostics: " << r.diagnostics.size() << '\n';
+  } else if (kind == "png") {
+    const cv::Mat img = io::read_image(o.input);
+    s << "kind: image\nwidth: " << img.cols << "\nheight: " << img.rows
+      << "\nchannels: " << img.channels() << "\nbits: " << (img.depth() == CV_16U ? 16 : 8) << '\n';
+  } else if (kind == "pfm") {
+    const cv::Mat img = io::read_pfm(o.input);
+    std::size_t valid = 0;
+    for (int r = 0; r < img.rows; ++r)
+      for (int c = 0; c < img.cols * img.channels(); ++c)
+        valid += std::isfinite(img.ptr<float>(r)[c]) ? 1 : 0;
+    s << "kind: pfm\nwidth: " << img.cols << "\nheight: " << img.rows << "\nchannels: "
+      << img.channels() << "\nfinite_values: " << valid << '\n';
+  } else {
+    throw UsageError("unknown kind '" + kind + "'");
+  }
+  return s.str();
+}
+
+int inspect(int argc, char** argv) {
+  InspectFileOptions o;
+  OptionSet opts(kTool,
+                 "Read a roverkit file (or dataset directory) with the library's strict readers "
+                 "and print a YAML summary;\nexit 2 with the file, line and problem when it is "
+                 "corrupt.");
+  opts.add("input", &o.input, "file or dataset directory ('-': standard input, needs --kind)");
+  opts.alias("i", "input");
+  opts.add_choice("kind", &o.kind,
+                  {"auto", "pcd", "tum", "kitti", "odometry", "registration", "covariance",
+                   "transform", "png", "pfm", "dataset"},
+                  "what the input is (auto: from its name or CSV header)");
+  opts.add("output", &o.output, "summary YAML ('-': standard output)");
+  opts.alias("o", "output");
+  opts.require("input");
+  opts.set_example("inspect-file --input runs/pit-01/maps/000012.pcd");
+  if (!opts.parse(argc, argv)) return kExitOk;
+  const std::string summary = "# inspect-file: " + io::display_name(o.input) + "\n" + summarise(o);
+  io::write_text_output(o.output, [&](std::ostream& out) { out << summary; });
+  return kExitOk;
+}
+
+}  // namespace
+
+int run_inspect_file(int argc, char** argv) {
+  return run_guarded(kTool, [&] { return inspect(argc, argv); });
+}
+
+}  // namespace roverkit::cli

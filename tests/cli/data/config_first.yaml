@@ -1,0 +1,2 @@
+align: first
+delta: 2

@@ -1,0 +1,2 @@
+align: [se3
+  delta: {{{

@@ -1,0 +1,3 @@
+# a config with a typo
+align: first
+deltta: 2

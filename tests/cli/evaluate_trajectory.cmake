@@ -1,0 +1,70 @@
+# evaluate-trajectory on good and bad input.
+set(ET evaluate-trajectory)
+set(GOOD ${CLI_DATA}/good.tum)
+
+roverkit_add_cli_test(et_help EXIT 0 STDOUT "usage: evaluate-trajectory.*--align.*default: se3.*Example:"
+                      COMMAND ${ET} --help)
+roverkit_add_cli_test(et_version EXIT 0 STDOUT "evaluate-trajectory \\(roverkit\\) [0-9]+\\.[0-9]+"
+                      COMMAND ${ET} --version)
+roverkit_add_cli_test(et_self_is_zero EXIT 0 STDOUT "ate:\n  rmse: 0\n"
+                      COMMAND ${ET} --estimate ${GOOD} --reference ${GOOD} --align none)
+roverkit_add_cli_test(et_writes_report_and_config EXIT 0
+                      PRESENT @W@/report.yaml @W@/report.yaml.config.yaml @W@/plot.png
+                      ABSENT "@W@/.*tmp*"
+                      COMMAND ${ET} --estimate ${GOOD} --reference ${GOOD} -o @W@/report.yaml
+                              --plot @W@/plot.png)
+roverkit_add_cli_test(et_stdin_pipe EXIT 0 STDOUT "matched: 10"
+                      COMMAND sh -c "cat ${GOOD} | @BIN@/${ET} --estimate - --reference ${GOOD}")
+roverkit_add_cli_test(et_config_and_override EXIT 0 STDOUT "mode: se3.*delta: 2\n"
+                      COMMAND ${ET} --config ${CLI_DATA}/config_first.yaml --align se3
+                              --estimate ${GOOD} --reference ${GOOD})
+roverkit_add_cli_test(et_config_applies EXIT 0 STDOUT "mode: first"
+                      COMMAND ${ET} --config ${CLI_DATA}/config_first.yaml
+                              --estimate ${GOOD} --reference ${GOOD})
+# The resolved config replays the run: same report, byte for byte.
+roverkit_add_cli_test(et_config_replay EXIT 0
+                      COMMAND sh -c "@BIN@/${ET} --estimate ${GOOD} --reference ${GOOD} --align first --delta 2 --max-difference 0.5 -o @W@/a.yaml && @BIN@/${ET} --config @W@/a.yaml.config.yaml -o @W@/b.yaml && cmp @W@/a.yaml @W@/b.yaml")
+
+# Bad input: exit 2, one line naming the file (and line), no output left behind.
+roverkit_add_cli_test(et_missing_file EXIT 2
+                      STDERR "^evaluate-trajectory: error: no such file, in .*nosuch\\.tum\n$"
+                      ABSENT "@W@/report.yaml*"
+                      COMMAND ${ET} --estimate @W@/nosuch.tum --reference ${GOOD} -o @W@/report.yaml)
+roverkit_add_cli_test(et_bad_columns EXIT 2
+                      STDERR "expected 8 numbers .*, got 7, in .*bad_columns\\.tum:5"
+                      ABSENT "@W@/report.yaml*"
+                      COMMAND ${ET} --estimate ${CLI_DATA}/bad_columns.tum --reference ${GOOD} -o @W@/report.yaml)
+roverkit_add_cli_test(et_nan_value EXIT 2 STDERR "tx: 'nan' is not finite, in .*nan\\.tum:4"
+                      ABSENT "@W@/report.yaml*"
+                      COMMAND ${ET} --estimate ${CLI_DATA}/nan.tum --reference ${GOOD} -o @W@/report.yaml)
+roverkit_add_cli_test(et_unsorted EXIT 2 STDERR "is not after the previous one.*unsorted\\.tum:5"
+                      COMMAND ${ET} --estimate ${GOOD} --reference ${CLI_DATA}/unsorted.tum)
+roverkit_add_cli_test(et_kitti_as_tum EXIT 2 STDERR "got 12, in .*KITTI_00_gt\\.txt:1"
+                      COMMAND ${ET} --estimate ${SHARED}/trajectories/KITTI_00_gt.txt --reference ${GOOD})
+roverkit_add_cli_test(et_garbage_config EXIT 2 STDERR "invalid YAML .*, in .*garbage\\.yaml:[0-9]+"
+                      ABSENT "@W@/report.yaml*"
+                      COMMAND ${ET} --config ${CLI_DATA}/garbage.yaml --estimate ${GOOD} --reference ${GOOD} -o @W@/report.yaml)
+roverkit_add_cli_test(et_unknown_config_key EXIT 2 STDERR "unknown key 'deltta', in .*unknown_key\\.yaml:3"
+                      COMMAND ${ET} --config ${CLI_DATA}/unknown_key.yaml --estimate ${GOOD} --reference ${GOOD})
+roverkit_add_cli_test(et_nan_config_value EXIT 2 STDERR "'\\.nan' is not a number, in .*nan_value\\.yaml:1"
+                      COMMAND ${ET} --config ${CLI_DATA}/nan_value.yaml --estimate ${GOOD} --reference ${GOOD})
+roverkit_add_cli_test(et_unknown_flag EXIT 2 STDERR "^evaluate-trajectory: error: unrecognised option '--bogus'"
+                      COMMAND ${ET} --bogus --estimate ${GOOD} --reference ${GOOD})
+roverkit_add_cli_test(et_bad_choice EXIT 2 STDERR "option --align: 'affine' is not one of none, first, se3, sim3"
+                      COMMAND ${ET} --align affine --estimate ${GOOD} --reference ${GOOD})
+roverkit_add_cli_test(et_nan_parameter EXIT 2 STDERR "option --delta: 'nan' is not finite"
+                      COMMAND ${ET} --delta nan --estimate ${GOOD} --reference ${GOOD})
+roverkit_add_cli_test(et_negative_delta EXIT 2 STDERR "--delta must be > 0"
+                      COMMAND ${ET} --delta=-1 --estimate ${GOOD} --reference ${GOOD})
+roverkit_add_cli_test(et_missing_required EXIT 2 STDERR "missing required option --reference"
+                      COMMAND ${ET} --estimate ${GOOD})
+roverkit_add_cli_test(et_both_stdin EXIT 2 STDERR "only one of --estimate and --reference"
+                      COMMAND ${ET} --estimate - --reference -)
+# A failed write is a failed run (exit 1), and leaves nothing behind.
+roverkit_add_cli_test(et_unwritable_output EXIT 1 STDERR "cannot create output .*, in .*nodir/report\\.yaml"
+                      ABSENT "@W@/nodir*"
+                      COMMAND ${ET} --estimate ${GOOD} --reference ${GOOD} -o @W@/nodir/report.yaml)
+roverkit_add_cli_test(et_unwritable_plot_writes_nothing EXIT 1 STDERR "nodir/plot\\.png"
+                      ABSENT "@W@/report.yaml*"
+                      COMMAND ${ET} --estimate ${GOOD} --reference ${GOOD} -o @W@/report.yaml
+                              --plot @W@/nodir/plot.png)

@@ -1,0 +1,39 @@
+# inspect-file: every reader through a built binary, on good and corrupt files.
+set(IF inspect-file)
+
+roverkit_add_cli_test(if_help EXIT 0 STDOUT "usage: inspect-file.*Example:" COMMAND ${IF} --help)
+roverkit_add_cli_test(if_pcd EXIT 0 STDOUT "points: 50\nfields: \\[x, y, z, intensity, sigma\\]"
+                      COMMAND ${IF} -i ${CLI_DATA}/good.pcd)
+roverkit_add_cli_test(if_pcd_stdin EXIT 0 STDOUT "points: 50"
+                      COMMAND sh -c "cat ${CLI_DATA}/good.pcd | @BIN@/${IF} -i - --kind pcd")
+roverkit_add_cli_test(if_ply_bunny EXIT 0 STDOUT "points: 40256" COMMAND ${IF} -i ${SHARED}/bunny/bun000.ply)
+roverkit_add_cli_test(if_pcd_pcl_test EXIT 0 STDOUT "points: 397" COMMAND ${IF} -i ${SHARED}/bunny/pcl_test/bun0.pcd)
+roverkit_add_cli_test(if_odometry EXIT 0 STDOUT "rows: 3" COMMAND ${IF} -i ${CLI_DATA}/odometry.csv)
+roverkit_add_cli_test(if_transform EXIT 0 STDOUT "name: T_fixed_moving" COMMAND ${IF} -i ${CLI_DATA}/transform.yaml)
+roverkit_add_cli_test(if_kitti EXIT 0 STDOUT "poses: 4541" COMMAND ${IF} --kind kitti -i ${SHARED}/trajectories/KITTI_00_gt.txt)
+
+roverkit_add_cli_test(if_truncated_pcd EXIT 2
+                      STDERR "^inspect-file: error: truncated PCD file.*, in .*truncated\\.pcd\n$"
+                      ABSENT "@W@/summary.yaml*"
+                      COMMAND ${IF} -i ${CLI_DATA}/truncated.pcd -o @W@/summary.yaml)
+roverkit_add_cli_test(if_garbage_pcd EXIT 2 STDERR "error: .*, in .*garbage\\.pcd"
+                      ABSENT "@W@/summary.yaml*"
+                      COMMAND ${IF} -i ${CLI_DATA}/garbage.pcd -o @W@/summary.yaml)
+roverkit_add_cli_test(if_missing EXIT 2 STDERR "no such file, in .*nosuch\\.pcd"
+                      COMMAND ${IF} -i @W@/nosuch.pcd)
+roverkit_add_cli_test(if_csv_wrong_header EXIT 2
+                      STDERR "wrong CSV header: expected 'step,time_s,left_rad,right_rad', in .*wrong_header\\.csv:1"
+                      ABSENT "@W@/summary.yaml*"
+                      COMMAND ${IF} --kind odometry -i ${CLI_DATA}/wrong_header.csv -o @W@/summary.yaml)
+roverkit_add_cli_test(if_csv_unknown EXIT 2 STDERR "unrecognised CSV header.*wrong_header\\.csv:1"
+                      COMMAND ${IF} -i ${CLI_DATA}/wrong_header.csv)
+roverkit_add_cli_test(if_csv_nan EXIT 2 STDERR "column 'left_rad': 'nan' is not finite, in .*odometry_nan\\.csv:3"
+                      COMMAND ${IF} -i ${CLI_DATA}/odometry_nan.csv)
+roverkit_add_cli_test(if_csv_repeated_step EXIT 2 STDERR "step 1 is out of order or repeated, in .*odometry_repeat\\.csv:4"
+                      COMMAND ${IF} -i ${CLI_DATA}/odometry_repeat.csv)
+roverkit_add_cli_test(if_garbage_yaml EXIT 2 STDERR "invalid YAML .*, in .*garbage\\.yaml:[0-9]+"
+                      ABSENT "@W@/summary.yaml*"
+                      COMMAND ${IF} --kind transform -i ${CLI_DATA}/garbage.yaml -o @W@/summary.yaml)
+roverkit_add_cli_test(if_transform_15 EXIT 2 STDERR "expected 16 numbers, got 15, in .*transform_15\\.yaml:1"
+                      COMMAND ${IF} -i ${CLI_DATA}/transform_15.yaml)
+roverkit_add_cli_test(if_stdin_needs_kind EXIT 2 STDERR "give --kind" COMMAND ${IF} -i -)

@@ -228,7 +228,14 @@ bool OptionSet::parse(int argc, char** argv) {
   try {
     const int style = po::command_line_style::default_style &
                       ~po::command_line_style::allow_guessing;
-    po::store(po::command_line_parser(argc, argv).options(desc).style(style).run(), vm);
+    // An empty positional description makes stray words an error instead of being ignored.
+    const po::positional_options_description no_positionals;
+    po::store(po::command_line_parser(argc, argv)
+                  .options(desc)
+                  .positional(no_positionals)
+                  .style(style)
+                  .run(),
+              vm);
   } catch (const po::error& e) {
     throw UsageError(e.what());
   }

@@ -1,0 +1,187 @@
+// Unit tests of the shared option handling and the error boundary (lib/cli).
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "roverkit/cli/options.hpp"
+#include "roverkit/cli/tool.hpp"
+#include "roverkit/core/error.hpp"
+#include "roverkit/core/log.hpp"
+#include "temp_dir.hpp"
+
+namespace roverkit::cli {
+namespace {
+
+struct Args {
+  explicit Args(std::vector<std::string> a) : strings(std::move(a)) {
+    strings.insert(strings.begin(), "tool");
+    for (auto& s : strings) ptrs.push_back(s.data());
+  }
+  int argc() { return static_cast<int>(ptrs.size()); }
+  char** argv() { return ptrs.data(); }
+  std::vector<std::string> strings;
+  std::vector<char*> ptrs;
+};
+
+struct Demo {
+  double gate_m = 0.25;
+  int iterations = 50;
+  bool fast = false;
+  std::string mode = "paper";
+  std::string input;
+};
+
+void declare(OptionSet& o, Demo& d) {
+  o.add("gate-m", &d.gate_m, "pair gate [m]");
+  o.add("iterations", &d.iterations, "iterations");
+  o.add("fast", &d.fast, "go fast");
+  o.add_choice("mode", &d.mode, {"paper", "default"}, "mode");
+  o.add("input", &d.input, "input file");
+  o.alias("i", "input");
+}
+
+TEST(OptionSet, DefaultsStayWhenNothingIsGiven) {
+  Demo d;
+  OptionSet o("tool", "summary");
+  declare(o, d);
+  Args a({});
+  ASSERT_TRUE(o.parse(a.argc(), a.argv()));
+  EXPECT_DOUBLE_EQ(d.gate_m, 0.25);
+  EXPECT_EQ(d.iterations, 50);
+  EXPECT_FALSE(d.fast);
+  EXPECT_FALSE(o.given("gate-m"));
+}
+
+TEST(OptionSet, FlagsSwitchesChoicesAndAliases) {
+  Demo d;
+  OptionSet o("tool", "summary");
+  declare(o, d);
+  Args a({"--gate-m", "0.5", "--iterations=7", "--fast", "--mode", "default", "-i", "x.pcd"});
+  ASSERT_TRUE(o.parse(a.argc(), a.argv()));
+  EXPECT_DOUBLE_EQ(d.gate_m, 0.5);
+  EXPECT_EQ(d.iterations, 7);
+  EXPECT_TRUE(d.fast);
+  EXPECT_EQ(d.mode, "default");
+  EXPECT_EQ(d.input, "x.pcd");
+  EXPECT_TRUE(o.given("input"));
+}
+
+TEST(OptionSet, ConfigFileThenFlagsOverride) {
+  roverkit::testing::TempDir dir;
+  const auto cfg = dir.write("c.yaml", "gate_m: 0.1\niterations: 9\nfast: true\n");
+  Demo d;
+  OptionSet o("tool", "summary");
+  declare(o, d);
+  Args a({"--config", cfg.string(), "--iterations", "3"});
+  ASSERT_TRUE(o.parse(a.argc(), a.argv()));
+  EXPECT_DOUBLE_EQ(d.gate_m, 0.1);
+  EXPECT_EQ(d.iterations, 3);  // the flag wins over the file
+  EXPECT_TRUE(d.fast);
+}
+
+TEST(OptionSet, ResolvedConfigReplays) {
+  roverkit::testing::TempDir dir;
+  Demo d1;
+  OptionSet o1("tool", "summary");
+  declare(o1, d1);
+  Args a1({"--gate-m", "0.125", "--fast", "--mode", "default", "--input", "with space.pcd"});
+  ASSERT_TRUE(o1.parse(a1.argc(), a1.argv()));
+  const auto cfg = dir.write("r.yaml", o1.resolved_yaml());
+  Demo d2;
+  OptionSet o2("tool", "summary");
+  declare(o2, d2);
+  Args a2({"--config", cfg.string()});
+  ASSERT_TRUE(o2.parse(a2.argc(), a2.argv()));
+  EXPECT_DOUBLE_EQ(d2.gate_m, 0.125);
+  EXPECT_TRUE(d2.fast);
+  EXPECT_EQ(d2.mode, "default");
+  EXPECT_EQ(d2.input, "with space.pcd");
+  EXPECT_EQ(o2.resolved_yaml(), o1.resolved_yaml());
+}
+
+TEST(OptionSet, BadUsageIsAUsageError) {
+  const std::vector<std::vector<std::string>> bad = {
+      {"--nope"}, {"--gate-m", "abc"}, {"--gate-m", "nan"}, {"--gate-m", "inf"},
+      {"--iterations", "1.5"}, {"--mode", "other"}, {"--fast=maybe"}, {"extra"}, {"--quiet", "--verbose"}};
+  for (const auto& args : bad) {
+    Demo d;
+    OptionSet o("tool", "summary");
+    declare(o, d);
+    Args a(args);
+    EXPECT_THROW(o.parse(a.argc(), a.argv()), UsageError) << args[0];
+  }
+}
+
+TEST(OptionSet, RequiredOptionMissing) {
+  Demo d;
+  OptionSet o("tool", "summary");
+  declare(o, d);
+  o.require("input");
+  Args a({"--fast"});
+  try {
+    o.parse(a.argc(), a.argv());
+    FAIL() << "no error";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("--input"), std::string::npos);
+  }
+}
+
+TEST(OptionSet, BadConfigIsAnInputErrorWithTheLine) {
+  roverkit::testing::TempDir dir;
+  const struct {
+    std::string text;
+    int line;
+  } cases[] = {{"gate_m: 0.1\ngate_mm: 3\n", 2}, {"iterations: [1, 2]\n", 1},
+               {"gate_m: .nan\n", 1},          {"gate-m: 0.1\n", 1},
+               {"mode: other\n", 1}};
+  for (const auto& c : cases) {
+    const auto cfg = dir.write("bad.yaml", c.text);
+    Demo d;
+    OptionSet o("tool", "summary");
+    declare(o, d);
+    Args a({"--config", cfg.string()});
+    try {
+      o.parse(a.argc(), a.argv());
+      ADD_FAILURE() << "no error for " << c.text;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.line(), c.line) << c.text << ": " << e.what();
+      EXPECT_NE(e.file().find("bad.yaml"), std::string::npos);
+    }
+  }
+}
+
+TEST(OptionSet, HelpShowsDefaultsChoicesAndExample) {
+  Demo d;
+  OptionSet o("tool", "One line summary.");
+  declare(o, d);
+  o.set_example("tool --gate-m 0.3");
+  const std::string h = o.help_text();
+  EXPECT_NE(h.find("usage: tool"), std::string::npos);
+  EXPECT_NE(h.find("--gate-m NUM"), std::string::npos);
+  EXPECT_NE(h.find("(default: 0.25)"), std::string::npos);
+  EXPECT_NE(h.find("{paper|default}"), std::string::npos);
+  EXPECT_NE(h.find("-i, --input"), std::string::npos);
+  EXPECT_NE(h.find("Example:\n  tool --gate-m 0.3"), std::string::npos);
+}
+
+TEST(RunGuarded, MapsErrorsToExitCodes) {
+  const LogLevel saved = log_level();
+  set_log_level(LogLevel::kQuiet);
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(run_guarded("t", [] { return 0; }), 0);
+  EXPECT_EQ(run_guarded("t", [] { return 1; }), 1);
+  EXPECT_EQ(run_guarded("t", []() -> int { throw UsageError("u"); }), 2);
+  EXPECT_EQ(run_guarded("t", []() -> int { throw InputError("bad", "f.csv", 3); }), 2);
+  EXPECT_EQ(run_guarded("t", []() -> int { throw ComputationError("no convergence"); }), 1);
+  EXPECT_EQ(run_guarded("t", []() -> int { throw OutputError("disk full", "o.yaml"); }), 1);
+  EXPECT_EQ(run_guarded("t", []() -> int { throw std::runtime_error("x"); }), 1);
+  EXPECT_EQ(run_guarded("t", []() -> int { throw 42; }), 1);
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("t: error: bad, in f.csv:3\n"), std::string::npos);
+  EXPECT_NE(err.find("t: error: no convergence\n"), std::string::npos);
+  set_log_level(saved);
+}
+
+}  // namespace
+}  // namespace roverkit::cli

@@ -1,0 +1,18 @@
+# Benchmarks (style.md: measure, never assert on time). Each prints roverkit beside its anchor
+# in the same run. Built with the tests, run by hand or by scripts/bench; not part of ctest.
+if(NOT benchmark_FOUND)
+  message(STATUS "Google Benchmark not found: benchmarks are skipped")
+  return()
+endif()
+
+add_executable(bench_io bench_io.cpp)
+target_link_libraries(bench_io PRIVATE roverkit roverkit_pcl benchmark::benchmark)
+target_compile_definitions(bench_io PRIVATE
+  ROVERKIT_SHARED_DATA_DIR="${ROVERKIT_SHARED_DATA_DIR}")
+roverkit_warnings(bench_io)
+
+add_executable(bench_evaluation bench_evaluation.cpp)
+target_link_libraries(bench_evaluation PRIVATE roverkit benchmark::benchmark)
+target_compile_definitions(bench_evaluation PRIVATE
+  ROVERKIT_SHARED_DATA_DIR="${ROVERKIT_SHARED_DATA_DIR}")
+roverkit_warnings(bench_evaluation)

@@ -64,8 +64,11 @@ Vector6d xyzrpy_from_pose(const Eigen::Isometry3d& T) {
     roll = 0.0;
     yaw = std::atan2(-R(0, 1), R(1, 1));
   } else {
-    roll = std::atan2(R(2, 1), R(2, 2));
+    // Roll from Rz(yaw)^T R = Ry(pitch) Rx(roll), not from R(2,1), R(2,2): near gimbal lock those
+    // are tiny and roll and yaw would each carry an error of eps / cos(pitch).
     yaw = std::atan2(R(1, 0), R(0, 0));
+    const double cy = std::cos(yaw), sy = std::sin(yaw);
+    roll = std::atan2(sy * R(0, 2) - cy * R(1, 2), cy * R(1, 1) - sy * R(0, 1));
   }
   v[3] = roll;
   v[4] = pitch;

@@ -1,6 +1,7 @@
 #include "roverkit/io/dataset.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -63,9 +64,15 @@ DatasetInfo read_dataset_info(const fs::path& path) {
   info.rover = m.get_string("rover", "");
   info.rig = m.get_string("rig", "rig.yaml");
   info.plan = m.get_string("plan", "");
-  const int seed = m.get_int("seed", 1);
-  if (seed < 0) throw InputError("'seed' must be >= 0", path.string());
-  info.seed = static_cast<std::uint64_t>(seed);
+  // The seed is a uint64 (get_int would reject what write_dataset_info writes above 2^31).
+  const YAML::Node seed = m.get_node("seed");
+  if (seed.IsDefined() && !seed.IsNull()) {
+    const std::string s = seed.IsScalar() ? seed.Scalar() : std::string();
+    const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), info.seed);
+    if (s.empty() || ec != std::errc() || ptr != s.data() + s.size()) {
+      throw InputError("'seed' must be an integer >= 0", path.string(), yaml_line(seed));
+    }
+  }
   info.start_time = m.get_string("start_time", "");
   info.tool_version = m.get_string("tool_version", "");
   m.finish();
@@ -122,7 +129,10 @@ std::vector<long long> steps_with_suffix(const fs::path& dir, const std::string&
     if (name.size() <= suffix.size() || name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
       continue;
     const std::string digits = name.substr(0, name.size() - suffix.size());
-    if (digits.size() < 6 || !std::all_of(digits.begin(), digits.end(), ::isdigit)) continue;
+    if (digits.size() < 6 || digits.size() > 18 ||
+        !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+      continue;  // (more than 18 digits would overflow stoll)
+    }
     steps.push_back(std::stoll(digits));
   }
   std::sort(steps.begin(), steps.end());

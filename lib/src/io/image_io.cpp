@@ -75,8 +75,19 @@ cv::Mat read_pfm(std::istream& in, const std::string& file) {
   }
   if (w <= 0 || h <= 0 || w > 100000 || h > 100000) throw InputError("bad PFM size", file);
   const bool file_little = scale < 0;
-  cv::Mat img(static_cast<int>(h), static_cast<int>(w), channels == 1 ? CV_32FC1 : CV_32FC3);
   const std::size_t row_bytes = static_cast<std::size_t>(w) * static_cast<std::size_t>(channels) * 4;
+  // Check the data is there before allocating: a corrupt header must not allocate gigabytes.
+  const std::streampos here = in.tellg();
+  if (here != std::streampos(-1)) {
+    in.seekg(0, std::ios::end);
+    const std::streampos stop = in.tellg();
+    in.seekg(here);
+    const std::uint64_t need = static_cast<std::uint64_t>(row_bytes) * static_cast<std::uint64_t>(h);
+    if (stop != std::streampos(-1) && static_cast<std::uint64_t>(stop - here) < need) {
+      throw InputError("truncated PFM data", file);
+    }
+  }
+  cv::Mat img(static_cast<int>(h), static_cast<int>(w), channels == 1 ? CV_32FC1 : CV_32FC3);
   for (long r = h - 1; r >= 0; --r) {  // rows are stored bottom-up
     char* dst = reinterpret_cast<char*>(img.ptr(static_cast<int>(r)));
     if (!in.read(dst, static_cast<std::streamsize>(row_bytes))) {

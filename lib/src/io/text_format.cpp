@@ -26,6 +26,9 @@ double parse_double(std::string_view token, const std::string& what, const std::
   const char* first = token.data();
   const char* last = token.data() + token.size();
   if (*first == '+') ++first;  // from_chars rejects a leading '+'
+  if (first != token.data() && first != last && *first == '-') {  // "+-1" is not a number
+    throw InputError(what + ": '" + shown(token) + "' is not a number", file, line);
+  }
   double v = 0.0;
   const auto [ptr, ec] = std::from_chars(first, last, v);
   if (ec == std::errc::result_out_of_range) {
@@ -47,6 +50,9 @@ std::int64_t parse_int(std::string_view token, const std::string& what, const st
   const char* first = token.data();
   const char* last = token.data() + token.size();
   if (*first == '+') ++first;
+  if (first != token.data() && first != last && *first == '-') {  // "+-1" is not an integer
+    throw InputError(what + ": '" + shown(token) + "' is not an integer", file, line);
+  }
   std::int64_t v = 0;
   const auto [ptr, ec] = std::from_chars(first, last, v);
   if (ec != std::errc() || ptr != last) {

@@ -44,6 +44,13 @@ YamlMap::YamlMap(YAML::Node node, std::string file, std::string context)
                          " must be a mapping of keys to values",
                      file_, yaml_line(node_));
   }
+  // yaml-cpp accepts repeated keys and lookups see only the first: reject them.
+  std::set<std::string> seen;
+  for (const auto& kv : node_) {
+    if (kv.first.IsScalar() && !seen.insert(kv.first.Scalar()).second) {
+      fail(kv.first, "duplicate key '" + where(kv.first.Scalar()) + "'");
+    }
+  }
 }
 
 std::string YamlMap::where(const std::string& key) const {

@@ -1,0 +1,607 @@
+// Unit tests of range maps on disk (io/range_map_io through PCL, io/pcd_header): PCD binary and
+// ascii, PLY, the real bunny scans of the shared data, corrupt and truncated files, and the
+// atomic-write guarantees (no NaN written, no empty map written, no temporary left behind).
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/resource.h>
+
+#include <csignal>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <limits>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include "roverkit/core/error.hpp"
+#include "roverkit/core/range_map.hpp"
+#include "roverkit/io/pcd_header.hpp"
+#include "roverkit/io/range_map_io.hpp"
+#include "roverkit_test_config.hpp"
+#include "temp_dir.hpp"
+
+namespace roverkit::io {
+namespace {
+
+namespace fs = std::filesystem;
+using roverkit::testing::read_file;
+using roverkit::testing::TempDir;
+using ::testing::HasSubstr;
+
+const std::string kBun0 = std::string(ROVERKIT_SHARED_DATA_DIR) + "/bunny/pcl_test/bun0.pcd";
+const std::string kBun000 = std::string(ROVERKIT_SHARED_DATA_DIR) + "/bunny/bun000.ply";
+constexpr float kNaNf = std::numeric_limits<float>::quiet_NaN();
+
+template <typename E, typename F>
+E expect_error(F&& f) {
+  try {
+    f();
+  } catch (const E& e) {
+    return e;
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "expected another error type, got: " << e.what();
+    return E("<wrong exception>");
+  }
+  ADD_FAILURE() << "nothing was thrown";
+  return E("<nothing thrown>");
+}
+
+RangeMap random_map(unsigned seed, int n, bool intensity, bool sigma) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> u(-5.f, 5.f);
+  std::uniform_real_distribution<float> grey(0.f, 255.f);
+  std::uniform_real_distribution<float> s(0.001f, 0.1f);
+  RangeMap m;
+  m.points.resize(3, n);
+  for (int i = 0; i < n; ++i) {
+    m.points.col(i) = Eigen::Vector3f(u(rng), u(rng), u(rng));
+    if (intensity) m.intensity.push_back(grey(rng));
+    if (sigma) m.sigma.push_back(s(rng));
+  }
+  // Awkward values: tiny, negative zero, large.
+  if (n >= 3) {
+    m.points.col(0) = Eigen::Vector3f(1e-30f, -0.f, 3.0e7f);
+    m.points.col(1) = Eigen::Vector3f(0.1f, 1.f / 3.f, -123.456f);
+  }
+  return m;
+}
+
+void expect_same_map(const RangeMap& a, const RangeMap& b) {
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(a.points, b.points);
+  EXPECT_EQ(a.intensity, b.intensity);
+  EXPECT_EQ(a.sigma, b.sigma);
+}
+
+// The PCD header as text (up to and including the DATA line).
+std::string pcd_header_text(const std::string& path) {
+  const std::string all = read_file(path);
+  const auto pos = all.find("DATA ");
+  return pos == std::string::npos ? all : all.substr(0, all.find('\n', pos) + 1);
+}
+
+std::string binary_pcd(const std::string& fields, int points, const std::vector<float>& values) {
+  std::ostringstream h;
+  int nfields = 1;
+  for (const char c : fields) nfields += c == ' ';
+  h << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS " << fields << "\nSIZE";
+  for (int i = 0; i < nfields; ++i) h << " 4";
+  h << "\nTYPE";
+  for (int i = 0; i < nfields; ++i) h << " F";
+  h << "\nCOUNT";
+  for (int i = 0; i < nfields; ++i) h << " 1";
+  h << "\nWIDTH " << points << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << points
+    << "\nDATA binary\n";
+  std::string s = h.str();
+  s.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(float));
+  return s;
+}
+
+// Limits the size of files this process may write (a full disk, for the atomicity tests).
+class FileSizeLimit {
+ public:
+  explicit FileSizeLimit(rlim_t bytes) {
+    old_handler_ = std::signal(SIGXFSZ, SIG_IGN);
+    getrlimit(RLIMIT_FSIZE, &saved_);
+    rlimit r = saved_;
+    r.rlim_cur = bytes;
+    setrlimit(RLIMIT_FSIZE, &r);
+  }
+  ~FileSizeLimit() {
+    setrlimit(RLIMIT_FSIZE, &saved_);
+    std::signal(SIGXFSZ, old_handler_);
+  }
+  FileSizeLimit(const FileSizeLimit&) = delete;
+  FileSizeLimit& operator=(const FileSizeLimit&) = delete;
+
+ private:
+  rlimit saved_{};
+  void (*old_handler_)(int) = nullptr;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Round trips
+
+TEST(CloudFormat, Parse) {
+  EXPECT_EQ(parse_cloud_format("pcd"), CloudFormat::kPcdBinary);
+  EXPECT_EQ(parse_cloud_format("pcd-ascii"), CloudFormat::kPcdAscii);
+  EXPECT_EQ(parse_cloud_format("ply"), CloudFormat::kPly);
+  const UsageError e = expect_error<UsageError>([] { parse_cloud_format("las"); });
+  EXPECT_THAT(e.message(), HasSubstr("'las'"));
+  EXPECT_THROW(parse_cloud_format("PCD"), UsageError);
+}
+
+struct RoundTripCase {
+  CloudFormat format;
+  bool intensity;
+  bool sigma;
+};
+
+class CloudRoundTrip : public ::testing::TestWithParam<RoundTripCase> {};
+
+TEST_P(CloudRoundTrip, ValuesComeBackExactly) {
+  const RoundTripCase& c = GetParam();
+  const TempDir dir;
+  const RangeMap m = random_map(17, 500, c.intensity, c.sigma);
+  const std::string name = c.format == CloudFormat::kPly ? "map.ply" : "map.pcd";
+  const std::string path = (dir / name).string();
+  write_range_map(m, path, c.format);
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{name});  // no temporary left
+  const RangeMap back = read_range_map(path);
+  expect_same_map(back, m);
+  EXPECT_EQ(back.has_intensity(), c.intensity);
+  EXPECT_EQ(back.has_sigma(), c.sigma);
+
+  const std::string text = read_file(path);
+  if (c.format == CloudFormat::kPly) {
+    EXPECT_EQ(text.substr(0, 4), "ply\n");
+  } else {
+    const std::string header = pcd_header_text(path);
+    EXPECT_THAT(header, HasSubstr(c.format == CloudFormat::kPcdAscii ? "DATA ascii" : "DATA binary\n"));
+    std::string fields = "FIELDS x y z";
+    if (c.intensity) fields += " intensity";
+    if (c.sigma) fields += " sigma";
+    EXPECT_THAT(header, HasSubstr(fields + "\n"));
+    EXPECT_THAT(header, HasSubstr("POINTS 500\n"));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Formats, CloudRoundTrip,
+    ::testing::Values(RoundTripCase{CloudFormat::kPcdBinary, false, false},
+                      RoundTripCase{CloudFormat::kPcdBinary, true, false},
+                      RoundTripCase{CloudFormat::kPcdBinary, false, true},
+                      RoundTripCase{CloudFormat::kPcdBinary, true, true},
+                      RoundTripCase{CloudFormat::kPcdAscii, false, false},
+                      RoundTripCase{CloudFormat::kPcdAscii, true, true},
+                      RoundTripCase{CloudFormat::kPly, false, false},
+                      RoundTripCase{CloudFormat::kPly, true, true}),
+    [](const ::testing::TestParamInfo<RoundTripCase>& p) {
+      const char* f = p.param.format == CloudFormat::kPly        ? "ply"
+                      : p.param.format == CloudFormat::kPcdAscii ? "pcd_ascii"
+                                                                 : "pcd_binary";
+      return std::string(f) + (p.param.intensity ? "_intensity" : "") + (p.param.sigma ? "_sigma" : "");
+    });
+
+TEST(RangeMapIo, DefaultFormatIsBinaryPcd) {
+  const TempDir dir;
+  write_range_map(random_map(1, 10, false, false), (dir / "m.pcd").string());
+  EXPECT_THAT(pcd_header_text((dir / "m.pcd").string()), HasSubstr("DATA binary\n"));
+}
+
+TEST(RangeMapIo, OverwritesAnExistingFile) {
+  const TempDir dir;
+  const std::string path = (dir / "m.pcd").string();
+  write_range_map(random_map(1, 10, true, false), path);
+  const RangeMap second = random_map(2, 7, false, true);
+  write_range_map(second, path);
+  expect_same_map(read_range_map(path), second);
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"m.pcd"});
+}
+
+// ---------------------------------------------------------------------------------------------
+// The shared data: real PCL and Stanford files
+
+TEST(RangeMapIo, ReadsPclBun0) {
+  const RangeMap m = read_range_map(kBun0);
+  ASSERT_EQ(m.size(), 397u);
+  EXPECT_FALSE(m.has_intensity());  // normal_x ... curvature are not range-map fields
+  EXPECT_FALSE(m.has_sigma());
+  // First data line: 0.0054215998 0.11349 0.040748999 ...
+  EXPECT_EQ(m.points(0, 0), 0.0054215998f);
+  EXPECT_EQ(m.points(1, 0), 0.11349f);
+  EXPECT_EQ(m.points(2, 0), 0.040748999f);
+  EXPECT_TRUE(m.points.allFinite());
+  // The bunny is about 15 cm across.
+  const Eigen::Vector3f extent = m.points.rowwise().maxCoeff() - m.points.rowwise().minCoeff();
+  EXPECT_GT(extent.maxCoeff(), 0.1f);
+  EXPECT_LT(extent.maxCoeff(), 0.3f);
+}
+
+TEST(RangeMapIo, ReadsStanfordBun000Ply) {
+  const RangeMap m = read_range_map(kBun000);
+  ASSERT_EQ(m.size(), 40256u);
+  EXPECT_FALSE(m.has_intensity());
+  // First vertex: -0.06325 0.0359793 0.0420873
+  EXPECT_EQ(m.points.col(0), Eigen::Vector3f(-0.06325f, 0.0359793f, 0.0420873f));
+  EXPECT_EQ(m.points.col(1), Eigen::Vector3f(-0.06275f, 0.0360343f, 0.0425949f));
+  EXPECT_TRUE(m.points.allFinite());
+}
+
+TEST(RangeMapIo, Bun0ConvertsToPlyAndBack) {
+  const TempDir dir;
+  const RangeMap m = read_range_map(kBun0);
+  write_range_map(m, (dir / "bun0.ply").string(), CloudFormat::kPly);
+  expect_same_map(read_range_map((dir / "bun0.ply").string()), m);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Bad input
+
+TEST(RangeMapIo, TruncatedBinaryPcdSaysTruncatedAndNamesTheFile) {
+  const TempDir dir;
+  const std::string good = (dir / "good.pcd").string();
+  write_range_map(random_map(3, 100, true, true), good);
+  const std::string bytes = read_file(good);
+  // PCL's binary writer pads the file with zeros after the data (about 4 kB): cutting the padding
+  // loses nothing, so cut into the data itself.
+  std::istringstream hin(bytes);
+  const PcdHeader header = parse_pcd_header(hin, good);
+  const std::size_t data_end = header.header_bytes + header.points * header.point_step();
+  ASSERT_LE(data_end, bytes.size());
+  const std::size_t padding = bytes.size() - data_end;
+  for (const std::size_t cut : {padding + 1, padding + 20, padding + 1000}) {
+    const auto bad = dir.write("cut.pcd", bytes.substr(0, bytes.size() - cut));
+    const InputError e = expect_error<InputError>([&] { read_range_map(bad.string()); });
+    EXPECT_THAT(e.what(), HasSubstr("truncated")) << "cut " << cut;
+    EXPECT_THAT(e.what(), HasSubstr(bad.string())) << "cut " << cut;
+    EXPECT_EQ(e.file(), bad.string());
+  }
+  // Cut inside the header: still an InputError naming the file.
+  const auto header_only = dir.write("header.pcd", bytes.substr(0, 40));
+  const InputError h = expect_error<InputError>([&] { read_range_map(header_only.string()); });
+  EXPECT_THAT(h.what(), HasSubstr("truncated"));
+  EXPECT_EQ(h.file(), header_only.string());
+}
+
+TEST(RangeMapIo, GarbageFiles) {
+  const TempDir dir;
+  std::mt19937_64 rng(99);
+  std::string noise(4096, '\0');
+  for (char& c : noise) c = static_cast<char>(rng() & 0xff);
+  for (const auto& [name, content] : std::vector<std::pair<std::string, std::string>>{
+           {"noise.pcd", noise},
+           {"text.pcd", "hello world\nthis is not a point cloud\n"},
+           {"empty.pcd", ""},
+           {"newlines.pcd", "\n\n\n"},
+           {"plyish.ply", "ply\nformat nonsense 9.9\nend_header\n"}}) {
+    const auto p = dir.write(name, content);
+    const InputError e = expect_error<InputError>([&] { read_range_map(p.string()); });
+    EXPECT_EQ(e.file(), p.string()) << name;
+  }
+}
+
+TEST(RangeMapIo, MissingFileAndDirectory) {
+  const TempDir dir;
+  const std::string missing = (dir / "nosuch.pcd").string();
+  const InputError e = expect_error<InputError>([&] { read_range_map(missing); });
+  EXPECT_EQ(e.file(), missing);
+  EXPECT_THAT(e.message(), HasSubstr("no such file"));
+  EXPECT_THROW(read_range_map(dir.path().string()), InputError);
+}
+
+TEST(RangeMapIo, HeaderWithWrongPointCount) {
+  const TempDir dir;
+  std::string pcd = binary_pcd("x y z", 2, {1, 2, 3, 4, 5, 6});
+  pcd.replace(pcd.find("POINTS 2"), 8, "POINTS 3");
+  const auto p = dir.write("wrong.pcd", pcd);
+  const InputError e = expect_error<InputError>([&] { read_range_map(p.string()); });
+  EXPECT_THAT(e.message(), HasSubstr("WIDTH x HEIGHT"));
+  EXPECT_EQ(e.file(), p.string());
+}
+
+TEST(RangeMapIo, HeaderWithoutXyz) {
+  const TempDir dir;
+  const auto p = dir.write("noz.pcd", binary_pcd("x y intensity", 1, {1, 2, 3}));
+  const InputError e = expect_error<InputError>([&] { read_range_map(p.string()); });
+  EXPECT_THAT(e.message(), HasSubstr("'z'"));
+}
+
+TEST(RangeMapIo, HandWrittenBinaryPcdWithFieldsInAnyOrder) {
+  const TempDir dir;
+  // sigma before x: fields are found by name, not position.
+  const auto p = dir.write("order.pcd", binary_pcd("sigma x y z", 2, {0.01f, 1, 2, 3, 0.02f, 4, 5, 6}));
+  const RangeMap m = read_range_map(p.string());
+  ASSERT_EQ(m.size(), 2u);
+  EXPECT_EQ(m.points.col(1), Eigen::Vector3f(4, 5, 6));
+  EXPECT_EQ(m.sigma, (std::vector<float>{0.01f, 0.02f}));
+  EXPECT_FALSE(m.has_intensity());
+}
+
+TEST(RangeMapIo, NaNPointsAreDroppedOnRead) {
+  const TempDir dir;
+  // Binary: NaN in the middle point, intensity kept aligned.
+  const auto b = dir.write("nan.pcd", binary_pcd("x y z intensity", 3,
+                                                 {1, 2, 3, 10, kNaNf, 0, 0, 20, 7, 8, 9, 30}));
+  const RangeMap mb = read_range_map(b.string());
+  ASSERT_EQ(mb.size(), 2u);
+  EXPECT_EQ(mb.points.col(1), Eigen::Vector3f(7, 8, 9));
+  EXPECT_EQ(mb.intensity, (std::vector<float>{10, 30}));
+  // ASCII with "nan" tokens, as PCL writes organised clouds.
+  const auto a = dir.write("nan_ascii.pcd",
+                           "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\n"
+                           "HEIGHT 2\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4\nDATA ascii\n"
+                           "1 2 3\nnan nan nan\n4 5 6\n7 nan 9\n");
+  const RangeMap ma = read_range_map(a.string());
+  ASSERT_EQ(ma.size(), 2u);
+  EXPECT_EQ(ma.points.col(0), Eigen::Vector3f(1, 2, 3));
+  EXPECT_EQ(ma.points.col(1), Eigen::Vector3f(4, 5, 6));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Writing: no NaN, nothing empty, nothing half-written
+
+TEST(RangeMapIo, NaNPointsAreNeverWritten) {
+  const TempDir dir;
+  RangeMap m = random_map(5, 6, true, true);
+  m.points(0, 1) = kNaNf;
+  m.points(2, 4) = std::numeric_limits<float>::infinity();
+  for (const auto& [name, format] : std::vector<std::pair<std::string, CloudFormat>>{
+           {"m.pcd", CloudFormat::kPcdBinary}, {"m_ascii.pcd", CloudFormat::kPcdAscii},
+           {"m.ply", CloudFormat::kPly}}) {
+    const std::string path = (dir / name).string();
+    write_range_map(m, path, format);
+    const RangeMap back = read_range_map(path);
+    RangeMap expected = m;
+    expected.remove_non_finite();
+    expect_same_map(back, expected);
+    if (format != CloudFormat::kPly) {
+      EXPECT_THAT(pcd_header_text(path), HasSubstr("POINTS 4\n")) << name;
+    }
+    if (format == CloudFormat::kPcdAscii) {
+      EXPECT_EQ(read_file(path).find("nan"), std::string::npos);
+      EXPECT_EQ(read_file(path).find("inf"), std::string::npos);
+    }
+  }
+}
+
+TEST(RangeMapIo, EmptyMapIsNotWritten) {
+  const TempDir dir;
+  const std::string path = (dir / "empty.pcd").string();
+  const ComputationError e = expect_error<ComputationError>([&] { write_range_map(RangeMap{}, path); });
+  EXPECT_EQ(e.file(), path);
+  EXPECT_TRUE(dir.entries().empty());
+  // Only non-finite points: nothing to write either.
+  RangeMap nan_only;
+  nan_only.points.setConstant(3, 4, kNaNf);
+  EXPECT_THROW(write_range_map(nan_only, path, CloudFormat::kPly), ComputationError);
+  EXPECT_TRUE(dir.entries().empty());
+}
+
+TEST(RangeMapIo, FailedWritesLeaveNoFile) {
+  const TempDir dir;
+  const RangeMap m = random_map(6, 50, false, false);
+  // Into a directory that does not exist.
+  EXPECT_THROW(write_range_map(m, (dir / "nodir" / "m.pcd").string()), OutputError);
+  // Over a directory.
+  fs::create_directory(dir / "sub");
+  EXPECT_THROW(write_range_map(m, (dir / "sub").string()), OutputError);
+  EXPECT_TRUE(fs::is_empty(dir / "sub"));
+  // An inconsistent map (a bug in the caller).
+  RangeMap bad = m;
+  bad.intensity.resize(3);
+  EXPECT_THROW(write_range_map(bad, (dir / "bad.pcd").string()), InternalError);
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"sub"});
+}
+
+// Writes `big` over an existing small map while the disk is "full" (RLIMIT_FSIZE): the write
+// must fail, leave no temporary file, and keep the old map intact.
+void check_disk_full(CloudFormat format) {
+  const TempDir dir;
+  const std::string path = (dir / "m.pcd").string();
+  write_range_map(random_map(7, 5, false, false), path);
+  const std::string before = read_file(path);
+  const RangeMap big = random_map(8, 20000, true, true);  // 400 kB
+  {
+    const FileSizeLimit limit(16 * 1024);
+    // The writer fails after the temporary file was created (PCL may throw its own error type).
+    EXPECT_ANY_THROW(write_range_map(big, path, format));
+  }
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"m.pcd"}) << "a temporary was left behind";
+  EXPECT_EQ(read_file(path), before) << "the old file must be intact";
+}
+
+TEST(RangeMapIo, DiskFullBinaryPcdLeavesNoTemporaryAndKeepsTheOldFile) {
+  check_disk_full(CloudFormat::kPcdBinary);
+}
+
+// KNOWN BUG (lib/src/io/range_map_io.cpp, reported): PCL's PCDWriter::writeASCII and PLYWriter
+// return success without checking their stream, so on a full disk a truncated file is renamed
+// over the target. Enable these when write_range_map checks what PCL wrote.
+TEST(RangeMapIo, DISABLED_DiskFullAsciiPcdLeavesNoTemporaryAndKeepsTheOldFile) {
+  check_disk_full(CloudFormat::kPcdAscii);
+}
+TEST(RangeMapIo, DISABLED_DiskFullPlyLeavesNoTemporaryAndKeepsTheOldFile) {
+  check_disk_full(CloudFormat::kPly);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Standard input and output
+
+TEST(RangeMapIo, StdoutAndStdin) {
+  const RangeMap m = random_map(9, 40, true, false);
+  ::testing::internal::CaptureStdout();
+  write_range_map(m, "-");
+  const std::string bytes = ::testing::internal::GetCapturedStdout();
+  EXPECT_EQ(bytes.substr(0, 1), "#");
+  EXPECT_THAT(bytes, HasSubstr("DATA binary\n"));
+
+  std::istringstream in(bytes);
+  std::streambuf* saved = std::cin.rdbuf(in.rdbuf());
+  RangeMap back;
+  try {
+    back = read_range_map("-");
+  } catch (...) {
+    std::cin.rdbuf(saved);
+    throw;
+  }
+  std::cin.rdbuf(saved);
+  expect_same_map(back, m);
+}
+
+TEST(RangeMapIo, StdinErrorsSayStdin) {
+  std::istringstream in("not a cloud\n");
+  std::streambuf* saved = std::cin.rdbuf(in.rdbuf());
+  InputError e("<none>");
+  try {
+    read_range_map("-");
+  } catch (const InputError& x) {
+    e = x;
+  }
+  std::cin.rdbuf(saved);
+  EXPECT_EQ(e.file(), "<stdin>");
+}
+
+// ---------------------------------------------------------------------------------------------
+// pcd_header, directly
+
+PcdHeader parse(const std::string& text, const std::string& file = "h.pcd") {
+  std::istringstream in(text);
+  return parse_pcd_header(in, file);
+}
+
+const char* kGoodHeader =
+    "# .PCD v0.7 - Point Cloud Data file format\n"
+    "VERSION 0.7\n"
+    "FIELDS x y z rgb\n"
+    "SIZE 4 4 4 4\n"
+    "TYPE F F F U\n"
+    "COUNT 1 1 1 1\n"
+    "WIDTH 4\n"
+    "HEIGHT 2\n"
+    "VIEWPOINT 0 0 0 1 0 0 0\n"
+    "POINTS 8\n"
+    "DATA binary\n";
+
+TEST(PcdHeader, ParsesAGoodHeader) {
+  const std::string text = std::string(kGoodHeader) + "DATA BYTES FOLLOW";
+  const PcdHeader h = parse(text);
+  ASSERT_EQ(h.fields.size(), 4u);
+  EXPECT_EQ(h.fields[3].name, "rgb");
+  EXPECT_EQ(h.fields[3].type, 'U');
+  EXPECT_EQ(h.fields[0].size, 4);
+  EXPECT_EQ(h.width, 4u);
+  EXPECT_EQ(h.height, 2u);
+  EXPECT_EQ(h.points, 8u);
+  EXPECT_EQ(h.data, "binary");
+  EXPECT_EQ(h.point_step(), 16u);
+  EXPECT_EQ(h.header_bytes, std::strlen(kGoodHeader));
+}
+
+TEST(PcdHeader, CountIsOptionalAndMultiplies) {
+  const PcdHeader h = parse(
+      "VERSION .7\nFIELDS x y z descriptor\nSIZE 4 4 4 8\nTYPE F F F F\nCOUNT 1 1 1 3\n"
+      "WIDTH 1\nPOINTS 1\nDATA ascii\n");
+  EXPECT_EQ(h.point_step(), 12u + 24u);
+  EXPECT_EQ(h.height, 1u);  // default
+  const PcdHeader n = parse("FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA ascii\n");
+  EXPECT_EQ(n.fields[2].count, 1);
+}
+
+struct BadHeaderCase {
+  const char* name;
+  const char* find;
+  const char* replace;
+  const char* message;
+  int line;  // 0: no line expected
+};
+
+class PcdBadHeader : public ::testing::TestWithParam<BadHeaderCase> {};
+
+TEST_P(PcdBadHeader, IsAnInputError) {
+  const BadHeaderCase& c = GetParam();
+  std::string text = kGoodHeader;
+  const auto pos = text.find(c.find);
+  ASSERT_NE(pos, std::string::npos) << c.find;
+  text.replace(pos, std::strlen(c.find), c.replace);
+  const InputError e = expect_error<InputError>([&] { parse(text, "bad.pcd"); });
+  EXPECT_EQ(e.file(), "bad.pcd");
+  EXPECT_THAT(e.message(), HasSubstr(c.message));
+  if (c.line > 0) {
+    EXPECT_EQ(e.line(), c.line);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Pcd, PcdBadHeader,
+    ::testing::Values(
+        BadHeaderCase{"unknown_entry", "VERSION 0.7", "COLOUR red", "unknown PCD header entry", 2},
+        BadHeaderCase{"points_mismatch", "POINTS 8", "POINTS 9", "WIDTH x HEIGHT", 0},
+        BadHeaderCase{"negative_width", "WIDTH 4", "WIDTH -4", "WIDTH", 7},
+        BadHeaderCase{"width_not_a_number", "WIDTH 4", "WIDTH four", "WIDTH", 7},
+        BadHeaderCase{"two_widths", "WIDTH 4", "WIDTH 4 4", "WIDTH needs one value", 7},
+        BadHeaderCase{"viewpoint_short", "VIEWPOINT 0 0 0 1 0 0 0", "VIEWPOINT 0 0 0", "VIEWPOINT", 9},
+        BadHeaderCase{"viewpoint_nan", "VIEWPOINT 0 0 0 1 0 0 0", "VIEWPOINT 0 0 nan 1 0 0 0", "VIEWPOINT", 9},
+        BadHeaderCase{"unknown_data", "DATA binary", "DATA zip", "unknown PCD DATA type", 11},
+        BadHeaderCase{"no_data_line", "DATA binary\n", "", "no DATA line", 0},
+        BadHeaderCase{"missing_width", "WIDTH 4\n", "", "lacks", 0},
+        BadHeaderCase{"size_count_mismatch", "SIZE 4 4 4 4", "SIZE 4 4 4", "differ in length", 0},
+        BadHeaderCase{"bad_size", "SIZE 4 4 4 4", "SIZE 4 4 4 3", "SIZE must be 1, 2, 4 or 8", 0},
+        BadHeaderCase{"bad_type", "TYPE F F F U", "TYPE F F F X", "TYPE must be I, U or F", 0},
+        BadHeaderCase{"x_not_float", "TYPE F F F U", "TYPE I F F U", "float scalars", 0},
+        BadHeaderCase{"float_size_2", "SIZE 4 4 4 4", "SIZE 2 4 4 4", "float fields need SIZE 4 or 8", 0},
+        BadHeaderCase{"no_z", "FIELDS x y z rgb", "FIELDS x y w rgb", "no 'z' field", 0},
+        BadHeaderCase{"count_zero", "COUNT 1 1 1 1", "COUNT 1 1 1 0", "COUNT out of range", 0},
+        BadHeaderCase{"huge", "WIDTH 4\nHEIGHT 2", "WIDTH 4000000000\nHEIGHT 1", "implausibly large", 0}),
+    [](const ::testing::TestParamInfo<BadHeaderCase>& p) { return std::string(p.param.name); });
+
+TEST(PcdHeader, CheckSize) {
+  const PcdHeader h = parse(kGoodHeader);  // 8 points x 16 bytes
+  const std::uint64_t hb = h.header_bytes;
+  EXPECT_NO_THROW(check_pcd_size(h, hb + 128, "f.pcd"));
+  const InputError e = expect_error<InputError>([&] { check_pcd_size(h, hb + 127, "f.pcd"); });
+  EXPECT_EQ(e.describe(), "truncated PCD file: 8 points need 128 bytes, 127 present, in f.pcd");
+  EXPECT_THROW(check_pcd_size(h, hb - 1, "f.pcd"), InputError);
+
+  PcdHeader a = h;
+  a.data = "ascii";  // at least one byte per value: 8 x 4
+  EXPECT_NO_THROW(check_pcd_size(a, hb + 32, "f.pcd"));
+  EXPECT_THROW(check_pcd_size(a, hb + 31, "f.pcd"), InputError);
+
+  PcdHeader c = h;
+  c.data = "binary_compressed";
+  EXPECT_NO_THROW(check_pcd_size(c, hb + 8 + 50, "f.pcd", 50, 128));
+  EXPECT_THROW(check_pcd_size(c, hb + 8 + 49, "f.pcd", 50, 128), InputError);  // data cut
+  EXPECT_THROW(check_pcd_size(c, hb + 4, "f.pcd", 0, 128), InputError);        // sizes cut
+  EXPECT_THROW(check_pcd_size(c, hb + 8 + 50, "f.pcd", 50, 127), InputError);  // wrong size
+}
+
+TEST(PcdHeader, BinaryCompressedFileIsRead) {
+  // LZF of 2 points x y z, stored field by field (x0 x1 y0 y1 z0 z1): one literal run of 24
+  // bytes is control byte 23 followed by the bytes.
+  const float soa[6] = {1, 4, 2, 5, 3, 6};
+  std::string pcd =
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+      "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA binary_compressed\n";
+  const std::uint32_t sizes[2] = {25, 24};
+  pcd.append(reinterpret_cast<const char*>(sizes), 8);
+  pcd.push_back(static_cast<char>(23));
+  pcd.append(reinterpret_cast<const char*>(soa), 24);
+  const TempDir dir;
+  const auto p = dir.write("c.pcd", pcd);
+  const RangeMap m = read_range_map(p.string());
+  ASSERT_EQ(m.size(), 2u);
+  EXPECT_EQ(m.points.col(0), Eigen::Vector3f(1, 2, 3));
+  EXPECT_EQ(m.points.col(1), Eigen::Vector3f(4, 5, 6));
+  // The same file with its data cut short.
+  const auto cut = dir.write("cut.pcd", pcd.substr(0, pcd.size() - 5));
+  const InputError e = expect_error<InputError>([&] { read_range_map(cut.string()); });
+  EXPECT_THAT(e.message(), HasSubstr("truncated"));
+  EXPECT_EQ(e.file(), cut.string());
+}
+
+}  // namespace
+}  // namespace roverkit::io

@@ -133,6 +133,7 @@ TEST(OptionSet, BadConfigIsAnInputErrorWithTheLine) {
     std::string text;
     int line;
   } cases[] = {{"gate_m: 0.1\ngate_mm: 3\n", 2}, {"iterations: [1, 2]\n", 1},
+               {"gate_m: 0.1\niterations: 3\ngate_m: 0.2\n", 3},
                {"gate_m: .nan\n", 1},          {"gate-m: 0.1\n", 1},
                {"mode: other\n", 1}};
   for (const auto& c : cases) {

@@ -6,6 +6,7 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <cstdint>
 #include <cstring>
@@ -624,6 +625,34 @@ TEST(RegistrationCsv, RoundTripWithAndWithoutCovariance) {
     }
     EXPECT_THAT(back[i].T_from_to(), PoseNear(pose_from_xyzrpy(rows[i].delta), kTight));
   }
+}
+
+TEST(RegistrationCsv, UnknownRmseIsAnEmptyCellAndReadsBackAsNaN) {
+  auto rows = sample_registration();
+  rows[0].rmse_m = std::numeric_limits<double>::quiet_NaN();  // a failed registration
+  rows[0].converged = false;
+  std::stringstream s;
+  write_registration_csv(rows, s);
+  const auto back = read_registration_csv(s, "registration.csv");
+  EXPECT_TRUE(std::isnan(back[0].rmse_m));
+  EXPECT_FALSE(back[0].converged);
+}
+
+TEST(TransformYaml, DiagnosticsWithYamlSyntaxAreQuotedAndReadBack) {
+  TransformRecord rec;
+  rec.to_frame = "fixed";
+  rec.from_frame = "moving";
+  rec.diagnostics = {{"note", "stopped: gate too small"}, {"tag", "[x]"}, {"quote", "a \"b\""},
+                     {"rmse", "0.0012"}, {"converged", "true"}, {"empty", ""}};
+  const TransformRecord back = read_transform_yaml_string(transform_yaml_string(rec), "t.yaml");
+  EXPECT_EQ(back.diagnostics, rec.diagnostics);
+}
+
+TEST(TransformYaml, FrameNamesWithUnderscoresAreRefusedOnWriting) {
+  TransformRecord rec;
+  rec.to_frame = "rover_0";
+  rec.from_frame = "camera";
+  EXPECT_THROW(transform_yaml_string(rec), InternalError);
 }
 
 TEST(RegistrationCsv, FileRoundTrip) {

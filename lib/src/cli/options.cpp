@@ -3,6 +3,7 @@
 #include <boost/program_options.hpp>
 #include <iostream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "roverkit/core/error.hpp"
@@ -256,10 +257,12 @@ bool OptionSet::parse(int argc, char** argv) {
     const YAML::Node doc = io::load_yaml_file(path);
     const std::string file = io::display_name(path);
     if (!doc.IsMap()) throw InputError("config must be a mapping of option names to values", file);
+    std::set<std::string> seen;
     for (const auto& kv : doc) {
       const int line = io::yaml_line(kv.first);
       if (!kv.first.IsScalar()) throw InputError("config keys must be option names", file, line);
       const std::string key = kv.first.Scalar();
+      if (!seen.insert(key).second) throw InputError("key '" + key + "' given twice", file, line);
       const auto it = impl_->index.find(flag_of(key));
       if (it == impl_->index.end() || key.find('-') != std::string::npos) {
         throw InputError("unknown key '" + key + "'", file, line);

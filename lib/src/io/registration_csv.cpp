@@ -1,6 +1,8 @@
 #include "roverkit/io/registration_csv.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "roverkit/core/error.hpp"
@@ -33,7 +35,8 @@ std::vector<RegistrationRow> read_registration_csv(std::istream& in, const std::
     if (row.from == row.to) throw InputError("'from' equals 'to'", file, t.line(r));
     if (row.from < 0 || row.to < 0) throw InputError("negative step", file, t.line(r));
     for (int i = 0; i < 6; ++i) row.delta[i] = t.number(r, static_cast<std::size_t>(2 + i));
-    row.rmse_m = t.number(r, 8);
+    // An empty rmse means unknown (a registration that found no pairs writes it so).
+    row.rmse_m = t.optional_number(r, 8).value_or(std::numeric_limits<double>::quiet_NaN());
     row.inliers = t.integer(r, 9);
     row.iterations = t.integer(r, 10);
     row.converged = t.boolean(r, 11);
@@ -75,7 +78,8 @@ void write_registration_csv(const std::vector<RegistrationRow>& rows, std::ostre
   for (const auto& r : rows) {
     out << r.from << ',' << r.to;
     for (int i = 0; i < 6; ++i) out << ',' << format_double(r.delta[i]);
-    out << ',' << format_double(r.rmse_m) << ',' << r.inliers << ',' << r.iterations << ','
+    out << ',' << (std::isfinite(r.rmse_m) ? format_double(r.rmse_m) : std::string()) << ','
+        << r.inliers << ',' << r.iterations << ','
         << (r.converged ? 1 : 0) << ',' << (r.degenerate ? 1 : 0);
     for (int i = 0; i < 6; ++i) {
       for (int j = i; j < 6; ++j) {

@@ -1,5 +1,6 @@
 #include "roverkit/io/transform_yaml.hpp"
 
+#include <charconv>
 #include <sstream>
 
 #include "roverkit/core/error.hpp"
@@ -81,7 +82,32 @@ TransformRecord read_transform_yaml(const std::string& path_or_dash) {
   return read_transform_yaml_string(read_input_text(path_or_dash), display_name(path_or_dash));
 }
 
+namespace {
+// A diagnostics value as a YAML scalar: numbers, booleans and plain words as they are,
+// anything else double-quoted so that the file always reads back.
+std::string yaml_scalar(const std::string& v) {
+  const bool plain = !v.empty() && v.find_first_of(":#{}[],&*!|>'\"%@`\\\n\t") == std::string::npos &&
+                     v.front() != ' ' && v.back() != ' ' && v.front() != '-';
+  double ignored = 0;
+  if (plain || (!v.empty() && std::from_chars(v.data(), v.data() + v.size(), ignored).ptr == v.data() + v.size())) {
+    return v;
+  }
+  std::string q = "\"";
+  for (const char c : v) {
+    if (c == '"' || c == '\\') q += '\\';
+    if (c == '\n') { q += "\\n"; continue; }
+    q += c;
+  }
+  return q + "\"";
+}
+}  // namespace
+
 std::string transform_yaml_string(const TransformRecord& rec) {
+  for (const std::string* f : {&rec.to_frame, &rec.from_frame}) {
+    if (f->empty() || f->find('_') != std::string::npos) {
+      throw InternalError("frame name '" + *f + "' must be non-empty and without '_'");
+    }
+  }
   std::ostringstream out;
   out.imbue(std::locale::classic());
   const std::string key = "T_" + rec.to_frame + "_" + rec.from_frame;
@@ -101,7 +127,7 @@ std::string transform_yaml_string(const TransformRecord& rec) {
   }
   if (!rec.diagnostics.empty()) {
     out << "diagnostics:\n";
-    for (const auto& [k, v] : rec.diagnostics) out << "  " << k << ": " << v << '\n';
+    for (const auto& [k, v] : rec.diagnostics) out << "  " << k << ": " << yaml_scalar(v) << '\n';
   }
   return out.str();
 }

@@ -17,7 +17,7 @@ struct RegistrationRow {
   long long from = 0;
   long long to = 0;
   Vector6d delta = Vector6d::Zero();  ///< (dx, dy, dz [m], droll, dpitch, dyaw [rad])
-  double rmse_m = 0.0;
+  double rmse_m = 0.0;  ///< [m]; NaN when unknown (an empty cell in the file)
   long long inliers = 0;
   long long iterations = 0;
   bool converged = false;

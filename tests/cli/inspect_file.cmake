@@ -37,3 +37,8 @@ roverkit_add_cli_test(if_garbage_yaml EXIT 2 STDERR "invalid YAML .*, in .*garba
 roverkit_add_cli_test(if_transform_15 EXIT 2 STDERR "expected 16 numbers, got 15, in .*transform_15\\.yaml:1"
                       COMMAND ${IF} -i ${CLI_DATA}/transform_15.yaml)
 roverkit_add_cli_test(if_stdin_needs_kind EXIT 2 STDERR "give --kind" COMMAND ${IF} -i -)
+roverkit_add_cli_test(if_png EXIT 0 STDOUT "width: 450\nheight: 375" COMMAND ${IF} -i ${SHARED}/middlebury/cones/im2.png)
+# libpng's own complaint goes into our one error line, not onto stderr beside it.
+roverkit_add_cli_test(if_truncated_png EXIT 2
+                      STDERR "^inspect-file: error: cannot decode image \\(libpng error: [^\n]*\\), in .*truncated\\.png\n$"
+                      COMMAND ${IF} -i ${CLI_DATA}/truncated.png)

@@ -1,6 +1,10 @@
 #include "roverkit/io/image_io.hpp"
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
+#include <mutex>
 #include <cstring>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
@@ -11,15 +15,71 @@
 
 namespace roverkit::io {
 
-cv::Mat read_image(const std::string& path) {
-  open_input(path, true);  // clear errors for missing or unreadable files
-  cv::Mat img;
-  try {
-    img = cv::imread(path, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw InputError("cannot decode image (" + e.msg + ")", path);
+namespace {
+// libpng and libjpeg print their own complaints straight to stderr, which would break the one
+// error line of design.md. This runs `fn` with file descriptor 2 captured, and returns what was
+// printed (without trailing newlines) so that the message can go into our error.
+template <typename Fn>
+std::string with_stderr_captured(Fn&& fn) {
+  static std::mutex mutex;
+  std::lock_guard<std::mutex> lock(mutex);
+  std::fflush(stderr);
+  std::FILE* capture = std::tmpfile();
+  const int saved = capture ? ::dup(2) : -1;
+  if (saved < 0) {
+    if (capture) std::fclose(capture);
+    fn();
+    return {};
   }
-  if (img.empty()) throw InputError("cannot decode image (corrupt or unsupported format)", path);
+  ::dup2(::fileno(capture), 2);
+  struct Restore {
+    int saved;
+    ~Restore() {
+      std::fflush(stderr);
+      ::dup2(saved, 2);
+      ::close(saved);
+    }
+  };
+  {
+    Restore restore{saved};
+    fn();
+  }
+  std::string text;
+  std::rewind(capture);
+  char buf[256];
+  std::size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, capture)) > 0 && text.size() < 2048) text.append(buf, n);
+  std::fclose(capture);
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.pop_back();
+  for (char& c : text)
+    if (c == '\n') c = ';';
+  return text;
+}
+}  // namespace
+
+cv::Mat read_image(const std::string& path) {
+  // Decoding from memory serves files and standard input alike, and open errors come from
+  // read_input_text with a clear message.
+  const std::string bytes = read_input_text(path);
+  const std::string name = display_name(path);
+  if (bytes.empty()) throw InputError("empty image file", name);
+  cv::Mat img;
+  std::string decoder_error;
+  const std::string printed = with_stderr_captured([&] {
+    try {
+      const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8U,
+                           const_cast<char*>(bytes.data()));
+      img = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
+    } catch (const cv::Exception& e) {
+      decoder_error = e.msg;
+    }
+  });
+  if (img.empty()) {
+    const std::string why = !printed.empty() ? printed
+                            : !decoder_error.empty() ? decoder_error
+                                                     : std::string("corrupt or unsupported format");
+    throw InputError("cannot decode image (" + why + ")", name);
+  }
   return img;
 }
 

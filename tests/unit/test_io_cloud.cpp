@@ -16,6 +16,7 @@
 #include <sstream>
 #include <string>
 
+#include "expect_error.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/range_map.hpp"
 #include "roverkit/io/pcd_header.hpp"
@@ -26,6 +27,10 @@
 namespace roverkit::io {
 namespace {
 
+using roverkit::testing::expect_error;
+using roverkit::testing::expect_input_error;
+using roverkit::testing::FileSizeLimit;
+
 namespace fs = std::filesystem;
 using roverkit::testing::read_file;
 using roverkit::testing::TempDir;
@@ -34,20 +39,6 @@ using ::testing::HasSubstr;
 const std::string kBun0 = std::string(ROVERKIT_SHARED_DATA_DIR) + "/bunny/pcl_test/bun0.pcd";
 const std::string kBun000 = std::string(ROVERKIT_SHARED_DATA_DIR) + "/bunny/bun000.ply";
 constexpr float kNaNf = std::numeric_limits<float>::quiet_NaN();
-
-template <typename E, typename F>
-E expect_error(F&& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "expected another error type, got: " << e.what();
-    return E("<wrong exception>");
-  }
-  ADD_FAILURE() << "nothing was thrown";
-  return E("<nothing thrown>");
-}
 
 RangeMap random_map(unsigned seed, int n, bool intensity, bool sigma) {
   std::mt19937_64 rng(seed);
@@ -99,28 +90,6 @@ std::string binary_pcd(const std::string& fields, int points, const std::vector<
   s.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(float));
   return s;
 }
-
-// Limits the size of files this process may write (a full disk, for the atomicity tests).
-class FileSizeLimit {
- public:
-  explicit FileSizeLimit(rlim_t bytes) {
-    old_handler_ = std::signal(SIGXFSZ, SIG_IGN);
-    getrlimit(RLIMIT_FSIZE, &saved_);
-    rlimit r = saved_;
-    r.rlim_cur = bytes;
-    setrlimit(RLIMIT_FSIZE, &r);
-  }
-  ~FileSizeLimit() {
-    setrlimit(RLIMIT_FSIZE, &saved_);
-    std::signal(SIGXFSZ, old_handler_);
-  }
-  FileSizeLimit(const FileSizeLimit&) = delete;
-  FileSizeLimit& operator=(const FileSizeLimit&) = delete;
-
- private:
-  rlimit saved_{};
-  void (*old_handler_)(int) = nullptr;
-};
 
 // ---------------------------------------------------------------------------------------------
 // Round trips

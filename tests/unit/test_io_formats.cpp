@@ -20,6 +20,7 @@
 #include <sstream>
 #include <string>
 
+#include "expect_error.hpp"
 #include "pose_matchers.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/pose.hpp"
@@ -35,6 +36,10 @@
 namespace roverkit::io {
 namespace {
 
+using roverkit::testing::expect_error;
+using roverkit::testing::expect_input_error;
+using roverkit::testing::FileSizeLimit;
+
 namespace fs = std::filesystem;
 using roverkit::testing::PoseNear;
 using roverkit::testing::PoseTolerance;
@@ -47,46 +52,6 @@ using ::testing::StartsWith;
 
 constexpr PoseTolerance kTight{1e-12, 1e-12};
 const std::string kCones = std::string(ROVERKIT_SHARED_DATA_DIR) + "/middlebury/cones";
-
-template <typename E, typename F>
-E expect_error(F&& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "expected another error type, got: " << e.what();
-    return E("<wrong exception>");
-  }
-  ADD_FAILURE() << "nothing was thrown";
-  return E("<nothing thrown>");
-}
-template <typename F>
-InputError expect_input_error(F&& f) {
-  return expect_error<InputError>(std::forward<F>(f));
-}
-
-// Limits the size of files this process may write (a full disk).
-class FileSizeLimit {
- public:
-  explicit FileSizeLimit(rlim_t bytes) {
-    old_handler_ = std::signal(SIGXFSZ, SIG_IGN);
-    getrlimit(RLIMIT_FSIZE, &saved_);
-    rlimit r = saved_;
-    r.rlim_cur = bytes;
-    setrlimit(RLIMIT_FSIZE, &r);
-  }
-  ~FileSizeLimit() {
-    setrlimit(RLIMIT_FSIZE, &saved_);
-    std::signal(SIGXFSZ, old_handler_);
-  }
-  FileSizeLimit(const FileSizeLimit&) = delete;
-  FileSizeLimit& operator=(const FileSizeLimit&) = delete;
-
- private:
-  rlimit saved_{};
-  void (*old_handler_)(int) = nullptr;
-};
 
 // Redirects std::cin to a string for the duration of a scope.
 class StdinFrom {

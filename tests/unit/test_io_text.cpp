@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "expect_error.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/io/csv.hpp"
 #include "roverkit/io/text_format.hpp"
@@ -24,23 +25,12 @@
 namespace roverkit::io {
 namespace {
 
+using roverkit::testing::expect_error;
+using roverkit::testing::expect_input_error;
+using roverkit::testing::FileSizeLimit;
+
 using roverkit::testing::TempDir;
 using ::testing::HasSubstr;
-
-// Runs `f`, expects an InputError and returns it for further checks.
-template <typename F>
-InputError expect_input_error(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "expected InputError, got another exception: " << e.what();
-    return InputError("<wrong exception>");
-  }
-  ADD_FAILURE() << "expected InputError, nothing was thrown";
-  return InputError("<nothing thrown>");
-}
 
 // A locale that writes 1.234.567,5 — to show the formats do not follow the global locale.
 struct GermanPunct : std::numpunct<char> {

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "expect_error.hpp"
 #include "pose_matchers.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/pose.hpp"
@@ -20,6 +21,10 @@
 
 namespace roverkit::io {
 namespace {
+
+using roverkit::testing::expect_error;
+using roverkit::testing::expect_input_error;
+using roverkit::testing::FileSizeLimit;
 
 using roverkit::testing::PoseNear;
 using roverkit::testing::PoseTolerance;
@@ -32,20 +37,6 @@ constexpr PoseTolerance kTight{1e-12, 1e-12};
 const std::string kKittiGt = std::string(ROVERKIT_SHARED_DATA_DIR) + "/trajectories/KITTI_00_gt.txt";
 const std::string kKittiTimes =
     std::string(ROVERKIT_SHARED_DATA_DIR) + "/trajectories/KITTI_00_gt_times.txt";
-
-template <typename F>
-InputError expect_input_error(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "expected InputError, got: " << e.what();
-    return InputError("<wrong exception>");
-  }
-  ADD_FAILURE() << "expected InputError, nothing was thrown";
-  return InputError("<nothing thrown>");
-}
 
 Trajectory random_trajectory(unsigned seed, int n) {
   const auto poses = test_poses(seed, n);

@@ -22,10 +22,12 @@ void check_increasing(const Trajectory& t, double stamp, const std::string& file
                      file, line);
   }
 }
-}  // namespace
 
-Trajectory read_tum(std::istream& in, const std::string& file) {
-  Trajectory t;
+// Calls fn(tokens, line_no) for each data line of whitespace-separated numbers ('#' lines and
+// blank lines skipped), after checking it has `count` tokens (`layout` names them for messages).
+template <typename Fn>
+void for_each_pose_line(std::istream& in, const std::string& file, std::size_t count,
+                        const char* layout, Fn&& fn) {
   std::string line;
   std::vector<std::string_view> tok;
   int line_no = 0;
@@ -34,14 +36,23 @@ Trajectory read_tum(std::istream& in, const std::string& file) {
     const std::string_view content = trim(line);
     if (content.empty() || content.front() == '#') continue;
     split_whitespace(content, tok);
-    if (tok.size() != 8) {
-      throw InputError("expected 8 numbers (timestamp tx ty tz qx qy qz qw), got " +
+    if (tok.size() != count) {
+      throw InputError("expected " + std::to_string(count) + " numbers (" + layout + "), got " +
                            std::to_string(tok.size()),
                        file, line_no);
     }
+    fn(tok, line_no);
+  }
+  if (in.bad()) throw InputError("read error", file);
+}
+}  // namespace
+
+Trajectory read_tum(std::istream& in, const std::string& file) {
+  Trajectory t;
+  for_each_pose_line(in, file, 8, "timestamp tx ty tz qx qy qz qw", [&](const auto& tok, int line_no) {
     double v[8];
     static const char* names[8] = {"timestamp", "tx", "ty", "tz", "qx", "qy", "qz", "qw"};
-    for (int i = 0; i < 8; ++i) v[i] = parse_double(tok[static_cast<std::size_t>(i)], names[i], file, line_no);
+    for (std::size_t i = 0; i < 8; ++i) v[i] = parse_double(tok[i], names[i], file, line_no);
     const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);  // Eigen's constructor is (w, x, y, z)
     const double norm = q.norm();
     if (!(std::abs(norm - 1.0) <= 1e-2)) {
@@ -49,8 +60,7 @@ Trajectory read_tum(std::istream& in, const std::string& file) {
     }
     check_increasing(t, v[0], file, line_no);
     t.push_back(v[0], pose_from_tq(Eigen::Vector3d(v[1], v[2], v[3]), q));
-  }
-  if (in.bad()) throw InputError("read error", file);
+  });
   return t;
 }
 
@@ -76,21 +86,11 @@ void write_tum(const Trajectory& t, const std::string& path_or_dash) {
 
 Trajectory read_kitti(std::istream& in, const std::string& file) {
   Trajectory t;
-  std::string line;
-  std::vector<std::string_view> tok;
-  int line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    const std::string_view content = trim(line);
-    if (content.empty() || content.front() == '#') continue;
-    split_whitespace(content, tok);
-    if (tok.size() != 12) {
-      throw InputError("expected 12 numbers (row-major 3x4 [R|t]), got " + std::to_string(tok.size()),
-                       file, line_no);
-    }
+  for_each_pose_line(in, file, 12, "row-major 3x4 [R|t]", [&](const auto& tok, int line_no) {
     Eigen::Matrix<double, 3, 4> M;
-    for (int i = 0; i < 12; ++i) {
-      M(i / 4, i % 4) = parse_double(tok[static_cast<std::size_t>(i)], "pose entry", file, line_no);
+    for (std::size_t i = 0; i < 12; ++i) {
+      M(static_cast<Eigen::Index>(i / 4), static_cast<Eigen::Index>(i % 4)) =
+          parse_double(tok[i], "pose entry", file, line_no);
     }
     const Eigen::Matrix3d R = M.leftCols<3>();
     if (!((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() <= 1e-3) ||
@@ -101,8 +101,7 @@ Trajectory read_kitti(std::istream& in, const std::string& file) {
     T.linear() = nearest_rotation(R);
     T.translation() = M.col(3);
     t.push_back(static_cast<double>(t.size()), T);
-  }
-  if (in.bad()) throw InputError("read error", file);
+  });
   return t;
 }
 

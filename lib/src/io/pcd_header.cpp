@@ -1,6 +1,8 @@
 #include "roverkit/io/pcd_header.hpp"
 
 #include <algorithm>
+#include <cstring>
+#include <set>
 #include <sstream>
 
 #include "roverkit/core/error.hpp"
@@ -18,6 +20,7 @@ namespace {
 constexpr std::uint64_t kMaxPoints = 1000000000ULL;
 constexpr std::size_t kMaxHeaderLine = 4096;
 constexpr std::size_t kMaxFields = 256;
+constexpr std::uint64_t kMaxLzfExpansion = 88;
 
 std::uint64_t parse_count(std::string_view tok, const std::string& what, const std::string& file,
                           int line) {
@@ -34,6 +37,7 @@ PcdHeader parse_pcd_header(std::istream& in, const std::string& file) {
        have_points = false;
   std::string raw;
   std::vector<std::string_view> tok;
+  std::set<std::string> seen;
   int line_no = 0;
   std::uint64_t consumed = 0;
   while (true) {
@@ -52,12 +56,35 @@ PcdHeader parse_pcd_header(std::istream& in, const std::string& file) {
     ++line_no;
     if (!got_newline && raw.empty()) throw InputError("truncated PCD header (no DATA line)", file);
     const std::string_view content = trim(raw);
+    // PCL skips only truly empty lines: it ends its header at a line of white space (and then
+    // reads from a different place than we would), so such a line is an error here.
+    if (content.empty() && !raw.empty()) {
+      throw InputError("blank PCD header line (white space only)", file, line_no);
+    }
     if (content.empty() || content.front() == '#') {
       if (!got_newline) throw InputError("truncated PCD header (no DATA line)", file);
       continue;
     }
     split_whitespace(content, tok);
     const std::string key(tok[0]);
+    // PCL applies entries in file order (a later SIZE or COUNT re-lays out the fields, POINTS
+    // sizes the data with the point step known at that line): accept each entry once, and the
+    // layout entries in the order FIELDS, SIZE, TYPE, [COUNT], POINTS, as the PCD format has them.
+    if (!seen.insert(key == "COLUMNS" ? std::string("FIELDS") : key).second) {
+      throw InputError("repeated PCD header entry '" + key.substr(0, 32) + "'", file, line_no);
+    }
+    const auto require_before = [&](const char* earlier) {
+      if (seen.count(earlier) == 0) {
+        throw InputError("PCD header entry " + key + " before " + earlier, file, line_no);
+      }
+    };
+    if (key == "SIZE") require_before("FIELDS");
+    if (key == "TYPE") require_before("SIZE");
+    if (key == "COUNT") require_before("TYPE");
+    if (key == "POINTS") require_before("TYPE");
+    if (key == "COUNT" && have_points) {
+      throw InputError("PCD header entry COUNT after POINTS", file, line_no);
+    }
     const auto rest = [&] {
       std::vector<std::string> v;
       for (std::size_t i = 1; i < tok.size(); ++i) v.emplace_back(tok[i]);
@@ -96,7 +123,7 @@ PcdHeader parse_pcd_header(std::istream& in, const std::string& file) {
       if (h.data != "ascii" && h.data != "binary" && h.data != "binary_compressed") {
         throw InputError("unknown PCD DATA type '" + h.data.substr(0, 32) + "'", file, line_no);
       }
-      if (!got_newline && h.data != "ascii") throw InputError("truncated PCD file (no data)", file);
+      if (!got_newline) throw InputError("truncated PCD file (no data)", file);
       h.header_bytes = consumed;
       break;
     } else {
@@ -134,6 +161,12 @@ PcdHeader parse_pcd_header(std::istream& in, const std::string& file) {
     if (it == h.fields.end()) throw InputError(std::string("PCD has no '") + axis + "' field", file);
     if (it->type != 'F' || it->count != 1) throw InputError("PCD x, y, z must be float scalars", file);
   }
+  // PCL unpacks compressed data without the padding fields '_' but at offsets that count them:
+  // every field after one would come out garbled.
+  if (h.data == "binary_compressed" &&
+      std::any_of(h.fields.begin(), h.fields.end(), [](const PcdField& f) { return f.name == "_"; })) {
+    throw InputError("PCD binary_compressed data with a padding field '_' (PCL misreads it)", file);
+  }
   if (h.points > kMaxPoints || h.width > kMaxPoints || h.height > kMaxPoints) {
     throw InputError("PCD point count is implausibly large", file);
   }
@@ -163,6 +196,44 @@ void check_pcd_size(const PcdHeader& h, std::uint64_t file_bytes, const std::str
     if (uncompressed != h.points * h.point_step()) {
       throw InputError("compressed PCD data size does not match POINTS", file);
     }
+    // LZF expands at most 88-fold (3 bytes of back reference -> 264 bytes): a larger promise is
+    // corrupt, and would make PCL allocate up to 2 x 4 GiB for a file of a few bytes.
+    if (uncompressed > kMaxLzfExpansion * static_cast<std::uint64_t>(compressed)) {
+      throw InputError("corrupt compressed PCD data: " + std::to_string(compressed) +
+                           " bytes cannot expand to " + std::to_string(uncompressed),
+                       file);
+    }
+  }
+}
+
+void check_pcd_data_start(std::istream& in, const std::string& file) {
+  // PCL's header loop goes on after DATA: it skips empty and '#' lines and applies any line whose
+  // first word starts with an entry name, until a line it does not know. So the data must not
+  // begin with such lines, or PCL lays out (and writes) the data differently from the header we
+  // checked.
+  static const char* const kEntries[] = {"VERSION", "FIELDS", "COLUMNS", "SIZE",   "TYPE", "COUNT",
+                                         "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+  // Its words are split as operator>> does, on C-locale white space.
+  const auto is_space = [](char c) {
+    return c == ' ' || c == '\t' || c == '\n' || c == '\v' || c == '\f' || c == '\r';
+  };
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::size_t b = 0;
+    while (b < line.size() && is_space(line[b])) ++b;
+    std::size_t e = b;
+    while (e < line.size() && !is_space(line[e])) ++e;
+    const std::string_view word(line.data() + b, e - b);
+    if (!word.empty() && word.front() == '#') continue;
+    for (const char* entry : kEntries) {
+      if (word.substr(0, std::strlen(entry)) == entry) {
+        throw InputError("PCD data begins with a header entry (" + std::string(entry) +
+                             "), which PCL would apply",
+                         file);
+      }
+    }
+    return;
   }
 }
 

@@ -172,6 +172,9 @@ RangeMap read_path(const fs::path& path, const std::string& name) {
     std::uint32_t sizes[2] = {0, 0};
     if (header.data == "binary_compressed") in.read(reinterpret_cast<char*>(sizes), 8);
     check_pcd_size(header, fs::file_size(path), name, sizes[0], sizes[1]);
+    in.clear();
+    in.seekg(static_cast<std::streamoff>(header.header_bytes));
+    check_pcd_data_start(in, name);
     int rc = -1;
     try {
       pcl::PCDReader reader;

@@ -28,14 +28,21 @@ struct PcdHeader {
 };
 
 /// Parses the header from the start of `in` (up to and including the DATA line). Throws
-/// InputError naming the line for unknown or missing entries, inconsistent counts, fields
+/// InputError naming the line for unknown, repeated, out-of-order (FIELDS, SIZE, TYPE, [COUNT]
+/// before POINTS) or missing entries, white-space-only lines, inconsistent counts, fields
 /// without x/y/z, or a point count over 1e9.
 PcdHeader parse_pcd_header(std::istream& in, const std::string& file);
 /// Checks that a file of `file_bytes` can hold the data the header promises (binary: exactly
 /// enough bytes; ascii: at least one byte per value). Throws InputError ("truncated").
 /// For binary_compressed data, `compressed` and `uncompressed` are the two u32 sizes that
-/// follow the header; they must fit the file and match POINTS x point step.
+/// follow the header; they must fit the file, match POINTS x point step, and be within LZF's
+/// largest expansion of each other.
 void check_pcd_size(const PcdHeader& header, std::uint64_t file_bytes, const std::string& file,
                     std::uint32_t compressed = 0, std::uint32_t uncompressed = 0);
+/// PCL's reader keeps applying header entries after the DATA line (skipping empty and '#'
+/// lines) until a line it does not know. With `in` just after the DATA line, throws InputError
+/// when the data begins with such an entry, so PCL and parse_pcd_header agree on the layout.
+/// Reads from `in` (callers seek back as needed).
+void check_pcd_data_start(std::istream& in, const std::string& file);
 
 }  // namespace roverkit::io

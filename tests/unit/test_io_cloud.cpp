@@ -387,14 +387,27 @@ TEST(RangeMapIo, DiskFullBinaryPcdLeavesNoTemporaryAndKeepsTheOldFile) {
   check_disk_full(CloudFormat::kPcdBinary);
 }
 
-// KNOWN BUG (lib/src/io/range_map_io.cpp, reported): PCL's PCDWriter::writeASCII and PLYWriter
-// return success without checking their stream, so on a full disk a truncated file is renamed
-// over the target. Enable these when write_range_map checks what PCL wrote.
-TEST(RangeMapIo, DISABLED_DiskFullAsciiPcdLeavesNoTemporaryAndKeepsTheOldFile) {
+// PCL's PCDWriter::writeASCII and PLYWriter return success without checking their stream;
+// write_range_map reads such files back before renaming them over the target.
+TEST(RangeMapIo, DiskFullAsciiPcdLeavesNoTemporaryAndKeepsTheOldFile) {
   check_disk_full(CloudFormat::kPcdAscii);
 }
-TEST(RangeMapIo, DISABLED_DiskFullPlyLeavesNoTemporaryAndKeepsTheOldFile) {
+TEST(RangeMapIo, DiskFullPlyLeavesNoTemporaryAndKeepsTheOldFile) {
   check_disk_full(CloudFormat::kPly);
+}
+
+TEST(RangeMapIo, PointsWithANonFiniteFieldAreDroppedOnReadingAndWriting) {
+  RangeMap m = random_map(3, 10, true, true);
+  m.sigma[2] = std::numeric_limits<float>::quiet_NaN();
+  m.intensity[5] = std::numeric_limits<float>::infinity();
+  const TempDir dir;
+  const std::string path = (dir / "fields.pcd").string();
+  write_range_map(m, path);
+  const RangeMap back = read_range_map(path);
+  EXPECT_EQ(back.size(), 8u);
+  for (std::size_t i = 0; i < back.size(); ++i) EXPECT_TRUE(back.is_finite(i));
+  EXPECT_EQ(m.remove_non_finite(), 2u);
+  EXPECT_EQ(m.size(), 8u);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -1,5 +1,7 @@
 #include "roverkit/core/range_map.hpp"
 
+#include <cmath>
+
 #include "roverkit/core/error.hpp"
 
 namespace roverkit {
@@ -9,13 +11,18 @@ void RangeMap::check_consistent() const {
   ROVERKIT_ASSERT(sigma.empty() || sigma.size() == size(), "sigma size");
 }
 
+bool RangeMap::is_finite(std::size_t i) const {
+  return points.col(static_cast<Eigen::Index>(i)).allFinite() &&
+         (intensity.empty() || std::isfinite(intensity[i])) && (sigma.empty() || std::isfinite(sigma[i]));
+}
+
 std::size_t RangeMap::remove_non_finite() {
   check_consistent();
   std::size_t kept = 0;
   const std::size_t n = size();
   for (std::size_t i = 0; i < n; ++i) {
     const auto c = static_cast<Eigen::Index>(i);
-    if (!points.col(c).allFinite()) continue;
+    if (!is_finite(i)) continue;
     if (kept != i) {
       points.col(static_cast<Eigen::Index>(kept)) = points.col(c);
       if (has_intensity()) intensity[kept] = intensity[i];

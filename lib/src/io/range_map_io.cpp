@@ -32,19 +32,32 @@ void quiet_pcl() {
   (void)once;
 }
 
-// Copies standard input to a temporary file (PCL reads from paths only). Removed on scope exit.
-struct StdinFile {
+// A uniquely named scratch file in the temp directory (PCL reads and writes paths only),
+// removed when it goes out of scope, whatever happens in between.
+struct ScratchFile {
   fs::path path;
+  ScratchFile() {
+    std::string name = (fs::temp_directory_path() / "roverkit-cloud-XXXXXX").string();
+    const int fd = ::mkstemp(name.data());
+    if (fd < 0) throw OutputError("cannot create a temporary file", name);
+    ::close(fd);
+    path = name;
+  }
+  ~ScratchFile() {
+    std::error_code ec;
+    fs::remove(path, ec);
+  }
+  ScratchFile(const ScratchFile&) = delete;
+  ScratchFile& operator=(const ScratchFile&) = delete;
+};
+
+// Standard input copied into a scratch file.
+struct StdinFile : ScratchFile {
   StdinFile() {
-    path = fs::temp_directory_path() / ("roverkit-stdin-" + std::to_string(::getpid()) + ".cloud");
     const std::string data = read_input_text("-");
     std::ofstream out(path, std::ios::binary);
     out.write(data.data(), static_cast<std::streamsize>(data.size()));
     if (!out) throw InputError("cannot buffer standard input", "<stdin>");
-  }
-  ~StdinFile() {
-    std::error_code ec;
-    fs::remove(path, ec);
   }
 };
 
@@ -117,11 +130,11 @@ pcl::PCLPointCloud2 to_cloud2(const RangeMap& m) {
     c.fields.push_back(f);
     offset += 4;
   }
-  // Non-finite points are never written (design.md).
+  // Non-finite points are never written (design.md), nor points with a non-finite field.
   std::vector<std::size_t> keep;
   keep.reserve(m.size());
   for (std::size_t i = 0; i < m.size(); ++i)
-    if (m.points.col(static_cast<Eigen::Index>(i)).allFinite()) keep.push_back(i);
+    if (m.is_finite(i)) keep.push_back(i);
   c.height = 1;
   c.width = static_cast<std::uint32_t>(keep.size());
   c.point_step = offset;
@@ -217,17 +230,26 @@ void write_range_map(const RangeMap& map, const std::string& path_or_dash, Cloud
                : w.writeBinary(p.string(), cloud);
     }
     if (rc < 0) throw OutputError("cannot write the range map", path_or_dash);
+    // PCL's ascii PCD and PLY writers do not check their stream (a full disk reports success):
+    // read the file back and count the points before it may replace anything.
+    if (format != CloudFormat::kPcdBinary) {
+      std::size_t points = 0;
+      try {
+        points = read_path(p, p.string()).size();
+      } catch (const InputError&) {
+      }
+      if (points != cloud.width) {
+        throw OutputError("writing the range map failed (disk full?)", path_or_dash);
+      }
+    }
   };
   if (is_stdio(path_or_dash)) {
-    const fs::path tmp =
-        fs::temp_directory_path() / ("roverkit-stdout-" + std::to_string(::getpid()) + ".cloud");
-    write_to(tmp);
+    const ScratchFile tmp;
+    write_to(tmp.path);
     {
-      std::ifstream in(tmp, std::ios::binary);
+      std::ifstream in(tmp.path, std::ios::binary);
       std::cout << in.rdbuf() << std::flush;
     }
-    std::error_code ec;
-    fs::remove(tmp, ec);
     if (!std::cout) throw OutputError("writing to standard output failed");
     return;
   }

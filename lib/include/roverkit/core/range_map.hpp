@@ -24,7 +24,9 @@ struct RangeMap {
   bool has_sigma() const { return !sigma.empty(); }
   /// Throws InternalError when the optional fields' sizes disagree with the point count.
   void check_consistent() const;
-  /// Removes points with a non-finite coordinate (and their fields); returns how many went.
+  /// True when point i and its intensity and sigma (where present) are all finite.
+  bool is_finite(std::size_t i) const;
+  /// Removes points for which is_finite() is false; returns how many went.
   std::size_t remove_non_finite();
 };
 

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <string>
 
+#include "fuzz_common.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/log.hpp"
 #include "roverkit/io/csv.hpp"
@@ -17,17 +18,7 @@ namespace {
 
 namespace io = roverkit::io;
 
-// Runs `f`; an expected rejection (a roverkit::Error) is swallowed. InternalError is a failed
-// invariant, i.e. a bug, so it escapes like any other exception and libFuzzer reports it.
-template <typename F>
-void guarded(F&& f) {
-  try {
-    f();
-  } catch (const roverkit::InternalError&) {
-    throw;
-  } catch (const roverkit::Error&) {
-  }
-}
+using roverkit::fuzz::guarded;
 
 }  // namespace
 

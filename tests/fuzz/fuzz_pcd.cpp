@@ -30,6 +30,7 @@
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 
+#include "fuzz_common.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/log.hpp"
 #include "roverkit/core/range_map.hpp"
@@ -39,42 +40,11 @@
 namespace {
 
 namespace io = roverkit::io;
+
+using roverkit::fuzz::guarded;
+using roverkit::fuzz::TempFile;
+[[noreturn]] void bug(const std::string& what) { roverkit::fuzz::bug("fuzz_pcd", what); }
 namespace fs = std::filesystem;
-
-// Runs `f`; an expected rejection (a roverkit::Error) is swallowed. InternalError is a failed
-// invariant, i.e. a bug, so it escapes like any other exception and libFuzzer reports it.
-template <typename F>
-void guarded(F&& f) {
-  try {
-    f();
-  } catch (const roverkit::InternalError&) {
-    throw;
-  } catch (const roverkit::Error&) {
-  }
-}
-
-// A property of the code under test failed: say which, then abort (libFuzzer reports it).
-[[noreturn]] void bug(const std::string& what) {
-  std::fprintf(stderr, "fuzz_pcd: BUG: %s\n", what.c_str());
-  std::abort();
-}
-
-// A per-process file for read_range_map, which reads paths (in $TMPDIR; scripts/fuzz points it
-// at its scratch directory). Removed at exit.
-struct TempFile {
-  fs::path path = fs::temp_directory_path() /
-                  ("roverkit-fuzz-pcd-" + std::to_string(::getpid()) + ".pcd");
-  ~TempFile() {
-    std::error_code ec;
-    fs::remove(path, ec);
-  }
-  void write(const std::uint8_t* data, std::size_t size) const {
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
-    out.close();
-    if (!out) bug("cannot write " + path.string());  // the harness failed, not the code
-  }
-};
 
 // PCL's reading of the header must be ours (see the top of the file).
 void check_pcl_agrees(const io::PcdHeader& h, const std::string& path) {
@@ -140,7 +110,7 @@ bool lzf_decompress(const std::uint8_t* in, std::size_t in_len, std::vector<std:
 }
 
 // For binary and binary_compressed data, decodes x, y, z from the file ourselves and checks
-// read_range_map returned exactly the finite ones, in order.
+// read_range_map returned exactly the finite ones (RangeMap::is_finite), in order.
 void check_points(const io::PcdHeader& h, const std::uint8_t* data, const roverkit::RangeMap& m) {
   const std::size_t n = static_cast<std::size_t>(h.points);
   if (n == 0) {
@@ -189,10 +159,21 @@ void check_points(const io::PcdHeader& h, const std::uint8_t* data, const roverk
       }
     }
   }
+  // Float intensity and sigma fields also decide whether a point is kept (RangeMap::is_finite);
+  // integer ones are always finite.
+  std::vector<std::size_t> float_extras;
+  for (std::size_t f = 0; f < h.fields.size(); ++f) {
+    if ((h.fields[f].name == "intensity" || h.fields[f].name == "sigma") && h.fields[f].type == 'F') {
+      float_extras.push_back(f);
+    }
+  }
   std::size_t kept = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const float p[3] = {value(axis[0], i), value(axis[1], i), value(axis[2], i)};
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) continue;
+    bool extras_finite = true;
+    for (const std::size_t f : float_extras) extras_finite = extras_finite && std::isfinite(value(f, i));
+    if (!extras_finite) continue;
     if (kept >= m.size()) bug("read_range_map dropped a finite point");
     const auto col = static_cast<Eigen::Index>(kept++);
     for (int a = 0; a < 3; ++a) {
@@ -215,7 +196,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const TempFile file;
+  static const TempFile file("input.pcd");
   const std::string bytes(reinterpret_cast<const char*>(data), size);
 
   // 1. The header checks, on a stream.
@@ -242,9 +223,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // 2. The whole reader, from a file.
   if (size >= 3 && std::memcmp(data, "ply", 3) == 0) return 0;
   file.write(data, size);
-  if (header_ok) check_pcl_agrees(header, file.path.string());
+  if (header_ok) check_pcl_agrees(header, file.path().string());
   guarded([&] {
-    const roverkit::RangeMap m = io::read_range_map(file.path.string());
+    const roverkit::RangeMap m = io::read_range_map(file.path().string());
     if (!header_ok) bug("read_range_map accepted a file whose header check fails");
     if (m.size() > header.points) bug("more points read than the header promises");
     m.check_consistent();

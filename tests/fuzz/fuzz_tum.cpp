@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include "fuzz_common.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/log.hpp"
 #include "roverkit/io/trajectory_io.hpp"
@@ -16,23 +17,8 @@ namespace {
 
 namespace io = roverkit::io;
 
-// Runs `f`; an expected rejection (a roverkit::Error) is swallowed. InternalError is a failed
-// invariant, i.e. a bug, so it escapes like any other exception and libFuzzer reports it.
-template <typename F>
-void guarded(F&& f) {
-  try {
-    f();
-  } catch (const roverkit::InternalError&) {
-    throw;
-  } catch (const roverkit::Error&) {
-  }
-}
-
-// A property of the code under test failed: say which, then abort (libFuzzer reports it).
-[[noreturn]] void bug(const std::string& what) {
-  std::fprintf(stderr, "fuzz_tum: BUG: %s\n", what.c_str());
-  std::abort();
-}
+using roverkit::fuzz::guarded;
+[[noreturn]] void bug(const std::string& what) { roverkit::fuzz::bug("fuzz_tum", what); }
 
 // Reads `text` back with `read`; the pose count must be `expected`.
 template <typename Read>

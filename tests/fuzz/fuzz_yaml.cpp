@@ -9,6 +9,7 @@
 #include <fstream>
 #include <string>
 
+#include "fuzz_common.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/log.hpp"
 #include "roverkit/io/dataset.hpp"
@@ -18,36 +19,10 @@
 namespace {
 
 namespace io = roverkit::io;
+
+using roverkit::fuzz::guarded;
+using roverkit::fuzz::TempFile;
 namespace fs = std::filesystem;
-
-// Runs `f`; an expected rejection (a roverkit::Error) is swallowed. InternalError is a failed
-// invariant, i.e. a bug, so it escapes like any other exception and libFuzzer reports it.
-template <typename F>
-void guarded(F&& f) {
-  try {
-    f();
-  } catch (const roverkit::InternalError&) {
-    throw;
-  } catch (const roverkit::Error&) {
-  }
-}
-
-// A per-process file for the readers that take a path (in $TMPDIR; scripts/fuzz points it at
-// its scratch directory). Removed at exit.
-struct TempFile {
-  fs::path path = fs::temp_directory_path() /
-                  ("roverkit-fuzz-yaml-" + std::to_string(::getpid()) + ".yaml");
-  ~TempFile() {
-    std::error_code ec;
-    fs::remove(path, ec);
-  }
-  void write(const std::string& text) const {
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.close();
-    if (!out) __builtin_trap();  // the harness itself failed, not the code under test
-  }
-};
 
 // Every accessor on every key, recursing into nested maps.
 void exercise(io::YamlMap& m, int depth) {
@@ -87,7 +62,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const TempFile file;
+  static const TempFile file("input.yaml");
   const std::string text(reinterpret_cast<const char*>(data), size);
   const std::string name = "<fuzz>";
 
@@ -102,7 +77,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   guarded([&] { (void)io::read_transform_yaml_string(text, name); });
 
   // Through a file: read_dataset_info -> load_yaml_file -> read_input_text.
-  file.write(text);
-  guarded([&] { (void)io::read_dataset_info(file.path); });
+  file.write(text.data(), text.size());
+  guarded([&] { (void)io::read_dataset_info(file.path()); });
   return 0;
 }

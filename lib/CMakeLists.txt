@@ -13,6 +13,7 @@ set(ROVERKIT_IO_SOURCES
   src/io/image_io.cpp
   src/io/odometry_csv.cpp
   src/io/pcd_header.cpp
+  src/io/ply_header.cpp
   src/io/range_map_io.cpp
   src/io/registration_csv.cpp
   src/io/text_format.cpp

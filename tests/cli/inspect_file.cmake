@@ -42,3 +42,6 @@ roverkit_add_cli_test(if_png EXIT 0 STDOUT "width: 450\nheight: 375" COMMAND ${I
 roverkit_add_cli_test(if_truncated_png EXIT 2
                       STDERR "^inspect-file: error: cannot decode image \\(libpng error: [^\n]*\\), in .*truncated\\.png\n$"
                       COMMAND ${IF} -i ${CLI_DATA}/truncated.png)
+# PCL's PLYReader aborts on a list property in the vertex element; our header check refuses it.
+roverkit_add_cli_test(if_ply_vertex_list EXIT 2 STDERR "PLY vertex element has a list property, in .*vertex_list\\.ply"
+                      COMMAND ${IF} -i ${CLI_DATA}/vertex_list.ply)

@@ -4,7 +4,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "ROVERKIT_FUZZ needs clang for libFuzzer (configure with CC=clang CXX=clang++)")
 endif()
 
-set(ROVERKIT_FUZZ_TARGETS fuzz_yaml fuzz_csv fuzz_tum fuzz_pcd fuzz_pfm)
+set(ROVERKIT_FUZZ_TARGETS fuzz_yaml fuzz_csv fuzz_tum fuzz_pcd fuzz_pfm fuzz_ply)
 set(ROVERKIT_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
 
 foreach(target IN LISTS ROVERKIT_FUZZ_TARGETS)
@@ -17,5 +17,6 @@ endforeach()
 
 # fuzz_pcd compares PCL's reading of each header it lets through with ours.
 target_link_libraries(fuzz_pcd PRIVATE roverkit_pcl)
+target_link_libraries(fuzz_ply PRIVATE roverkit_pcl)
 
 add_custom_target(fuzz_all DEPENDS ${ROVERKIT_FUZZ_TARGETS})

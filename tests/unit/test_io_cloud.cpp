@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <limits>
 #include <random>
@@ -20,6 +21,7 @@
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/range_map.hpp"
 #include "roverkit/io/pcd_header.hpp"
+#include "roverkit/io/ply_header.hpp"
 #include "roverkit/io/range_map_io.hpp"
 #include "roverkit_test_config.hpp"
 #include "temp_dir.hpp"
@@ -583,6 +585,56 @@ TEST(PcdHeader, BinaryCompressedFileIsRead) {
   const InputError e = expect_error<InputError>([&] { read_range_map(cut.string()); });
   EXPECT_THAT(e.message(), HasSubstr("truncated"));
   EXPECT_EQ(e.file(), cut.string());
+}
+
+// ---------------------------------------------------------------------------------------------
+// PLY header check
+
+PlyHeader ply_header(const std::string& text) {
+  std::istringstream in(text);
+  return parse_ply_header(in, "t.ply");
+}
+
+TEST(PlyHeader, ParsesTheBunnyAndKeepsOtherElements) {
+  std::ifstream in(std::string(ROVERKIT_SHARED_DATA_DIR) + "/bunny/bun000.ply", std::ios::binary);
+  const PlyHeader h = parse_ply_header(in, "bun000.ply");
+  EXPECT_EQ(h.format, "ascii");
+  ASSERT_GE(h.elements.size(), 1u);
+  EXPECT_EQ(h.elements[0].name, "vertex");
+  EXPECT_EQ(h.elements[0].count, 40256u);
+  EXPECT_GT(h.header_bytes, 0u);
+}
+
+TEST(PlyHeader, RejectsWhatPclCannotReadSafely) {
+  const std::string xyz = "property float x\nproperty float y\nproperty float z\n";
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"ply\nformat ascii 1.0\nelement vertex 1\n" + xyz + "property list uchar int i\nend_header\n", "list property"},
+      {"ply\nformat ascii 1.0\nelement face 1\nproperty list uchar int i\nend_header\n", "no vertex"},
+      {"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nend_header\n", "no 'z'"},
+      {"ply\nformat ascii 1.0\nelement vertex 1\nproperty int x\nproperty float y\nproperty float z\nend_header\n", "float or double"},
+      {"ply\nformat ascii 2.0\nelement vertex 1\n" + xyz + "end_header\n", "format"},
+      {"ply\nformat ascii 1.0\nelement vertex 1\n" + xyz + "property half w\nend_header\n", "unknown PLY type"},
+      {"ply\nformat ascii 1.0\nelement vertex 99999999999\n" + xyz + "end_header\n", "out of range"},
+      {"ply\nformat ascii 1.0\nelement vertex 1\n" + xyz, "no end_header"},
+      {"ply\nformat ascii 1.0\nelement vertex 1\n" + xyz + "\nend_header\n", "empty PLY header line"},
+      {"ply\r\nformat ascii 1.0\r\n", "CR LF"},
+      {"ply\nformat ascii 1.0\nfrobnicate\n", "unknown PLY header keyword"},
+      {"ply\nformat ascii 1.0\nelement vertex 1\n" + xyz + "property float x\nend_header\n", "given twice"},
+  };
+  for (const auto& [text, why] : bad) {
+    const InputError e = expect_input_error([&] { ply_header(text); });
+    EXPECT_THAT(e.what(), HasSubstr(why)) << text;
+  }
+}
+
+TEST(PlyHeader, TruncatedBinaryIsRejectedBeforePcl) {
+  const std::string text =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 10\nproperty float x\n"
+      "property float y\nproperty float z\nend_header\n";
+  const PlyHeader h = ply_header(text);
+  EXPECT_NO_THROW(check_ply_size(h, h.header_bytes + 120, "t.ply"));
+  const InputError e = expect_input_error([&] { check_ply_size(h, h.header_bytes + 119, "t.ply"); });
+  EXPECT_THAT(e.what(), HasSubstr("truncated"));
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include "roverkit/core/log.hpp"
 #include "roverkit/io/atomic_file.hpp"
 #include "roverkit/io/pcd_header.hpp"
+#include "roverkit/io/ply_header.hpp"
 
 namespace roverkit::io {
 
@@ -166,6 +167,10 @@ RangeMap read_path(const fs::path& path, const std::string& name) {
   quiet_pcl();
   pcl::PCLPointCloud2 cloud;
   if (looks_like_ply(path)) {
+    // Our own header check first: PCL's PLYReader aborts the process on some malformed files.
+    std::ifstream in(path, std::ios::binary);
+    const PlyHeader header = parse_ply_header(in, name);
+    check_ply_size(header, fs::file_size(path), name);
     pcl::PLYReader reader;
     Eigen::Vector4f origin;
     Eigen::Quaternionf orientation;

@@ -8,7 +8,7 @@ set(ROVERKIT_FUZZ_TARGETS fuzz_yaml fuzz_csv fuzz_tum fuzz_pcd fuzz_pfm fuzz_ply
 set(ROVERKIT_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
 
 foreach(target IN LISTS ROVERKIT_FUZZ_TARGETS)
-  add_executable(${target} ${target}.cpp)
+  add_executable(${target} ${target}.cpp fuzz_entry.cpp)
   target_link_libraries(${target} PRIVATE roverkit_io_fuzz)
   target_compile_options(${target} PRIVATE ${ROVERKIT_FUZZ_FLAGS})
   target_link_options(${target} PRIVATE ${ROVERKIT_FUZZ_FLAGS})

@@ -187,15 +187,12 @@ void check_points(const io::PcdHeader& h, const std::uint8_t* data, const roverk
 
 }  // namespace
 
-extern "C" const char* __ubsan_default_options() { return "halt_on_error=1:print_stacktrace=1"; }
-
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  roverkit::set_log_level(roverkit::LogLevel::kQuiet);  // "dropped N non-finite points"
-  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-  return 0;
-}
-
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  static const bool pcl_quiet = [] {  // PCL is called directly here, before range_map_io does it
+    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+    return true;
+  }();
+  (void)pcl_quiet;
   static const TempFile file("input.pcd");
   const std::string bytes(reinterpret_cast<const char*>(data), size);
 

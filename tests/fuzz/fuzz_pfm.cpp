@@ -20,13 +20,6 @@ using roverkit::fuzz::guarded;
 
 }  // namespace
 
-extern "C" const char* __ubsan_default_options() { return "halt_on_error=1:print_stacktrace=1"; }
-
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  roverkit::set_log_level(roverkit::LogLevel::kQuiet);
-  return 0;
-}
-
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string bytes(reinterpret_cast<const char*>(data), size);
   guarded([&] {

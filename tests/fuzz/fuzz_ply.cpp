@@ -19,15 +19,12 @@ using roverkit::fuzz::TempFile;
 [[noreturn]] void bug(const std::string& what) { roverkit::fuzz::bug("fuzz_ply", what); }
 }  // namespace
 
-extern "C" const char* __ubsan_default_options() { return "halt_on_error=1:print_stacktrace=1"; }
-
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  roverkit::set_log_level(roverkit::LogLevel::kQuiet);
-  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-  return 0;
-}
-
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  static const bool pcl_quiet = [] {  // PCL is called directly here, before range_map_io does it
+    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+    return true;
+  }();
+  (void)pcl_quiet;
   static const TempFile file("input.ply");
   file.write(data, size);
   guarded([&] {

@@ -36,13 +36,6 @@ void check_reread(const std::string& format, const std::string& text, std::size_
 
 }  // namespace
 
-extern "C" const char* __ubsan_default_options() { return "halt_on_error=1:print_stacktrace=1"; }
-
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  roverkit::set_log_level(roverkit::LogLevel::kQuiet);
-  return 0;
-}
-
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   const std::string name = "<fuzz>";

@@ -54,13 +54,6 @@ void exercise(io::YamlMap& m, int depth) {
 
 }  // namespace
 
-extern "C" const char* __ubsan_default_options() { return "halt_on_error=1:print_stacktrace=1"; }
-
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  roverkit::set_log_level(roverkit::LogLevel::kQuiet);
-  return 0;
-}
-
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const TempFile file("input.yaml");
   const std::string text(reinterpret_cast<const char*>(data), size);

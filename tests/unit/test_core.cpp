@@ -541,10 +541,11 @@ TEST_F(LogTest, ProgressLineModePrintsOneLinePerItem) {
     bar.tick();
     EXPECT_EQ(bar.done(), 2u);
   }
-  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "unit: info: maps 1/3 000000\nunit: info: maps 2/3\n");
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "unit: maps 1/3 000000\nunit: maps 2/3\n");
 }
 
-TEST_F(LogTest, ProgressLineModeIsSilentBelowInfo) {
+TEST_F(LogTest, ProgressLineModePrintsAtTheDefaultLevel) {
+  // design.md: a line per item when stderr is not a terminal; only --quiet silences it.
   set_log_level(LogLevel::kWarning);
   ::testing::internal::CaptureStderr();
   {
@@ -554,7 +555,7 @@ TEST_F(LogTest, ProgressLineModeIsSilentBelowInfo) {
     EXPECT_EQ(bar.done(), 2u);
     bar.finish();
   }
-  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "unit: maps 1/2 a\nunit: maps 2/2 b\n");
 }
 
 TEST_F(LogTest, ProgressTerminalModeRedrawsAndEndsWithOneNewline) {

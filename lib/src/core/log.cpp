@@ -38,4 +38,10 @@ void log_line(LogLevel level, const std::string& message) {
   std::cerr << tool_name() << ": " << level_name(level) << ": " << message << '\n';
 }
 
+void log_progress_line(const std::string& message) {
+  if (g_level == LogLevel::kQuiet) return;
+  std::lock_guard<std::mutex> lock(log_mutex());
+  std::cerr << tool_name() << ": " << message << '\n';
+}
+
 }  // namespace roverkit

@@ -24,13 +24,13 @@ ProgressBar::~ProgressBar() { finish(); }
 
 void ProgressBar::tick(const std::string& item) {
   ++done_;
-  if (log_level() < LogLevel::kInfo && !terminal_) return;  // line mode follows the log level
-  if (log_level() == LogLevel::kQuiet) return;
+  if (log_level() == LogLevel::kQuiet) return;  // only --quiet silences progress (design.md)
   if (terminal_) {
     draw();
   } else {
-    log_line(LogLevel::kInfo, label_ + " " + std::to_string(done_) + "/" + std::to_string(total_) +
-                                  (item.empty() ? "" : " " + item));
+    // A line per item when stderr is not a terminal (batch logs), at the default level too.
+    log_progress_line(label_ + " " + std::to_string(done_) + "/" + std::to_string(total_) +
+                      (item.empty() ? "" : " " + item));
   }
 }
 

@@ -17,6 +17,8 @@ const std::string& log_tool_name();
 
 /// Writes one line "<tool>: <level>: <message>" to stderr when `level` is enabled.
 void log_line(LogLevel level, const std::string& message);
+/// Writes one progress line "<tool>: <message>" to stderr unless the level is kQuiet.
+void log_progress_line(const std::string& message);
 
 namespace detail {
 template <typename... Args>

@@ -25,6 +25,8 @@ set(ROVERKIT_EVALUATION_SOURCES
   src/evaluation/alignment.cpp
   src/evaluation/trajectory_metrics.cpp
   src/evaluation/trajectory_plot.cpp)
+# The simulated world (issue 3, in progress): every file of the module.
+file(GLOB ROVERKIT_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/sim/*.cpp)
 set(ROVERKIT_CLI_SOURCES
   src/cli/options.cpp
   src/cli/tool.cpp
@@ -56,4 +58,4 @@ if(ROVERKIT_FUZZ)
 endif()
 
 roverkit_add_library(roverkit STATIC ${ROVERKIT_CORE_SOURCES} ${ROVERKIT_IO_SOURCES}
-                     ${ROVERKIT_EVALUATION_SOURCES} ${ROVERKIT_CLI_SOURCES})
+                     ${ROVERKIT_EVALUATION_SOURCES} ${ROVERKIT_SIM_SOURCES} ${ROVERKIT_CLI_SOURCES})

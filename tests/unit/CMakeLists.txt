@@ -6,3 +6,9 @@ roverkit_add_unit_test(test_io_cloud test_io_cloud.cpp)            # PCD/PLY (ra
 roverkit_add_unit_test(test_io_formats test_io_formats.cpp)        # images, transform YAML, CSVs, dataset, atomic files
 roverkit_add_unit_test(test_evaluation test_evaluation.cpp)
 roverkit_add_unit_test(test_cli test_cli.cpp)
+
+# The simulated world: one binary from every test_sim_*.cpp.
+file(GLOB ROVERKIT_SIM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_sim_*.cpp)
+if(ROVERKIT_SIM_TESTS)
+  roverkit_add_unit_test(test_sim ${ROVERKIT_SIM_TESTS})
+endif()

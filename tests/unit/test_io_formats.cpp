@@ -761,10 +761,21 @@ TEST(Dataset, RefusesANonEmptyDirectoryWithoutForce) {
   EXPECT_FALSE(fs::exists(root / "dataset.yaml"));
 }
 
+TEST(Dataset, ForceNeverEmptiesADirectoryThatIsNotADataset) {
+  const TempDir dir;
+  const fs::path root = dir / "home";
+  fs::create_directories(root);
+  { std::ofstream(root / "thesis.tex") << "years of work"; }
+  const InputError e = expect_input_error([&] { Dataset::create(root, sample_info(), true); });
+  EXPECT_THAT(e.message(), HasSubstr("not a dataset"));
+  EXPECT_EQ(read_file(root / "thesis.tex"), "years of work");
+}
+
 TEST(Dataset, ForceReplacesTheContents) {
   const TempDir dir;
   const fs::path root = dir / "ds";
   fs::create_directories(root / "maps");
+  { std::ofstream(root / "dataset.yaml") << "source: simulation\n"; }
   { std::ofstream(root / "notes.txt") << "old"; }
   { std::ofstream(root / "maps" / "000001.pcd") << "old"; }
   const Dataset d = Dataset::create(root, sample_info(), true);

@@ -100,6 +100,11 @@ Dataset Dataset::create(const fs::path& dir, const DatasetInfo& info, bool force
         throw InputError("dataset directory exists and is not empty (use --force to replace it)",
                          dir.string());
       }
+      // --force replaces a dataset, never an arbitrary directory (a mistyped --out $HOME).
+      if (!fs::exists(dir / "dataset.yaml", ec)) {
+        throw InputError("not a dataset (no dataset.yaml): refusing to delete its contents",
+                         dir.string());
+      }
       for (const auto& entry : fs::directory_iterator(dir)) fs::remove_all(entry.path());
     }
   }

@@ -28,7 +28,8 @@ class Dataset {
   /// Opens an existing dataset; reads and checks dataset.yaml (unknown keys are errors).
   static Dataset open(const std::filesystem::path& dir);
   /// Creates a new dataset directory and writes dataset.yaml. An existing non-empty directory is
-  /// an InputError unless `force` (then its contents are removed first).
+  /// an InputError unless `force` and it is a dataset (has dataset.yaml): then its contents are
+  /// removed first. A non-empty directory that is not a dataset is never emptied.
   static Dataset create(const std::filesystem::path& dir, const DatasetInfo& info, bool force);
 
   const std::filesystem::path& dir() const { return dir_; }

@@ -592,6 +592,14 @@ TEST(RegistrationCsv, RoundTripWithAndWithoutCovariance) {
   }
 }
 
+TEST(Pfm, HeaderEndingTheInputIsTruncatedNotAHugeAllocation) {
+  // Found by fuzz_pfm: the scale token ends the input, which left the stream failed and skipped
+  // the size check; 88888 x 68888 pixels were then allocated (24 GB).
+  std::istringstream in(std::string("Pf\n88888 68888 4", 17));
+  const InputError e = expect_input_error([&] { read_pfm(in, "huge.pfm"); });
+  EXPECT_THAT(e.what(), HasSubstr("truncated"));
+}
+
 TEST(RegistrationCsv, UnknownRmseIsAnEmptyCellAndReadsBackAsNaN) {
   auto rows = sample_registration();
   rows[0].rmse_m = std::numeric_limits<double>::quiet_NaN();  // a failed registration

@@ -137,15 +137,16 @@ cv::Mat read_pfm(std::istream& in, const std::string& file) {
   const bool file_little = scale < 0;
   const std::size_t row_bytes = static_cast<std::size_t>(w) * static_cast<std::size_t>(channels) * 4;
   // Check the data is there before allocating: a corrupt header must not allocate gigabytes.
+  // A header that ends the input leaves the stream failed (tellg() -1): no data, so truncated.
+  if (!in.good()) throw InputError("truncated PFM data (nothing after the header)", file);
   const std::streampos here = in.tellg();
-  if (here != std::streampos(-1)) {
-    in.seekg(0, std::ios::end);
-    const std::streampos stop = in.tellg();
-    in.seekg(here);
-    const std::uint64_t need = static_cast<std::uint64_t>(row_bytes) * static_cast<std::uint64_t>(h);
-    if (stop != std::streampos(-1) && static_cast<std::uint64_t>(stop - here) < need) {
-      throw InputError("truncated PFM data", file);
-    }
+  if (here == std::streampos(-1)) throw InputError("cannot read PFM data (stream not seekable)", file);
+  in.seekg(0, std::ios::end);
+  const std::streampos stop = in.tellg();
+  in.seekg(here);
+  const std::uint64_t need = static_cast<std::uint64_t>(row_bytes) * static_cast<std::uint64_t>(h);
+  if (stop == std::streampos(-1) || static_cast<std::uint64_t>(stop - here) < need) {
+    throw InputError("truncated PFM data", file);
   }
   cv::Mat img(static_cast<int>(h), static_cast<int>(w), channels == 1 ? CV_32FC1 : CV_32FC3);
   for (long r = h - 1; r >= 0; --r) {  // rows are stored bottom-up

@@ -14,7 +14,7 @@
 
 namespace roverkit::testing {
 
-/// Runs `f`, expects an error of type E, and returns it (a placeholder after a test failure).
+/// Runs `f`, expects an error of type E, and returns it (a stand-in error after a test failure).
 template <typename E, typename F>
 E expect_error(F&& f) {
   try {

@@ -17,6 +17,5 @@ endforeach()
 
 # fuzz_pcd compares PCL's reading of each header it lets through with ours.
 target_link_libraries(fuzz_pcd PRIVATE roverkit_pcl)
-target_link_libraries(fuzz_ply PRIVATE roverkit_pcl)
 
 add_custom_target(fuzz_all DEPENDS ${ROVERKIT_FUZZ_TARGETS})

@@ -6,8 +6,6 @@
 #include <cstdint>
 #include <string>
 
-#include <pcl/console/print.h>
-
 #include "fuzz_common.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/log.hpp"
@@ -20,11 +18,6 @@ using roverkit::fuzz::TempFile;
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const bool pcl_quiet = [] {  // PCL is called directly here, before range_map_io does it
-    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-    return true;
-  }();
-  (void)pcl_quiet;
   static const TempFile file("input.ply");
   file.write(data, size);
   guarded([&] {

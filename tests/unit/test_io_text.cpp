@@ -520,7 +520,7 @@ TEST(Yaml, GetNodeMarksKeyRead) {
   EXPECT_NO_THROW(m.finish());
 }
 
-TEST(Yaml, YamlToDoubleAndLines) {
+TEST(Yaml, NumbersFromScalarsAndNodeLines) {
   const YAML::Node n = load_yaml_string("a: 1\nb:\n  c: 2.5\n", "n.yaml");
   EXPECT_EQ(yaml_line(n["a"]), 1);
   EXPECT_EQ(yaml_line(n["b"]["c"]), 3);

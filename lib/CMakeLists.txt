@@ -25,8 +25,10 @@ set(ROVERKIT_EVALUATION_SOURCES
   src/evaluation/alignment.cpp
   src/evaluation/trajectory_metrics.cpp
   src/evaluation/trajectory_plot.cpp)
-# The simulated world (issue 3, in progress): every file of the module.
+# Modules still growing (issue 3 on): every file of the module.
+file(GLOB ROVERKIT_CAMERA_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/camera/*.cpp)
 file(GLOB ROVERKIT_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/sim/*.cpp)
+file(GLOB ROVERKIT_DEVICES_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/devices/*.cpp)
 set(ROVERKIT_CLI_SOURCES
   src/cli/options.cpp
   src/cli/tool.cpp
@@ -58,4 +60,5 @@ if(ROVERKIT_FUZZ)
 endif()
 
 roverkit_add_library(roverkit STATIC ${ROVERKIT_CORE_SOURCES} ${ROVERKIT_IO_SOURCES}
-                     ${ROVERKIT_EVALUATION_SOURCES} ${ROVERKIT_SIM_SOURCES} ${ROVERKIT_CLI_SOURCES})
+                     ${ROVERKIT_EVALUATION_SOURCES} ${ROVERKIT_CAMERA_SOURCES} ${ROVERKIT_SIM_SOURCES}
+                     ${ROVERKIT_DEVICES_SOURCES} ${ROVERKIT_CLI_SOURCES})

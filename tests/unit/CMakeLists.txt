@@ -12,3 +12,13 @@ file(GLOB ROVERKIT_SIM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_
 if(ROVERKIT_SIM_TESTS)
   roverkit_add_unit_test(test_sim ${ROVERKIT_SIM_TESTS})
 endif()
+
+# Camera models and rigs; devices and their sim backends: likewise, one binary each.
+file(GLOB ROVERKIT_CAMERA_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_camera_*.cpp)
+if(ROVERKIT_CAMERA_TESTS)
+  roverkit_add_unit_test(test_camera ${ROVERKIT_CAMERA_TESTS})
+endif()
+file(GLOB ROVERKIT_DEVICES_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_devices_*.cpp)
+if(ROVERKIT_DEVICES_TESTS)
+  roverkit_add_unit_test(test_devices ${ROVERKIT_DEVICES_TESTS})
+endif()

@@ -137,6 +137,9 @@ Terrain::Terrain(const WorldConfig& config)
   std::mt19937_64 rng(splitmix64(stream_seed(config_.seed, kTexture)));
   const int n_oct = 1 + static_cast<int>(std::floor(std::log2(tx.coarse_scale_m / tx.finest_scale_m) + 1e-9));
   texture_octaves_ = make_octaves(rng, n_oct, tx.coarse_scale_m, tx.persistence);
+  for (const detail::NoiseOctave& o : texture_octaves_) {
+    texture_wavelengths_m_.push_back(1.0 / std::hypot(o.c, o.s));
+  }
   // Unit variance: the octave sum's standard deviation over 4096 random points.
   texture_scale_ = 1.0;
   double sum = 0.0, sum2 = 0.0;
@@ -325,13 +328,26 @@ Eigen::Vector3d Terrain::normal(double x_m, double y_m) const {
   return Eigen::Vector3d(-dhdx, -dhdy, 1.0).normalized();
 }
 
-double Terrain::texture_noise(double x_m, double y_m) const {
-  return detail::fractal(texture_noise_, texture_octaves_, x_m, y_m) * texture_scale_;
+double Terrain::texture_noise(double x_m, double y_m, double footprint_m) const {
+  if (!(footprint_m > 0.0)) {
+    return detail::fractal(texture_noise_, texture_octaves_, x_m, y_m) * texture_scale_;
+  }
+  double sum = 0.0;
+  for (std::size_t k = 0; k < texture_octaves_.size(); ++k) {
+    const double ratio = texture_wavelengths_m_[k] / footprint_m;
+    if (ratio <= 1.5) break;  // octaves go coarse to fine: the rest are finer still
+    const double w = ratio >= 3.0 ? 1.0 : (ratio - 1.5) / 1.5;
+    const detail::NoiseOctave& o = texture_octaves_[k];
+    sum += w * o.amplitude * texture_noise_(o.c * x_m - o.s * y_m + o.ox, o.s * x_m + o.c * y_m + o.oy);
+  }
+  return sum * texture_scale_;
 }
 
-double Terrain::albedo(double x_m, double y_m) const {
+double Terrain::albedo(double x_m, double y_m) const { return albedo(x_m, y_m, 0.0); }
+
+double Terrain::albedo(double x_m, double y_m, double footprint_m) const {
   const TextureConfig& tx = config_.texture;
-  double a = tx.base_albedo + tx.contrast * texture_noise(x_m, y_m);
+  double a = tx.base_albedo + tx.contrast * texture_noise(x_m, y_m, footprint_m);
   const double bx = std::floor((x_m + half_m_) / bin_m_), by = std::floor((y_m + half_m_) / bin_m_);
   if (bx >= 0.0 && by >= 0.0 && bx < bins_per_side_ && by < bins_per_side_) {
     double on_rock = 0.0;  // 1 well inside a rock, fading to 0 at its rim

@@ -63,6 +63,40 @@ void read_sun(io::YamlMap m, SunConfig& c) {
   m.finish();
 }
 
+void read_objects(const YAML::Node& list, const std::string& name, WorldConfig& c) {
+  if (!list.IsSequence()) throw InputError("'objects' must be a list", name, io::yaml_line(list));
+  for (const YAML::Node& item : list) {
+    io::YamlMap m(item, name, "objects[]");
+    ObjectPlacement o;
+    o.line = io::yaml_line(item);
+    o.model = m.get_string("model");
+    if (o.model != "science_rover" && o.model != "lander") {
+      throw InputError("'objects[].model' must be science_rover or lander, not '" + o.model + "'",
+                       name, o.line);
+    }
+    o.x_m = m.get_double("x_m");
+    o.y_m = m.get_double("y_m");
+    o.yaw_deg = m.get_double("yaw_deg", o.yaw_deg);
+    o.sink_m = m.get_double("sink_m", o.sink_m);
+    m.finish();
+    c.objects.push_back(o);
+  }
+}
+
+void read_starts(io::YamlMap starts, WorldConfig& c) {
+  for (const std::string& key : starts.keys()) {
+    io::YamlMap m = starts.get_map(key);
+    StartPose s;
+    s.name = key;
+    s.x_m = m.get_double("x_m");
+    s.y_m = m.get_double("y_m");
+    s.yaw_deg = m.get_double("yaw_deg", 0.0);
+    m.finish();
+    c.starts.push_back(s);
+  }
+  starts.finish();
+}
+
 WorldConfig from_node(const YAML::Node& node, const std::string& name) {
   WorldConfig c;
   io::YamlMap m(node, name);
@@ -80,6 +114,8 @@ WorldConfig from_node(const YAML::Node& node, const std::string& name) {
   if (m.has("soil")) read_soil(m.get_map("soil"), c.soil);
   if (m.has("texture")) read_texture(m.get_map("texture"), c.texture);
   if (m.has("sun")) read_sun(m.get_map("sun"), c.sun);
+  if (m.has("objects")) read_objects(m.get_node("objects"), name, c);
+  if (m.has("starts")) read_starts(m.get_map("starts"), c);
   m.finish();
   try {
     c.check();
@@ -138,8 +174,30 @@ void WorldConfig::check() const {
   require(x.persistence > 0.0 && x.persistence <= 1.0, "texture.persistence", "must be in (0, 1]");
 
   require(std::isfinite(sun.azimuth_deg), "sun.azimuth_deg", "must be finite");
+  const double half = 0.5 * t.size_m;
+  for (const ObjectPlacement& o : objects) {
+    require(std::abs(o.x_m) < half && std::abs(o.y_m) < half, "objects[].x_m/y_m",
+            "must lie inside the map");
+    require(std::isfinite(o.yaw_deg), "objects[].yaw_deg", "must be finite");
+    require(o.sink_m >= 0.0 && o.sink_m <= 0.1, "objects[].sink_m", "must be in [0, 0.1] m");
+  }
+  for (const StartPose& p : starts) {
+    require(std::abs(p.x_m) < half - 1.0 && std::abs(p.y_m) < half - 1.0, "starts.x_m/y_m",
+            "must lie inside the map, 1 m from its edge");
+    require(std::isfinite(p.yaw_deg), "starts.yaw_deg", "must be finite");
+  }
   require(sun.elevation_deg > 0.0 && sun.elevation_deg <= 90.0, "sun.elevation_deg",
           "must be in (0, 90] deg");
+}
+
+StartPose WorldConfig::start(const std::string& name) const {
+  for (const StartPose& p : starts) {
+    if (p.name == name) return p;
+  }
+  if (name == "origin") return StartPose{"origin", 0.0, 0.0, 0.0};
+  std::string known = "origin";
+  for (const StartPose& p : starts) known += ", " + p.name;
+  throw InputError("no start pose '" + name + "' in the world (known: " + known + ")");
 }
 
 WorldConfig read_world_config(const std::string& path) {

@@ -65,6 +65,11 @@ class Terrain : public GroundModel {
   /// Albedo in [0, 1]: multi-scale procedural texture (detail below the grid spacing, down to
   /// texture.finest_scale_m), offset by rocks.albedo_delta on rocks.
   double albedo(double x_m, double y_m) const;
+  /// The same texture band-limited to a pixel footprint (m): octaves whose wavelength is under
+  /// 1.5 footprints are left out, those between 1.5 and 3 fade in, as a lens and a pixel's area
+  /// would average them; footprint 0 is albedo(x, y). Keeps far ground from aliasing into noise
+  /// that differs between the two cameras.
+  double albedo(double x_m, double y_m, double footprint_m) const;
   /// Slip factor: 0 on firm ground, the patch's slip inside a patch, a smooth rim of width edge_m
   /// (the largest over overlapping patches).
   double soil_slip(double x_m, double y_m) const override;
@@ -101,7 +106,7 @@ class Terrain : public GroundModel {
   void place_rocks();
   void place_patches();
   void build_mip();
-  double texture_noise(double x_m, double y_m) const;
+  double texture_noise(double x_m, double y_m, double footprint_m = 0.0) const;
   bool hit_cell(int ci, int cj, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t0,
                 double t1, double& t_m) const;
 
@@ -124,6 +129,7 @@ class Terrain : public GroundModel {
   std::vector<std::vector<std::uint32_t>> rock_bins_;
   GradientNoise texture_noise_;
   std::vector<detail::NoiseOctave> texture_octaves_;
+  std::vector<double> texture_wavelengths_m_;  // per octave, coarse to fine
   double texture_scale_ = 1.0;  // makes the octave sum unit-variance
   std::optional<Eigen::Vector3d> sun_dir_;
 };

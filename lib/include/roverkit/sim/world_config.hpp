@@ -12,9 +12,12 @@
 ///   soil:    {patches, radius_min_m, radius_max_m, slip, edge_m}
 ///   texture: {base_albedo, contrast, coarse_scale_m, finest_scale_m, persistence}
 ///   sun:     {enabled, azimuth_deg, elevation_deg}
+///   objects: [{model: science_rover|lander, x_m, y_m, yaw_deg, sink_m}, ...]
+///   starts:  {<name>: {x_m, y_m, yaw_deg}, ...}     (the start "origin" = 0, 0, 0 always exists)
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace roverkit::sim {
 
@@ -67,6 +70,27 @@ struct SunConfig {
   double elevation_deg = 45.0;      ///< above the horizon, degrees (0, 90]
 };
 
+/// One object standing on the ground (sim/target_models.hpp): its body frame (REP 103, origin on
+/// the ground under its centre) is placed at (x, y) of the map, turned by yaw, its origin at the
+/// ground height there minus sink_m (so wheels and petals settle into the relief).
+struct ObjectPlacement {
+  std::string model;                ///< "science_rover" or "lander"
+  double x_m = 0.0;                 ///< map x of the object's origin (m)
+  double y_m = 0.0;                 ///< map y (m)
+  double yaw_deg = 0.0;             ///< heading of the object's x axis, CCW from map +x (deg)
+  double sink_m = 0.01;             ///< how far the object sits into the ground (m, >= 0)
+  int line = 0;                     ///< line in the world file (messages)
+};
+
+/// A named rover start pose in the map (drive-rover --start NAME). The world frame of a dataset
+/// is fixed at the start pose (design.md), so ground truth is expressed relative to it.
+struct StartPose {
+  std::string name;
+  double x_m = 0.0;                 ///< map x of the rover's body origin (m)
+  double y_m = 0.0;                 ///< map y (m)
+  double yaw_deg = 0.0;             ///< heading, CCW from map +x (deg)
+};
+
 struct WorldConfig {
   std::uint64_t seed = 1;           ///< every random choice of the world derives from this
   TerrainNoiseConfig terrain;
@@ -74,6 +98,12 @@ struct WorldConfig {
   SoilConfig soil;
   TextureConfig texture;
   SunConfig sun;
+  std::vector<ObjectPlacement> objects;  ///< nothing by default
+  std::vector<StartPose> starts;         ///< named starts besides "origin"
+
+  /// The start called `name` ("origin" is 0, 0, 0 unless the file redefines it); InputError
+  /// listing the known names when there is none.
+  StartPose start(const std::string& name) const;
 
   /// Throws InputError naming the key ("rocks.max_diameter_m ...") for a bad or non-finite value.
   void check() const;

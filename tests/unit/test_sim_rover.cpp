@@ -344,7 +344,7 @@ TEST(RoverMotion, FollowsATiltedPlane) {
   for (int wheels : {4, 6}) {
     for (double yaw : {0.0, 0.6, -2.0}) {
       RoverMotion rover(ideal_config(wheels), plane, 1, PlanarPose{1.0, 2.0, yaw});
-      const Eigen::Isometry3d T = rover.T_world_rover();
+      const Eigen::Isometry3d T = rover.T_map_rover();
       // Origin on the plane, body z along its normal, body x and y in it.
       EXPECT_NEAR(T.translation().z(), z0 + gx * 1.0 + gy * 2.0, 1e-12);
       const Eigen::Vector3d n = Eigen::Vector3d(-gx, -gy, 1.0).normalized();
@@ -379,7 +379,7 @@ class BumpGround : public GroundModel {
 TEST(RoverMotion, RestsOnTheContactsOfUnevenGround) {
   const BumpGround bump;
   RoverMotion rover(ideal_config(), bump, 1);
-  const Eigen::Isometry3d T = rover.T_world_rover();
+  const Eigen::Isometry3d T = rover.T_map_rover();
   for (double x : {0.2, -0.2}) {
     for (double y : {0.19, -0.19}) {
       const Eigen::Vector3d contact = T * Eigen::Vector3d(x, y, 0.0);

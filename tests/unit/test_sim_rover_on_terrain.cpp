@@ -32,7 +32,7 @@ TEST(RoverOnTerrain, FollowsThePitGroundAndSlipsWhileTheEncodersSeeTheCommand) {
     // 103) stays within a few cm of the terrain there, rocks and relief included.
     const PlanarPose p = rover.planar_pose();
     EXPECT_NEAR(rover.z_m(), terrain.height(p.x_m, p.y_m), 0.05) << "step " << step;
-    EXPECT_TRUE(rover.T_world_rover().matrix().allFinite());
+    EXPECT_TRUE(rover.T_map_rover().matrix().allFinite());
   }
   // Encoders: the commanded wheel rotation, quantised (within one count per side).
   const double count_rad = 2.0 * M_PI / srr.sim->encoder_counts_per_rev;

@@ -63,6 +63,21 @@ SimRoverParams read_sim(io::YamlMap m) {
   }
   p.seed_offset = static_cast<std::uint64_t>(offset);
   p.substep_wheel_rad = m.get_double("substep_wheel_rad", p.substep_wheel_rad);
+  if (m.has("cameras")) {
+    io::YamlMap c = m.get_map("cameras");
+    RenderOptions& r = p.cameras;
+    r.max_range_m = c.get_double("max_range_m", r.max_range_m);
+    r.ambient = c.get_double("ambient", r.ambient);
+    r.sun_strength = c.get_double("sun_strength", r.sun_strength);
+    r.shadows = c.get_bool("shadows", r.shadows);
+    r.exposure = c.get_double("exposure", r.exposure);
+    r.sky_level = c.get_double("sky_level", r.sky_level);
+    r.noise_std_dn = c.get_double("noise_std_dn", r.noise_std_dn);
+    r.left_gain = c.get_double("left_gain", r.left_gain);
+    r.right_gain = c.get_double("right_gain", r.right_gain);
+    r.right_offset_dn = c.get_double("right_offset_dn", r.right_offset_dn);
+    c.finish();
+  }
   m.finish();
   return p;
 }
@@ -164,6 +179,11 @@ void RoverConfig::check() const {
   fraction("sim.dig_in_std", s.dig_in_std, 0.2);
   if (s.encoder_counts_per_rev <= 0) fail("sim.encoder_counts_per_rev", "must be > 0");
   positive("sim.substep_wheel_rad", s.substep_wheel_rad);
+  try {
+    s.cameras.check();
+  } catch (const InputError& e) {
+    throw InputError(e.message(), source_file);
+  }
 }
 
 std::string RoverConfig::resolve(const std::string& rel) const {

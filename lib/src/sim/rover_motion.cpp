@@ -112,7 +112,7 @@ void RoverMotion::follow_ground() {
   roll_rad_ = std::asin(abc(2) / std::sqrt(1.0 + abc(1) * abc(1) + abc(2) * abc(2)));
 }
 
-Eigen::Isometry3d RoverMotion::T_world_rover() const {
+Eigen::Isometry3d RoverMotion::T_map_rover() const {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = (Eigen::AngleAxisd(pose_.phi_rad, Eigen::Vector3d::UnitZ()) *
                 Eigen::AngleAxisd(pitch_rad_, Eigen::Vector3d::UnitY()) *

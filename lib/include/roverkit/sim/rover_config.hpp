@@ -9,6 +9,8 @@
 #include <optional>
 #include <string>
 
+#include "roverkit/sim/render_options.hpp"
+
 namespace roverkit::sim {
 
 /// One device of `devices:` (hardware.md §1). Only `backend` is parsed here; the whole sub-map is
@@ -57,6 +59,7 @@ struct SimRoverParams {
   int encoder_counts_per_rev = 4096;  ///< encoder quantisation, counts per wheel revolution
   std::uint64_t seed_offset = 0;      ///< added to the run's seed for this rover's noise stream
   double substep_wheel_rad = 0.05;    ///< integration sub-step: largest wheel rotation, rad
+  RenderOptions cameras;              ///< `sim.cameras`: how the simulated cameras render
 };
 
 struct RoverConfig {

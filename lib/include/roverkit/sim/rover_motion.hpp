@@ -31,7 +31,7 @@ struct EncoderCounts {
   std::int64_t right = 0;
 };
 
-/// Planar pose in the world: position of the body origin (m) and heading CCW from +x (rad).
+/// Planar pose in the map (the ground's frame): position of the body origin (m) and heading CCW from +x (rad).
 struct PlanarPose {
   double x_m = 0.0;
   double y_m = 0.0;
@@ -59,9 +59,10 @@ class RoverMotion {
   void apply(const WheelCommand& cmd);
 
   PlanarPose planar_pose() const { return pose_; }
-  /// Full true pose: yaw phi, then pitch and roll from the wheel contacts (REP 103 ZYX), origin on
+  /// Full true pose in the map (the ground's frame; a dataset's world frame is its start pose,
+  /// devices::SimSession): yaw phi, then pitch and roll from the wheel contacts (REP 103 ZYX), origin on
   /// the fitted ground plane under the body centre.
-  Eigen::Isometry3d T_world_rover() const;
+  Eigen::Isometry3d T_map_rover() const;
   double z_m() const { return z_m_; }
   double roll_rad() const { return roll_rad_; }
   double pitch_rad() const { return pitch_rad_; }

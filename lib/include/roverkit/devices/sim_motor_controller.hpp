@@ -1,0 +1,37 @@
+#pragma once
+/// @file The `sim` drive backend: moves run on the simulated clock with the trapezoidal profile of
+/// a distance-bounded move; encoders read the commanded wheel rotation (quantised), while the body
+/// moves by the slip model of sim::RoverMotion when the move completes.
+
+#include "roverkit/devices/motor_controller.hpp"
+#include "roverkit/devices/sim_session.hpp"
+
+namespace roverkit::devices {
+
+class SimMotorController : public MotorController {
+ public:
+  explicit SimMotorController(SimSession& session) : session_(session) {}
+
+  void open() override { opened_ = true; }
+  DeviceHealth health() override;
+  void arm() override { armed_ = true; }
+  void stop() noexcept override;
+  std::string backend() const override { return "sim"; }
+
+  WheelRad read() override;
+  void start_move(const WheelMove& move) override;
+  MoveState poll() override;
+
+ private:
+  SimSession& session_;
+  bool opened_ = false;
+  bool armed_ = false;
+  bool moving_ = false;
+  WheelMove move_;
+  WheelRad start_rad_;        // true wheel rotation at the start of the move
+  std::int64_t start_ns_ = 0;
+  std::int64_t end_ns_ = 0;
+  double duration_s_ = 0.0;
+};
+
+}  // namespace roverkit::devices

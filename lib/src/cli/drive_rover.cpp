@@ -1,0 +1,616 @@
+#include "roverkit/cli/drive_rover.hpp"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <csignal>
+#include <iostream>
+#include <optional>
+#include <sstream>
+
+#include "roverkit/camera/stereo_rig.hpp"
+#include "roverkit/cli/dataset_recorder.hpp"
+#include "roverkit/cli/options.hpp"
+#include "roverkit/cli/tool.hpp"
+#include "roverkit/core/error.hpp"
+#include "roverkit/core/log.hpp"
+#include "roverkit/core/progress.hpp"
+#include "roverkit/core/version.hpp"
+#include "roverkit/devices/backends.hpp"
+#include "roverkit/devices/sim_session.hpp"
+#include "roverkit/io/atomic_file.hpp"
+#include "roverkit/io/dataset.hpp"
+#include "roverkit/io/dataset_check.hpp"
+#include "roverkit/io/event_log.hpp"
+#include "roverkit/io/plan.hpp"
+#include "roverkit/io/sha256.hpp"
+#include "roverkit/io/text_format.hpp"
+#include "roverkit/sim/rover_config.hpp"
+#include "roverkit/sim/rover_motion.hpp"
+#include "roverkit/sim/world.hpp"
+
+namespace roverkit::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kTool = "drive-rover";
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kPollPeriodS = 0.05;   // hardware.md §2.1: encoders polled at 20 Hz
+constexpr double kGrabTimeoutS = 5.0;
+
+// The signal handlers only set this flag (hardware.md §5); the poll loops act on it.
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+class SignalScope {
+ public:
+  SignalScope() {
+    g_stop_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    for (int i = 0; i < 3; ++i) sigaction(kSignals[i], &sa, &old_[i]);
+    struct sigaction ign {};
+    ign.sa_handler = SIG_IGN;
+    sigemptyset(&ign.sa_mask);
+    sigaction(SIGPIPE, &ign, &old_pipe_);
+  }
+  ~SignalScope() {
+    for (int i = 0; i < 3; ++i) sigaction(kSignals[i], &old_[i], nullptr);
+    sigaction(SIGPIPE, &old_pipe_, nullptr);
+  }
+  SignalScope(const SignalScope&) = delete;
+  SignalScope& operator=(const SignalScope&) = delete;
+
+ private:
+  static constexpr int kSignals[3] = {SIGINT, SIGTERM, SIGHUP};
+  struct sigaction old_[3] {};
+  struct sigaction old_pipe_ {};
+};
+
+/// Made before start_move; stops the drive on every path out unless dismissed after a verified
+/// done (hardware.md §5).
+class MotionGuard {
+ public:
+  explicit MotionGuard(devices::MotorController& drive) : drive_(drive) {}
+  ~MotionGuard() {
+    if (!dismissed_) drive_.stop();
+  }
+  MotionGuard(const MotionGuard&) = delete;
+  MotionGuard& operator=(const MotionGuard&) = delete;
+  void dismiss() { dismissed_ = true; }
+
+ private:
+  devices::MotorController& drive_;
+  bool dismissed_ = false;
+};
+
+/// An exclusive flock on DIR/.lock for the whole run (a second drive-rover on the same dataset is
+/// refused).
+class DatasetLock {
+ public:
+  explicit DatasetLock(const fs::path& dir) {
+    const fs::path p = dir / ".lock";
+    fd_ = ::open(p.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw OutputError("cannot create the lock file", p.string());
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      fd_ = -1;
+      throw InputError("the dataset is in use by another drive-rover (locked)", p.string());
+    }
+  }
+  ~DatasetLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  DatasetLock(const DatasetLock&) = delete;
+  DatasetLock& operator=(const DatasetLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+std::string fmt(double v) { return io::format_double(v); }
+
+/// The wheel move of a plan step, from the nominal rover geometry (hardware.md §1): a drive of
+/// d turns each wheel by d/r, a turn of phi by -+phi (chi B / 2) / r; the rim speed and
+/// acceleration become wheel rates.
+devices::WheelMove wheel_move(const io::PlanStep& s, const sim::RoverConfig& rover) {
+  const sim::WheelCommand c = s.kind == io::PlanStep::Kind::kDrive
+                                  ? sim::drive_command(s.drive_m, rover)
+                                  : sim::turn_command(s.turn_rad, rover);
+  devices::WheelMove m;
+  m.delta = {c.left_rad, c.right_rad};
+  m.rate_rad_s = s.speed_mps / rover.wheel_radius;
+  m.accel_rad_s2 = s.accel_mps2 / rover.wheel_radius;
+  return m;
+}
+
+/// The whole plan against `safety:` before anything moves (hardware.md §5); exit 2 naming the line.
+void check_plan_safety(const io::Plan& plan, const sim::RoverConfig& rover) {
+  const sim::SafetyLimits& lim = rover.safety;
+  double travel = 0.0;
+  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+    const io::PlanStep& s = plan.steps[i];
+    const std::string where = "step " + std::to_string(i + 1) + ": ";
+    if (s.kind == io::PlanStep::Kind::kApproach) {
+      throw InputError(where + "'approach' steps need goal localization, which this build of "
+                               "drive-rover does not run yet",
+                       plan.source_file, s.line);
+    }
+    if (s.kind == io::PlanStep::Kind::kDrive && std::abs(s.drive_m) > lim.max_step_m) {
+      throw InputError(where + "drive of " + fmt(s.drive_m) + " m exceeds safety.max_step_m " +
+                           fmt(lim.max_step_m) + " of " + rover.source_file,
+                       plan.source_file, s.line);
+    }
+    if (s.kind == io::PlanStep::Kind::kTurn && std::abs(s.turn_rad) * 180.0 / kPi > lim.max_turn_deg + 1e-9) {
+      throw InputError(where + "turn of " + fmt(s.turn_rad * 180.0 / kPi) +
+                           " deg exceeds safety.max_turn_deg " + fmt(lim.max_turn_deg) + " of " +
+                           rover.source_file,
+                       plan.source_file, s.line);
+    }
+    if (s.speed_mps > lim.max_speed_mps) {
+      throw InputError(where + "speed " + fmt(s.speed_mps) + " m/s exceeds safety.max_speed_mps " +
+                           fmt(lim.max_speed_mps) + " of " + rover.source_file,
+                       plan.source_file, s.line);
+    }
+    travel += std::abs(s.drive_m) +
+              std::abs(s.turn_rad) * 0.5 * rover.effective_track_factor * rover.track_width;
+  }
+  if (travel > lim.max_travel_m) {
+    throw InputError("the plan's wheel travel " + fmt(travel) + " m exceeds safety.max_travel_m " +
+                         fmt(lim.max_travel_m) + " of " + rover.source_file,
+                     plan.source_file);
+  }
+}
+
+/// --start: a name from the world, or "x,y,yaw_deg" in the map.
+sim::StartPose parse_start(const std::string& text, const sim::World& world) {
+  if (text.find(',') == std::string::npos) return world.start(text);
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      v.push_back(io::parse_double(item, "--start", "", 0));
+    } catch (const InputError& e) {
+      throw UsageError(e.message());
+    }
+  }
+  if (v.size() != 3) throw UsageError("--start takes a name or x,y,yaw_deg");
+  return sim::StartPose{"custom", v[0], v[1], v[2]};
+}
+
+std::string kind_name(const io::PlanStep& s) {
+  return s.kind == io::PlanStep::Kind::kDrive ? "drive" : s.kind == io::PlanStep::Kind::kTurn ? "turn" : "approach";
+}
+
+/// One drive-rover run: the devices, the clock, the plan and (when recording) the dataset.
+class PlanRun {
+ public:
+  PlanRun(const sim::RoverConfig& rover, const io::Plan& plan, devices::RoverDeviceSet& devices,
+          devices::Clock& clock, devices::SimSession* session)
+      : rover_(rover), plan_(plan), dev_(devices), clock_(clock), session_(session) {}
+
+  io::EventTime now() const {
+    const std::int64_t t = clock_.now_mono_ns();
+    return {t, clock_.wall_utc(t)};
+  }
+
+  void set_recorder(DatasetRecorder* recorder) { recorder_ = recorder; }
+
+  /// Runs dataset step `step` (0: the start, no move; k: plan step k) and commits it when a
+  /// recorder is set; returns its odometry row (and the true pose in `truth` for simulation).
+  io::OdometryRow execute(long long step, std::optional<Eigen::Isometry3d>& truth) {
+    devices::WheelRad after = dev_.drive->read();
+    io::EventFields done_fields;
+    double settle_s = 0.0;
+    if (step > 0) {
+      const io::PlanStep& s = plan_.steps[static_cast<std::size_t>(step - 1)];
+      settle_s = s.settle_s;
+      const double value = s.kind == io::PlanStep::Kind::kDrive ? s.drive_m : s.turn_rad * 180.0 / kPi;
+      log_event(step, "step_start", {{"kind", kind_name(s)}, {"value", fmt(value)}});
+      after = move(step, s);
+      done_fields = {{"kind", kind_name(s)}, {"value", fmt(value)}};
+    }
+    clock_.sleep_for_s(settle_s);
+    check_signal(step);
+    const std::int64_t not_before = clock_.now_mono_ns();
+    const devices::StereoFrame frames = dev_.cameras->grab(not_before, kGrabTimeoutS);
+    log_event(step, "frame",
+              {{"t_ns", std::to_string(frames.left.t_mono_ns)},
+               {"seq", std::to_string(frames.left.sequence)},
+               {"skew_ns", std::to_string(frames.skew_ns)}});
+    io::OdometryRow row;
+    row.step = step;
+    row.time_s = static_cast<double>(frames.left.t_mono_ns) * 1e-9;
+    row.left_rad = after.left_rad;
+    row.right_rad = after.right_rad;
+    truth.reset();
+    if (session_) truth = session_->T_world_rover();
+    if (recorder_) {
+      done_fields.insert(done_fields.end(), {{"time_s", fmt(row.time_s)},
+                                             {"left_rad", fmt(row.left_rad)},
+                                             {"right_rad", fmt(row.right_rad)}});
+      recorder_->commit_step(step, frames, row, truth, now(), done_fields);
+    }
+    return row;
+  }
+
+  void log_event(std::optional<long long> step, const std::string& event, const io::EventFields& f) {
+    if (recorder_) recorder_->journal().append(now(), step, event, f);
+  }
+
+  /// Stops everything, journals the fault and throws (exit 1). Faults latch: the run ends.
+  [[noreturn]] void fault(long long step, const std::string& reason) {
+    dev_.stop_all();
+    try {
+      log_event(step, "fault", {{"reason", reason}});
+    } catch (const std::exception&) {
+    }
+    throw ComputationError("fault at step " + std::to_string(step) + ": " + reason +
+                           " (the motors are stopped; continue with --resume)");
+  }
+
+ private:
+  void check_signal(long long step) {
+    if (g_stop_signal != 0) {
+      fault(step, g_stop_signal == SIGINT ? "interrupted_by_SIGINT"
+                  : g_stop_signal == SIGTERM ? "terminated_by_SIGTERM" : "hangup_SIGHUP");
+    }
+  }
+
+  /// The stop-and-go move of hardware.md §2.1: before counts, command, poll until done with a
+  /// deadline and stall detection, after counts, the shortfall check.
+  devices::WheelRad move(long long step, const io::PlanStep& s) {
+    const devices::WheelRad before = dev_.drive->read();
+    const devices::WheelMove m = wheel_move(s, rover_);
+    log_event(step, "move_cmd",
+              {{"left_before", fmt(before.left_rad)}, {"right_before", fmt(before.right_rad)},
+               {"dleft", fmt(m.delta.left_rad)}, {"dright", fmt(m.delta.right_rad)}});
+    const double peak = std::max(std::abs(m.delta.left_rad), std::abs(m.delta.right_rad));
+    const double planned_s = peak / m.rate_rad_s + m.rate_rad_s / m.accel_rad_s2;
+    const std::int64_t t0 = clock_.now_mono_ns();
+    const std::int64_t deadline =
+        t0 + static_cast<std::int64_t>((rover_.safety.deadline_factor * planned_s + 1.0) * 1e9);
+    MotionGuard guard(*dev_.drive);
+    dev_.drive->start_move(m);
+    devices::WheelRad last = before;
+    std::int64_t last_change = t0;
+    while (dev_.drive->poll() == devices::MoveState::kRunning) {
+      check_signal(step);
+      clock_.sleep_for_s(kPollPeriodS);
+      const std::int64_t t = clock_.now_mono_ns();
+      const devices::WheelRad w = dev_.drive->read();
+      if (w.left_rad != last.left_rad || w.right_rad != last.right_rad) {
+        last = w;
+        last_change = t;
+      } else if (static_cast<double>(t - last_change) * 1e-9 > rover_.safety.stall_s) {
+        fault(step, "stall_encoders_still_for_" + fmt(rover_.safety.stall_s) + "s");
+      }
+      if (t > deadline) fault(step, "deadline_move_not_done_in_" + fmt((deadline - t0) * 1e-9) + "s");
+    }
+    const devices::WheelRad after = dev_.drive->read();
+    guard.dismiss();
+    // Shortfall of the encoders against the command (hardware.md §2.1: 2 % logged, 20 % a fault).
+    double shortfall = 0.0;
+    for (const auto& [cmd, got] : {std::pair{m.delta.left_rad, after.left_rad - before.left_rad},
+                                   std::pair{m.delta.right_rad, after.right_rad - before.right_rad}}) {
+      if (std::abs(cmd) > 0.0) shortfall = std::max(shortfall, 1.0 - got / cmd);
+    }
+    log_event(step, "move_done",
+              {{"left_after", fmt(after.left_rad)}, {"right_after", fmt(after.right_rad)},
+               {"duration_s", fmt(static_cast<double>(clock_.now_mono_ns() - t0) * 1e-9)}});
+    if (shortfall > 0.20) fault(step, "move_short_by_" + fmt(100.0 * shortfall) + "%");
+    if (shortfall > 0.02) {
+      log_event(step, "move_short", {{"percent", fmt(100.0 * shortfall)}});
+      log_warning("step ", step, ": the move came out ", 100.0 * shortfall, " % short");
+    }
+    return after;
+  }
+
+  const sim::RoverConfig& rover_;
+  const io::Plan& plan_;
+  devices::RoverDeviceSet& dev_;
+  devices::Clock& clock_;
+  devices::SimSession* session_;
+  DatasetRecorder* recorder_ = nullptr;
+};
+
+/// The committed steps of an interrupted run (hardware.md §5, resume steps 1-3): repairs the
+/// journal's torn tail, checks the run is the same, and returns the step_done records.
+struct ResumeState {
+  std::vector<io::EventRecord> done;   // step_done records, steps 0..k
+  std::string repaired;                // what repair removed, for the resume record
+};
+
+std::string required_field(const io::EventRecord& r, const char* key, const fs::path& journal) {
+  const std::optional<std::string> v = r.field(key);
+  if (!v) {
+    throw InputError(std::string("record without '") + key + "'", journal.string(), r.line);
+  }
+  return *v;
+}
+
+ResumeState prepare_resume(const fs::path& dir, const std::map<std::string, std::string>& identity) {
+  ResumeState st;
+  const fs::path journal = dir / "events.log";
+  if (!fs::exists(journal)) throw InputError("nothing to resume: no events.log", dir.string());
+  if (const std::optional<io::PartialRecord> p = io::repair_event_log(journal)) {
+    st.repaired = "line" + std::to_string(p->line);
+    log_warning("resume: removed a torn last record of events.log (line ", p->line, ": ",
+                p->reason, ")");
+  }
+  const io::EventLogContents log = io::read_event_log(journal);
+  bool seen_start = false;
+  for (const io::EventRecord& r : log.records) {
+    if (r.event == "run_start" && !seen_start) {
+      seen_start = true;
+      for (const auto& [key, want] : identity) {
+        const std::string have = r.field(key).value_or("");
+        if (have != want) {
+          throw InputError("cannot resume: " + key + " differs from the interrupted run's (" +
+                               have + " there, " + want + " now)",
+                           journal.string(), r.line);
+        }
+      }
+    }
+    if (r.event != "step_done") continue;
+    if (!r.step || *r.step != static_cast<long long>(st.done.size())) {
+      throw InputError("step_done records are not the steps 0, 1, 2, ... in order", journal.string(),
+                       r.line);
+    }
+    st.done.push_back(r);
+  }
+  if (!seen_start) throw InputError("cannot resume: the journal has no run_start record", journal.string());
+  return st;
+}
+
+/// Deletes what an interrupted step left: temporary files and frames of uncommitted steps.
+int remove_uncommitted(const fs::path& dir, long long last_committed) {
+  int removed = 0;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir / "frames", ec)) {
+    const std::string name = e.path().filename().string();
+    bool drop = name.size() > 4 && name.compare(name.size() - 4, 4, ".tmp") == 0;
+    if (!drop && name.size() >= 6) {
+      long long step = -1;
+      try {
+        step = std::stoll(name.substr(0, 6));
+      } catch (const std::exception&) {
+        step = -1;
+      }
+      drop = step > last_committed;
+    }
+    if (drop) {
+      fs::remove(e.path());
+      ++removed;
+    }
+  }
+  for (const char* f : {"odometry.csv.tmp", "groundtruth.tum.tmp"}) {
+    if (fs::remove(dir / f, ec)) ++removed;
+  }
+  return removed;
+}
+
+int check_mode(const std::string& dir) {
+  const io::DatasetCheckReport report = io::check_dataset(dir);
+  if (report.ok()) {
+    std::cout << dir << ": ok, " << report.steps << " steps, " << report.frames << " frames\n";
+    return kExitOk;
+  }
+  for (const io::DatasetProblem& p : report.problems) {
+    std::cerr << kTool << ": error: " << io::describe(p) << '\n';
+  }
+  std::cerr << kTool << ": " << dir << ": " << report.problems.size() << " problem(s)\n";
+  return kExitBadInput;
+}
+
+int drive(int argc, char** argv) {
+  DriveRoverOptions o;
+  OptionSet opts(kTool,
+                 "Runs a plan step by step on the rover's devices (read encoders, move, settle, grab "
+                 "a stereo pair, log)\nand records a dataset (design.md); the rover config chooses "
+                 "the backends (this build: sim).");
+  opts.add("rover", &o.rover, "rover config YAML (geometry, devices, safety; sim: block)");
+  opts.add("plan", &o.plan, "plan YAML (steps of drive_m / turn_deg)");
+  opts.add("out", &o.out, "dataset directory to write");
+  opts.alias("o", "out");
+  opts.add("seed", &o.seed, "simulation seed: slip, dig-in and camera noise");
+  opts.add("start", &o.start, "simulation: start pose, a name from the world's starts or x,y,yaw_deg");
+  opts.add("world", &o.world, "simulation: world YAML (default: the rover's sim.world)");
+  opts.add("resume", &o.resume, "continue an interrupted run of the same plan in --out");
+  opts.add("force", &o.force, "replace an existing dataset in --out");
+  opts.add("arm", &o.arm, "allow motion on hardware (sim backends need none)");
+  opts.add("preflight-only", &o.preflight_only, "check the devices and the plan; move and write nothing");
+  opts.add("max-steps", &o.max_steps, "run at most this many plan steps now (-1: all); --resume continues");
+  opts.add("check", &o.check, "validate the dataset in this directory and exit (0 ok, 2 problems)");
+  opts.set_example(
+      "drive-rover --rover data/rovers/srr-sim.yaml --plan data/plans/paper-35.yaml --out runs/p35");
+  if (!opts.parse(argc, argv)) return kExitOk;
+  if (!o.check.empty()) return check_mode(o.check);
+  for (const char* key : {"rover", "plan", "out"}) {
+    if (!opts.given(key)) throw UsageError(std::string("--") + key + " is required (or give --check DIR)");
+  }
+  if (o.resume && o.force) throw UsageError("--resume and --force conflict");
+  if (o.max_steps < -1) throw UsageError("--max-steps must be -1 (all) or >= 0");
+
+  const sim::RoverConfig rover = sim::read_rover_config(o.rover);
+  const io::Plan plan = io::read_plan(o.plan);
+  check_plan_safety(plan, rover);
+  const bool simulated = devices::is_simulated(rover);
+  if (!simulated && !o.arm && !plan.steps.empty()) {
+    throw UsageError("hardware backends move only with --arm");
+  }
+
+  // The simulated world, rig and shared session of the sim backends.
+  const std::string rig_path = rover.resolve(rover.rig);
+  camera::StereoRig rig = camera::read_stereo_rig(rig_path);
+  std::optional<sim::World> world;
+  std::optional<devices::SimSession> session;
+  std::string world_path = o.world;
+  if (simulated) {
+    if (world_path.empty()) {
+      if (!rover.sim || rover.sim->world.empty()) {
+        throw InputError("a simulated rover needs sim.world (or --world)", rover.source_file);
+      }
+      world_path = rover.resolve(rover.sim->world);
+    }
+    world.emplace(sim::World::from_file(world_path));
+    const sim::StartPose start = parse_start(o.start, *world);
+    const std::uint64_t seed = o.seed + (rover.sim ? rover.sim->seed_offset : 0);
+    session.emplace(rover, *world, rig, start, seed);
+  } else if (opts.given("start") || opts.given("world")) {
+    throw UsageError("--start and --world apply to simulated rovers only");
+  }
+  devices::SimClock* sim_clock = session ? &session->clock() : nullptr;
+  devices::SystemClock system_clock;
+  devices::Clock& clock = sim_clock ? static_cast<devices::Clock&>(*sim_clock) : system_clock;
+
+  devices::RoverDeviceSet dev = devices::make_devices(rover, session ? &*session : nullptr);
+  SignalScope signals;
+  // Pre-flight (hardware.md §5): open and identify every device; nothing moves.
+  dev.drive->open();
+  dev.cameras->open();
+  if (dev.arm) dev.arm->open();
+  for (devices::Device* d : {static_cast<devices::Device*>(dev.drive.get()),
+                             static_cast<devices::Device*>(dev.cameras.get()),
+                             static_cast<devices::Device*>(dev.arm.get())}) {
+    if (!d) continue;
+    const devices::DeviceHealth h = d->health();
+    if (!h.ok) throw ComputationError("pre-flight: " + h.detail);
+    if (h.battery_v > 0.0 && h.battery_v < rover.safety.min_battery_v) {
+      throw ComputationError("pre-flight: battery " + fmt(h.battery_v) + " V is below safety.min_battery_v");
+    }
+  }
+  log_info("pre-flight ok: ", plan.steps.size(), " steps, ", fmt(plan.total_drive_m()), " m of drives, ",
+           fmt(plan.total_turn_rad() * 180.0 / kPi), " deg of turns (", dev.drive->backend(), " backends)");
+  if (o.preflight_only) return kExitOk;
+  if (simulated || o.arm) {
+    dev.drive->arm();
+    if (dev.arm) dev.arm->arm();
+  }
+
+  // What identifies the run: a resume must match it (hardware.md §5, resume step 2).
+  const std::string rover_sha = io::sha256_file_hex(o.rover);
+  const std::map<std::string, std::string> identity = {
+      {"plan_sha256", plan.sha256}, {"rover_sha256", rover_sha}, {"seed", std::to_string(o.seed)},
+      {"start", o.start}, {"world_sha256", simulated ? io::sha256_file_hex(world_path) : "-"}};
+
+  const fs::path dir = o.out;
+  PlanRun run(rover, plan, dev, clock, session ? &*session : nullptr);
+  long long first_step = 0;
+  std::optional<DatasetLock> lock;
+  std::vector<std::string> truth_lines;
+  ResumeState resumed;
+  if (o.resume) {
+    io::Dataset::open(dir);  // checks dataset.yaml
+    lock.emplace(dir);
+    resumed = prepare_resume(dir, identity);
+    const long long last = static_cast<long long>(resumed.done.size()) - 1;
+    const int removed = remove_uncommitted(dir, last);
+    // Restore the true state by re-running the committed steps (the simulation is deterministic),
+    // checking that they reproduce the journal's odometry.
+    std::vector<io::OdometryRow> rows;
+    if (session) session->skip_rendering = true;
+    for (long long k = 0; k <= last; ++k) {
+      std::optional<Eigen::Isometry3d> truth;
+      const io::OdometryRow row = run.execute(k, truth);
+      const io::EventRecord& r = resumed.done[static_cast<std::size_t>(k)];
+      const fs::path journal = dir / "events.log";
+      io::OdometryRow logged;
+      logged.step = k;
+      logged.time_s = io::parse_double(required_field(r, "time_s", journal), "time_s", journal.string(), r.line);
+      logged.left_rad = io::parse_double(required_field(r, "left_rad", journal), "left_rad", journal.string(), r.line);
+      logged.right_rad = io::parse_double(required_field(r, "right_rad", journal), "right_rad", journal.string(), r.line);
+      if (session && format_odometry_row(row) != format_odometry_row(logged)) {
+        throw ComputationError("resume: re-running step " + std::to_string(k) +
+                               " does not reproduce the journal (different build or world?)");
+      }
+      rows.push_back(logged);
+      if (truth) truth_lines.push_back(format_tum_line(row.time_s, *truth));
+    }
+    if (session) session->skip_rendering = false;
+    // Rebuild odometry.csv (and the ground truth) from the committed steps, atomically.
+    io::write_odometry_csv(rows, (dir / "odometry.csv").string());
+    if (session) {
+      io::write_text_atomically(dir / "groundtruth.tum", [&](std::ostream& out) {
+        out << "# timestamp tx ty tz qx qy qz qw\n";
+        for (const std::string& l : truth_lines) out << l << '\n';
+      });
+    }
+    first_step = last + 1;
+    DatasetRecorder recorder(dir, session.has_value());
+    run.set_recorder(&recorder);
+    run.log_event(std::nullopt, "resume",
+                  {{"from_step", std::to_string(first_step)},
+                   {"removed_files", std::to_string(removed)},
+                   {"torn_record", resumed.repaired.empty() ? "none" : resumed.repaired}});
+    log_info("resuming at step ", first_step, " (", removed, " uncommitted file(s) removed)");
+    return [&] {
+      const long long n_plan = static_cast<long long>(plan.steps.size());
+      long long last_step = n_plan;
+      if (o.max_steps >= 0) last_step = std::min(n_plan, first_step - 1 + o.max_steps);
+      ProgressBar progress("steps", static_cast<std::size_t>(std::max(1LL, last_step - first_step + 1)));
+      for (long long k = first_step; k <= last_step; ++k) {
+        std::optional<Eigen::Isometry3d> truth;
+        run.execute(k, truth);
+        progress.tick(io::step_stem(k));
+      }
+      progress.finish();
+      run.log_event(std::nullopt, last_step == n_plan ? "run_done" : "run_paused",
+                    {{"steps", std::to_string(last_step)}});
+      return kExitOk;
+    }();
+  }
+
+  io::DatasetInfo info;
+  info.source = simulated ? "simulation" : "hardware";
+  info.rover = o.rover;
+  info.plan = o.plan;
+  info.seed = o.seed;
+  info.start_time = clock.wall_utc(clock.now_mono_ns());
+  info.tool_version = version_string();
+  info.plan_sha256 = plan.sha256;
+  info.rover_sha256 = rover_sha;
+  io::Dataset::create(dir, info, o.force);
+  lock.emplace(dir);
+  camera::write_stereo_rig(rig, (dir / "rig.yaml").string());
+  DatasetRecorder recorder(dir, session.has_value());
+  run.set_recorder(&recorder);
+  io::EventFields start_fields(identity.begin(), identity.end());
+  start_fields.insert(start_fields.begin(), {{"tool", kTool}, {"version", version_string()},
+                                             {"backend", dev.drive->backend()}});
+  for (auto& [k, v] : start_fields) {
+    for (char& c : v) {
+      if (c == ' ' || c == '=') c = '_';
+    }
+  }
+  run.log_event(std::nullopt, "run_start", start_fields);
+  const long long n_plan = static_cast<long long>(plan.steps.size());
+  const long long last_step = o.max_steps >= 0 ? std::min(n_plan, static_cast<long long>(o.max_steps)) : n_plan;
+  ProgressBar progress("steps", static_cast<std::size_t>(last_step + 1));
+  for (long long k = 0; k <= last_step; ++k) {
+    std::optional<Eigen::Isometry3d> truth;
+    run.execute(k, truth);
+    progress.tick(io::step_stem(k));
+  }
+  progress.finish();
+  run.log_event(std::nullopt, last_step == n_plan ? "run_done" : "run_paused",
+                {{"steps", std::to_string(last_step)}});
+  if (last_step < n_plan) {
+    log_info("stopped after step ", last_step, " of ", n_plan, " (--max-steps); --resume continues");
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+int run_drive_rover(int argc, char** argv) {
+  return run_guarded(kTool, [&] { return drive(argc, argv); });
+}
+
+}  // namespace roverkit::cli

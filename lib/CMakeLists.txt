@@ -8,14 +8,19 @@ set(ROVERKIT_CORE_SOURCES
   src/core/version.cpp)
 set(ROVERKIT_IO_SOURCES
   src/io/atomic_file.cpp
+  src/io/crc32.cpp
   src/io/csv.cpp
   src/io/dataset.cpp
+  src/io/dataset_check.cpp
+  src/io/event_log.cpp
   src/io/image_io.cpp
   src/io/odometry_csv.cpp
   src/io/pcd_header.cpp
+  src/io/plan.cpp
   src/io/ply_header.cpp
   src/io/range_map_io.cpp
   src/io/registration_csv.cpp
+  src/io/sha256.cpp
   src/io/text_format.cpp
   src/io/trajectory_io.cpp
   src/io/transform_yaml.cpp

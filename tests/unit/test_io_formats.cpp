@@ -725,6 +725,8 @@ void expect_same_info(const DatasetInfo& a, const DatasetInfo& b) {
   EXPECT_EQ(a.seed, b.seed);
   EXPECT_EQ(a.start_time, b.start_time);
   EXPECT_EQ(a.tool_version, b.tool_version);
+  EXPECT_EQ(a.plan_sha256, b.plan_sha256);
+  EXPECT_EQ(a.rover_sha256, b.rover_sha256);
 }
 
 TEST(Dataset, CreateThenOpen) {
@@ -889,25 +891,28 @@ TEST(Dataset, FrameAndMapSteps) {
   EXPECT_EQ(d.map_steps(), (std::vector<long long>{1, 5, 12}));
 }
 
-TEST(Dataset, AppendEvent) {
+TEST(Dataset, InfoRecordsThePlanAndRoverHashesWhenKnown) {
   const TempDir dir;
-  const Dataset d = Dataset::create(dir / "ds", DatasetInfo{}, false);
-  d.append_event(0, "start", "");
-  d.append_event(3, "move_done", "drive 0.10 m");
-  const std::string log = read_file(d.events_path());
-  std::istringstream in(log);
-  std::string l1, l2, l3;
-  std::getline(in, l1);
-  std::getline(in, l2);
-  EXPECT_FALSE(std::getline(in, l3));
-  const std::string stamp = "[0-9]{4}-[0-9]{2}-[0-9]{2}T[0-9]{2}:[0-9]{2}:[0-9]{2}\\.[0-9]{3}Z";
-  EXPECT_THAT(l1, MatchesRegex(stamp + " 0 start"));
-  EXPECT_THAT(l2, MatchesRegex(stamp + " 3 move_done drive 0\\.10 m"));
-  EXPECT_EQ(log.back(), '\n');
-  // Appending keeps what was there.
-  const Dataset again = Dataset::open(dir / "ds");
-  again.append_event(4, "stop", "user");
-  EXPECT_THAT(read_file(d.events_path()), StartsWith(log));
+  const fs::path path = dir / "dataset.yaml";
+  // Unknown hashes are not written, and an old file without them reads with them empty.
+  write_dataset_info(sample_info(), path);
+  EXPECT_THAT(read_file(path), ::testing::Not(HasSubstr("sha256")));
+  EXPECT_EQ(read_dataset_info(path).plan_sha256, "");
+  EXPECT_EQ(read_dataset_info(path).rover_sha256, "");
+
+  DatasetInfo info = sample_info();
+  info.plan_sha256 = std::string(64, 'a');
+  info.rover_sha256 = "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855";
+  write_dataset_info(info, path);
+  const DatasetInfo back = read_dataset_info(path);
+  expect_same_info(back, info);
+
+  for (const char* bad : {"abc", "E3B0C44298FC1C149AFBF4C8996FB92427AE41E4649B934CA495991B7852B855", "[1]"}) {
+    std::ofstream(path) << "source: simulation\nplan_sha256: " << bad << "\n";
+    const InputError e = expect_input_error([&] { read_dataset_info(path); });
+    EXPECT_THAT(e.message(), HasSubstr("'plan_sha256'")) << bad;
+    EXPECT_EQ(e.line(), 2) << bad;
+  }
 }
 
 TEST(Dataset, UtcTimestampFormat) {

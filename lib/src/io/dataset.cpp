@@ -5,11 +5,11 @@
 #include <chrono>
 #include <cstdio>
 #include <ctime>
-#include <fstream>
-#include <sstream>
+#include <ostream>
 
 #include "roverkit/core/error.hpp"
 #include "roverkit/io/atomic_file.hpp"
+#include "roverkit/io/sha256.hpp"
 #include "roverkit/io/text_format.hpp"
 #include "roverkit/io/yaml.hpp"
 
@@ -48,6 +48,8 @@ void write_dataset_info(const DatasetInfo& info, const fs::path& path) {
     e << YAML::Key << "seed" << YAML::Value << info.seed;
     e << YAML::Key << "start_time" << YAML::Value << info.start_time;
     e << YAML::Key << "tool_version" << YAML::Value << info.tool_version;
+    if (!info.plan_sha256.empty()) e << YAML::Key << "plan_sha256" << YAML::Value << info.plan_sha256;
+    if (!info.rover_sha256.empty()) e << YAML::Key << "rover_sha256" << YAML::Value << info.rover_sha256;
     e << YAML::EndMap;
     out << "# roverkit dataset: what made it (design.md, Files)\n" << e.c_str() << '\n';
   });
@@ -75,6 +77,17 @@ DatasetInfo read_dataset_info(const fs::path& path) {
   }
   info.start_time = m.get_string("start_time", "");
   info.tool_version = m.get_string("tool_version", "");
+  // Optional (files written before they existed lack them); when present, a real hash.
+  const auto read_hash = [&](const char* key) {
+    const std::string hash = m.get_string(key, "");
+    if (m.has(key) && !is_sha256_hex(hash)) {
+      throw InputError(std::string("'") + key + "' must be 64 lower-case hex digits (a SHA-256)",
+                       path.string(), yaml_line(m.node()[key]));
+    }
+    return hash;
+  };
+  info.plan_sha256 = read_hash("plan_sha256");
+  info.rover_sha256 = read_hash("rover_sha256");
   m.finish();
   return info;
 }
@@ -155,14 +168,5 @@ std::vector<long long> Dataset::frame_steps() const {
 }
 
 std::vector<long long> Dataset::map_steps() const { return steps_with_suffix(dir_ / "maps", ".pcd"); }
-
-void Dataset::append_event(long long step, const std::string& kind, const std::string& detail) const {
-  std::ofstream out(events_path(), std::ios::app);
-  if (!out) throw OutputError("cannot append to the event log", events_path().string());
-  out << utc_timestamp() << ' ' << step << ' ' << kind << (detail.empty() ? "" : " ") << detail
-      << '\n';
-  out.flush();
-  if (!out) throw OutputError("writing the event log failed", events_path().string());
-}
 
 }  // namespace roverkit::io

@@ -19,6 +19,11 @@ struct DatasetInfo {
   std::uint64_t seed = 1;             ///< simulation / run seed
   std::string start_time;             ///< ISO 8601 UTC
   std::string tool_version;           ///< roverkit version that wrote it
+  /// SHA-256 of the plan file's bytes (64 lower-case hex digits; empty: not recorded, and then
+  /// not written). `drive-rover --resume` refuses a plan whose hash changed (hardware.md 5).
+  std::string plan_sha256;
+  /// SHA-256 of the rover config file's bytes (empty: not recorded, and then not written).
+  std::string rover_sha256;
 };
 
 enum class Camera { kLeft, kRight };
@@ -49,9 +54,6 @@ class Dataset {
   std::vector<long long> frame_steps() const;
   /// Steps that have a range map, in increasing order.
   std::vector<long long> map_steps() const;
-
-  /// Appends one line "<UTC ISO time> <step> <kind> <detail>" to events.log and flushes it.
-  void append_event(long long step, const std::string& kind, const std::string& detail) const;
 
  private:
   std::filesystem::path dir_;

@@ -33,10 +33,14 @@ set(ROVERKIT_EVALUATION_SOURCES
 # Modules still growing (issue 3 on): every file of the module.
 file(GLOB ROVERKIT_CAMERA_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/camera/*.cpp)
 file(GLOB ROVERKIT_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/sim/*.cpp)
+file(GLOB ROVERKIT_FUSION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/fusion/*.cpp)
 file(GLOB ROVERKIT_DEVICES_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/devices/*.cpp)
 set(ROVERKIT_CLI_SOURCES
   src/cli/options.cpp
   src/cli/tool.cpp
+  src/cli/dataset_recorder.cpp
+  src/cli/drive_rover.cpp
+  src/cli/fuse_odometry.cpp
   src/cli/evaluate_trajectory.cpp
   src/cli/inspect_file.cpp)
 
@@ -66,4 +70,4 @@ endif()
 
 roverkit_add_library(roverkit STATIC ${ROVERKIT_CORE_SOURCES} ${ROVERKIT_IO_SOURCES}
                      ${ROVERKIT_EVALUATION_SOURCES} ${ROVERKIT_CAMERA_SOURCES} ${ROVERKIT_SIM_SOURCES}
-                     ${ROVERKIT_DEVICES_SOURCES} ${ROVERKIT_CLI_SOURCES})
+                     ${ROVERKIT_DEVICES_SOURCES} ${ROVERKIT_FUSION_SOURCES} ${ROVERKIT_CLI_SOURCES})

@@ -17,6 +17,7 @@ devices:
 safety: {max_speed_mps: 0.08, max_step_m: 0.30, max_turn_deg: 20, max_travel_m: 50,
          min_battery_v: 22.0, deadline_factor: 1.5, stall_s: 0.5, preflight_nudge: true}
 sim:
+  world: ../worlds/soft-pit.yaml            # the simulated world, relative to this file
   true_wheel_radius: 0.1005           # m, the truth: 0.5 % larger than nominal (tyre)
   true_track_factor: 1.55             # effective track factor on firm ground: turns 6 % short (with the radius)
   firm_slip: 0.04                     # along-track slip on firm ground: drives cover 96 %

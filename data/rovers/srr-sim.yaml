@@ -18,6 +18,7 @@ devices:
 safety: {max_speed_mps: 0.05, max_step_m: 0.25, max_turn_deg: 20, max_travel_m: 30,
          min_battery_v: 11.0, deadline_factor: 1.5, stall_s: 0.5, preflight_nudge: true}
 sim:
+  world: ../worlds/pit.yaml            # the simulated world, relative to this file
   true_wheel_radius: 0.0635           # m, the truth (here equal to the nominal radius)
   true_track_factor: 1.45             # effective track factor on firm ground (soil_slip 0)
   firm_slip: 0.02                     # along-track slip on firm ground: drives cover 98 %

@@ -43,3 +43,15 @@ sun:
   enabled: true               # false: no sun, ambient light only
   azimuth_deg: 135.0          # counter-clockwise from world +x, degrees
   elevation_deg: 45.0         # above the horizon, degrees
+
+# Objects on the ground (lib/include/roverkit/sim/target_models.hpp), each placed by its body
+# origin (on the ground under its centre) and heading; they settle sink_m into the relief.
+objects:
+  - {model: science_rover, x_m: 3.0, y_m: -1.2, yaw_deg: 90.0}   # the target, with its sample cache
+  - {model: lander, x_m: -3.5, y_m: 2.5, yaw_deg: 30.0}
+
+# Named start poses for drive-rover --start (map frame; "origin" is 0, 0, 0). The target's
+# retrieval pose puts the SRR 0.8 m behind the target's centre, facing it; "approach" starts 1 m
+# further back (the goal issue's approach experiment, data/plans/approach.yaml).
+starts:
+  approach: {x_m: 3.0, y_m: -3.0, yaw_deg: 90.0}

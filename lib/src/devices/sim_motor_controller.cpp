@@ -17,7 +17,7 @@ DeviceHealth SimMotorController::health() {
   DeviceHealth h;
   h.ok = opened_;
   h.detail = opened_ ? "sim drive: ok" : "sim drive: not open";
-  h.battery_v = 12.6;
+  h.battery_v = 0.0;  // no battery model: pre-flight skips the check
   return h;
 }
 

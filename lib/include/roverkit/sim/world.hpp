@@ -16,6 +16,7 @@
 namespace roverkit::sim {
 
 class MeshBvh;
+struct TriangleMesh;
 
 struct PlacedObject {
   std::string model;                 ///< "science_rover" or "lander"
@@ -46,6 +47,8 @@ class World {
   const Terrain& terrain() const { return *terrain_; }
   const WorldConfig& config() const { return terrain_->config(); }
   const std::vector<PlacedObject>& objects() const { return objects_; }
+  /// Places one more object: `mesh` in its own frame, at T_map_object (tests, calibration targets).
+  void add_object(const std::string& model, const TriangleMesh& mesh, const Eigen::Isometry3d& T_map_object);
   /// The first science rover placed, if any.
   std::optional<TargetInWorld> target() const;
 

@@ -1,0 +1,56 @@
+#pragma once
+/// @file The stereo rig: two camera models and where they sit on the rover, and its YAML file
+/// (design.md "Files"):
+///
+///   name: hazcam
+///   left:
+///     model: pinhole
+///     width: 640
+///     height: 480
+///     K: [fx, 0, cx, 0, fy, cy, 0, 0, 1]       # row-major 3x3, no skew, bottom row 0 0 1
+///     distortion: [k1, k2, p1, p2, k3]         # OpenCV order; 0, 4, 5 or 8 numbers
+///     T_rover_camera: [16 numbers]             # row-major 4x4, camera optical frame -> rover
+///   right: {...the same keys...}
+///
+/// Every key is required and unknown keys are errors. T_rover_camera's rotation must be
+/// orthonormal within 1e-6 (determinant +1) and its last row 0 0 0 1. A rotation already
+/// orthonormal to 1e-12 is kept exactly as written (so a rig written by write_stereo_rig reads
+/// back bit for bit); a less exact one is replaced by the nearest rotation.
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <string>
+
+#include "roverkit/camera/camera_model.hpp"
+
+namespace roverkit::camera {
+
+/// One camera of a rig: its model and its pose on the rover (p_rover = T_rover_camera * p_camera).
+struct RigCamera {
+  std::shared_ptr<const CameraModel> model;
+  Eigen::Isometry3d T_rover_camera = Eigen::Isometry3d::Identity();
+};
+
+struct StereoRig {
+  std::string name;
+  RigCamera left;
+  RigCamera right;
+
+  /// Distance between the two optical centres, |t_left - t_right| [m].
+  double baseline_m() const;
+  /// The right camera's frame in the left camera's: T_left_rover * T_rover_right.
+  Eigen::Isometry3d T_left_right() const;
+};
+
+/// Reads a rig file (`-` reads standard input). Throws InputError with the file and line.
+StereoRig read_stereo_rig(const std::string& path);
+/// Parses rig YAML text; `name` is the file name used in messages.
+StereoRig parse_stereo_rig(const std::string& yaml_text, const std::string& name);
+/// Writes the rig atomically (or to standard output for `-`) as plain YAML, numbers in their
+/// shortest round-trip form, so read_stereo_rig returns bit-identical numbers. Throws
+/// OutputError when the file cannot be written, InternalError for a model it cannot write.
+void write_stereo_rig(const StereoRig& rig, const std::string& path);
+/// The text write_stereo_rig writes.
+std::string format_stereo_rig(const StereoRig& rig);
+
+}  // namespace roverkit::camera

@@ -1,5 +1,5 @@
 # An obstacle-avoidance traverse of about 6 m by the 6-wheel LSR-like rover in soft soil (the
-# paper's Figure 4 experiment): legs of 0.6-1.0 m between avoidance turns, net +30 deg of heading.
+# paper's Figure 4 experiment): legs of 0.6-1.0 m between avoidance turns, 220 deg of turning, net +100.
 # Drives are split into steps of at most 20 cm and turns into steps of at most 20 deg, the rover's
 # safety limits, with a stereo pair after each. The paper: odometry alone drifts by nearly 3 m;
 # the EKF with registration ends within 22 cm (64 cm at most along the path).
@@ -16,18 +16,7 @@ steps:
   - {drive_m: 0.20}
   - {drive_m: 0.20}
   - {turn_deg: 20}
-  - {drive_m: 0.20}
-  - {drive_m: 0.20}
-  - {drive_m: 0.20}
-  - {drive_m: 0.20}
-  - {turn_deg: -20}
-  - {turn_deg: -20}
-  - {drive_m: 0.20}
-  - {drive_m: 0.20}
-  - {drive_m: 0.20}
-  - {turn_deg: 15}
-  - {turn_deg: 15}
-  - {drive_m: 0.20}
+  - {turn_deg: 20}
   - {drive_m: 0.20}
   - {drive_m: 0.20}
   - {drive_m: 0.20}
@@ -38,8 +27,13 @@ steps:
   - {drive_m: 0.20}
   - {drive_m: 0.20}
   - {drive_m: 0.20}
-  - {turn_deg: -15}
-  - {turn_deg: -15}
+  - {turn_deg: -20}
+  - {drive_m: 0.20}
+  - {drive_m: 0.20}
+  - {drive_m: 0.20}
+  - {turn_deg: 20}
+  - {turn_deg: 20}
+  - {drive_m: 0.20}
   - {drive_m: 0.20}
   - {drive_m: 0.20}
   - {drive_m: 0.20}
@@ -47,8 +41,13 @@ steps:
   - {drive_m: 0.20}
   - {drive_m: 0.20}
   - {drive_m: 0.20}
-  - {turn_deg: 15}
-  - {turn_deg: 15}
+  - {turn_deg: 20}
+  - {turn_deg: 20}
+  - {drive_m: 0.20}
+  - {drive_m: 0.20}
+  - {drive_m: 0.20}
+  - {drive_m: 0.20}
+  - {turn_deg: -20}
   - {drive_m: 0.20}
   - {drive_m: 0.20}
   - {drive_m: 0.20}

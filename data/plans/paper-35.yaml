@@ -1,6 +1,6 @@
 # The paper's Figure 2 experiment (Baumgartner et al.): the 4-wheel SRR makes 35 motions through
 # rocky terrain, 15 point turns of 10 degrees and 20 drives of 5-20 cm, stopping after each to grab a
-# stereo pair. Here: 2.70 m of drives and 12 left / 3 right turns (net +90 deg), so the skid-steer
+# stereo pair. Here: 2.70 m of drives and 13 left / 2 right turns (net +110 deg), so the skid-steer
 # turn error accumulates as it did on the rover. The paper reports dead-reckoning errors of 25 cm and
 # 10 deg at the end (registration: 27 cm and 1 deg).
 # Run: build/bin/drive-rover --rover data/rovers/srr-sim.yaml --plan data/plans/paper-35.yaml --out DIR
@@ -32,7 +32,7 @@ steps:
   - {drive_m: 0.20}
   - {turn_deg: 10}
   - {drive_m: 0.05}
-  - {turn_deg: -10}
+  - {turn_deg: 10}
   - {drive_m: 0.15}
   - {turn_deg: 10}
   - {drive_m: 0.10}

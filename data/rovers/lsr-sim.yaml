@@ -22,7 +22,7 @@ sim:
   true_track_factor: 1.55             # effective track factor on firm ground: turns 6 % short (with the radius)
   firm_slip: 0.04                     # along-track slip on firm ground: drives cover 96 %
   soil_slip_gain: 0.20                # slip added at soil_slip 1 (total 24 %, at most 25 %): drives cover 76 %
-  track_factor_soil_gain: 0.35        # factor added at soil_slip 1: 1.90, turns 23 % short
-  dig_in_std: 0.02                    # 1-sigma yaw error per command, fraction of its turn
+  track_factor_soil_gain: 0.60        # factor added at soil_slip 1: 2.15, turns 33 % short
+  dig_in_std: 0.03                    # 1-sigma yaw error per command, fraction of its turn
   encoder_counts_per_rev: 4096        # counts per wheel revolution
   seed_offset: 1                      # added to the run's seed

@@ -20,10 +20,10 @@ safety: {max_speed_mps: 0.05, max_step_m: 0.25, max_turn_deg: 20, max_travel_m: 
 sim:
   world: ../worlds/pit.yaml            # the simulated world, relative to this file
   true_wheel_radius: 0.0635           # m, the truth (here equal to the nominal radius)
-  true_track_factor: 1.45             # effective track factor on firm ground (soil_slip 0)
-  firm_slip: 0.02                     # along-track slip on firm ground: drives cover 98 %
-  soil_slip_gain: 0.10                # slip added at soil_slip 1 (total 12 %, at most 25 %): drives cover 88 %
-  track_factor_soil_gain: 0.15        # factor added at soil_slip 1: 1.60, turns 9.4 % short
-  dig_in_std: 0.01                    # 1-sigma yaw error per command, fraction of its turn
+  true_track_factor: 1.60             # effective track factor on firm ground (soil_slip 0): the sandy pit digs in, turns 9.4 % short
+  firm_slip: 0.08                     # along-track slip on firm ground: drives cover 92 % (sand)
+  soil_slip_gain: 0.10                # slip added at soil_slip 1 (total 18 %, at most 25 %): drives cover 82 %
+  track_factor_soil_gain: 0.15        # factor added at soil_slip 1: 1.75, turns 17 % short
+  dig_in_std: 0.02                    # 1-sigma yaw error per command, fraction of its turn
   encoder_counts_per_rev: 4096        # counts per wheel revolution
   seed_offset: 0                      # added to the run's seed

@@ -31,6 +31,7 @@ soil:
   radius_max_m: 1.0           # largest patch radius (m)
   slip: 0.6                   # slip factor inside a patch (0 firm .. 1 no traction)
   edge_m: 0.15                # width of the smooth rim (m)
+  background_slip: 0.0        # slip factor of the ground between the patches (0 firm .. 1)
 
 texture:
   base_albedo: 0.25           # mean ground albedo (0..1)

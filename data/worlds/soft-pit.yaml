@@ -20,6 +20,7 @@ soil:
   radius_max_m: 1.6
   slip: 0.8                   # slip factor inside a patch (0 firm .. 1 no traction)
   edge_m: 0.3
+  background_slip: 0.7        # the ground between the patches is soft too
 
 objects:
   - {model: lander, x_m: -4.0, y_m: -4.0, yaw_deg: 0.0}

@@ -16,3 +16,8 @@ target_link_libraries(bench_evaluation PRIVATE roverkit benchmark::benchmark)
 target_compile_definitions(bench_evaluation PRIVATE
   ROVERKIT_SHARED_DATA_DIR="${ROVERKIT_SHARED_DATA_DIR}")
 roverkit_warnings(bench_evaluation)
+
+add_executable(bench_sim_render bench_sim_render.cpp)
+target_link_libraries(bench_sim_render PRIVATE roverkit benchmark::benchmark)
+target_compile_definitions(bench_sim_render PRIVATE ROVERKIT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+roverkit_warnings(bench_sim_render)

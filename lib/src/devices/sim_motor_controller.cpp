@@ -24,13 +24,18 @@ DeviceHealth SimMotorController::health() {
 void SimMotorController::stop() noexcept {
   // A stop mid-move leaves the body where the profile had taken it: apply the part done so far.
   if (!moving_) return;
-  const double t = static_cast<double>(session_.clock().now_mono_ns() - start_ns_) * 1e-9;
-  const double f = duration_s_ > 0.0 ? std::clamp(t / duration_s_, 0.0, 1.0) : 1.0;
+  const double f = profile_fraction();
   moving_ = false;
   try {
     session_.motion().apply({move_.delta.left_rad * f, move_.delta.right_rad * f});
   } catch (...) {
   }
+}
+
+double SimMotorController::profile_fraction() const {
+  const double t = static_cast<double>(session_.clock().now_mono_ns() - start_ns_) * 1e-9;
+  const double peak = std::max(std::abs(move_.delta.left_rad), std::abs(move_.delta.right_rad));
+  return peak > 0.0 ? trapezoid_position(peak, move_.rate_rad_s, move_.accel_rad_s2, t) / peak : 1.0;
 }
 
 WheelRad SimMotorController::read() {
@@ -40,9 +45,7 @@ WheelRad SimMotorController::read() {
     return {w.left_rad, w.right_rad};
   }
   // During a move the wheels follow the profile; both sides share its time base.
-  const double t = static_cast<double>(session_.clock().now_mono_ns() - start_ns_) * 1e-9;
-  const double peak = std::max(std::abs(move_.delta.left_rad), std::abs(move_.delta.right_rad));
-  const double s = peak > 0.0 ? trapezoid_position(peak, move_.rate_rad_s, move_.accel_rad_s2, t) / peak : 1.0;
+  const double s = profile_fraction();
   return {quantise(start_rad_.left_rad + s * move_.delta.left_rad, cpr),
           quantise(start_rad_.right_rad + s * move_.delta.right_rad, cpr)};
 }

@@ -364,7 +364,7 @@ double Terrain::albedo(double x_m, double y_m, double footprint_m) const {
 
 double Terrain::soil_slip(double x_m, double y_m) const {
   const double edge_m = config_.soil.edge_m;
-  double slip = 0.0;
+  double slip = config_.soil.background_slip;
   for (const SoilPatch& p : patches_) {
     const double r = std::hypot(x_m - p.x_m, y_m - p.y_m);
     const double w = edge_m > 0.0 ? 1.0 - smoothstep01((r - (p.radius_m - 0.5 * edge_m)) / edge_m)

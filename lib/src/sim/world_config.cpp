@@ -44,6 +44,7 @@ void read_soil(io::YamlMap m, SoilConfig& c) {
   c.radius_max_m = m.get_double("radius_max_m", c.radius_max_m);
   c.slip = m.get_double("slip", c.slip);
   c.edge_m = m.get_double("edge_m", c.edge_m);
+  c.background_slip = m.get_double("background_slip", c.background_slip);
   m.finish();
 }
 
@@ -162,6 +163,8 @@ void WorldConfig::check() const {
   require(s.radius_max_m >= s.radius_min_m && s.radius_max_m <= t.size_m / 2.0,
           "soil.radius_max_m", "must be in [radius_min_m, size_m / 2] m");
   require(s.slip >= 0.0 && s.slip <= 1.0, "soil.slip", "must be in [0, 1]");
+  require(s.background_slip >= 0.0 && s.background_slip <= 1.0, "soil.background_slip",
+          "must be in [0, 1]");
   require(s.edge_m >= 0.0 && s.edge_m <= s.radius_min_m, "soil.edge_m",
           "must be in [0, radius_min_m] m");
 

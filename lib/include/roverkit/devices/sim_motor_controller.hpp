@@ -23,6 +23,9 @@ class SimMotorController : public MotorController {
   MoveState poll() override;
 
  private:
+  /// Share of the move done by now, along its profile (0..1).
+  double profile_fraction() const;
+
   SimSession& session_;
   bool opened_ = false;
   bool armed_ = false;

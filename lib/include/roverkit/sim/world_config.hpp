@@ -9,7 +9,7 @@
 ///             slope_dzdx, slope_dzdy}
 ///   rocks:   {density_per_m2, sfd_exponent, min_diameter_m, max_diameter_m, height_ratio,
 ///             clear_radius_m, albedo_delta}
-///   soil:    {patches, radius_min_m, radius_max_m, slip, edge_m}
+///   soil:    {patches, radius_min_m, radius_max_m, slip, edge_m, background_slip}
 ///   texture: {base_albedo, contrast, coarse_scale_m, finest_scale_m, persistence}
 ///   sun:     {enabled, azimuth_deg, elevation_deg}
 ///   objects: [{model: science_rover|lander, x_m, y_m, yaw_deg, sink_m}, ...]
@@ -51,6 +51,7 @@ struct SoilConfig {
   double radius_max_m = 1.0;        ///< largest patch radius (m)
   double slip = 0.6;                ///< slip factor inside a patch (0 firm .. 1 no traction)
   double edge_m = 0.15;             ///< width of the smooth transition at the rim (m)
+  double background_slip = 0.0;     ///< slip factor of the ground outside the patches (0 firm .. 1)
 };
 
 /// Ground albedo texture: multi-scale gradient noise from coarse_scale_m down to finest_scale_m,

@@ -48,3 +48,4 @@ endfunction()
 
 include(evaluate_trajectory.cmake)
 include(inspect_file.cmake)
+include(drive_rover.cmake)

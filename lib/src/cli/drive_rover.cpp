@@ -402,11 +402,11 @@ int check_mode(const std::string& dir) {
     std::cout << dir << ": ok, " << report.steps << " steps, " << report.frames << " frames\n";
     return kExitOk;
   }
-  for (const io::DatasetProblem& p : report.problems) {
-    std::cerr << kTool << ": error: " << io::describe(p) << '\n';
-  }
-  std::cerr << kTool << ": " << dir << ": " << report.problems.size() << " problem(s)\n";
-  return kExitBadInput;
+  // The problems are the check's output (stdout, one per line); stderr gets the one error line.
+  for (const io::DatasetProblem& p : report.problems) std::cout << io::describe(p) << '\n';
+  throw InputError("the dataset has " + std::to_string(report.problems.size()) +
+                       " problem(s), the first: " + io::describe(report.problems.front()),
+                   dir);
 }
 
 int drive(int argc, char** argv) {

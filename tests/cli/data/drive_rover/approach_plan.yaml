@@ -1,0 +1,3 @@
+steps:
+  - {drive_m: 0.10}
+  - {approach: goal}

@@ -1,0 +1,3 @@
+steps:
+  - {drive_m: 0.10}
+  - {drive: 0.10}

@@ -1,0 +1,75 @@
+# drive-rover on the simulated rover: determinism, --force, --resume after an interruption or a
+# crash, the dataset validator, and each kind of bad input (exit 2, one line, nothing written).
+set(DR drive-rover)
+set(DRD ${CLI_DATA}/drive_rover)
+set(SRR ${PROJECT_SOURCE_DIR}/data/rovers/srr-sim.yaml)
+set(EX4 ${PROJECT_SOURCE_DIR}/data/plans/example-4.yaml)
+set(RUN4 "@BIN@/${DR} -q --rover ${SRR} --plan ${EX4}")
+
+roverkit_add_cli_test(dr_help EXIT 0 STDOUT "usage: drive-rover.*--resume.*Example:" COMMAND ${DR} --help)
+roverkit_add_cli_test(dr_example EXIT 0 STDOUT "ds: ok, 5 steps, 10 frames"
+                      PRESENT "@W@/ds/dataset.yaml" "@W@/ds/rig.yaml" "@W@/ds/odometry.csv"
+                              "@W@/ds/events.log" "@W@/ds/groundtruth.tum" "@W@/ds/frames/000004_right.png"
+                      COMMAND sh -c "${RUN4} --out ds && @BIN@/${DR} --check ds")
+# The same seed gives the same dataset, byte for byte; another seed gives another.
+roverkit_add_cli_test(dr_deterministic EXIT 0
+                      COMMAND sh -c "${RUN4} --out a && ${RUN4} --out b && diff -r a b && ${RUN4} --seed 2 --out c && ! cmp -s a/groundtruth.tum c/groundtruth.tum && ! cmp -s a/frames/000002_left.png c/frames/000002_left.png")
+roverkit_add_cli_test(dr_no_overwrite EXIT 2 STDERR "not empty \\(use --force to replace it\\), in ds"
+                      SETUP "${RUN4} --out ds"
+                      PRESENT "@W@/ds/frames/000004_left.png"
+                      COMMAND ${DR} -q --rover ${SRR} --plan ${EX4} --out ds)
+roverkit_add_cli_test(dr_force EXIT 0 STDOUT "ds: ok, 5 steps"
+                      COMMAND sh -c "${RUN4} --out ds && ${RUN4} --out ds --force --seed 3 && @BIN@/${DR} --check ds")
+roverkit_add_cli_test(dr_force_refuses_non_dataset EXIT 2 STDERR "not a dataset \\(no dataset.yaml\\)"
+                      SETUP "mkdir ds && echo keep > ds/notes.txt"
+                      PRESENT "@W@/ds/notes.txt"
+                      COMMAND ${DR} -q --rover ${SRR} --plan ${EX4} --out ds --force)
+set(SCEN ${CMAKE_CURRENT_SOURCE_DIR}/drive_rover_scenarios.sh)
+# Interrupted, then a crash mid-step: --resume ends with the uninterrupted run's dataset.
+roverkit_add_cli_test(dr_resume EXIT 0 STDOUT "part: ok, 5 steps"
+                      COMMAND sh ${SCEN} resume @BIN@ ${SRR} ${EX4})
+roverkit_add_cli_test(dr_resume_other_plan EXIT 2 STDERR "cannot resume: plan_sha256 differs"
+                      SETUP "${RUN4} --out ds --max-steps 1"
+                      COMMAND ${DR} -q --rover ${SRR} --plan ${DRD}/other_plan.yaml --out ds --resume)
+roverkit_add_cli_test(dr_resume_other_seed EXIT 2 STDERR "cannot resume: seed differs"
+                      SETUP "${RUN4} --out ds --max-steps 1"
+                      COMMAND ${DR} -q --rover ${SRR} --plan ${EX4} --out ds --resume --seed 5)
+roverkit_add_cli_test(dr_resume_nothing EXIT 2 STDERR "not a dataset directory"
+                      COMMAND ${DR} -q --rover ${SRR} --plan ${EX4} --out nosuch --resume)
+# SIGINT mid-run: the motors stop, a fault is journalled, exit 1; --resume completes the plan.
+roverkit_add_cli_test(dr_sigint EXIT 0 STDOUT "ds: ok, 36 steps"
+                      COMMAND sh ${SCEN} sigint @BIN@ ${SRR} ${PROJECT_SOURCE_DIR}/data/plans/paper-35.yaml)
+roverkit_add_cli_test(dr_preflight_only EXIT 0 ABSENT "@W@/ds"
+                      COMMAND ${DR} -q --rover ${SRR} --plan ${EX4} --out ds --preflight-only)
+
+# Bad input: exit 2 before anything moves or is written.
+roverkit_add_cli_test(dr_unsafe_plan EXIT 2
+                      STDERR "step 2: drive of 0.5 m exceeds safety.max_step_m 0.25 of .*srr-sim.yaml, in .*unsafe_plan.yaml:4"
+                      ABSENT "@W@/ds" COMMAND ${DR} -q --rover ${SRR} --plan ${DRD}/unsafe_plan.yaml --out ds)
+roverkit_add_cli_test(dr_approach_plan EXIT 2 STDERR "step 2: 'approach' steps need goal localization.*approach_plan.yaml:3"
+                      ABSENT "@W@/ds" COMMAND ${DR} -q --rover ${SRR} --plan ${DRD}/approach_plan.yaml --out ds)
+roverkit_add_cli_test(dr_plan_typo EXIT 2 STDERR "drive.*typo_plan.yaml:3"
+                      ABSENT "@W@/ds" COMMAND ${DR} -q --rover ${SRR} --plan ${DRD}/typo_plan.yaml --out ds)
+roverkit_add_cli_test(dr_unbuilt_backend EXIT 2 STDERR "devices.drive: backend 'roboclaw' is not built"
+                      ABSENT "@W@/ds" COMMAND ${DR} -q --rover ${DRD}/roboclaw_rover.yaml --plan ${EX4} --out ds --arm)
+roverkit_add_cli_test(dr_hardware_needs_arm EXIT 2 STDERR "hardware backends move only with --arm"
+                      ABSENT "@W@/ds" COMMAND ${DR} -q --rover ${DRD}/roboclaw_rover.yaml --plan ${EX4} --out ds)
+roverkit_add_cli_test(dr_missing_rover EXIT 2 STDERR "no such file, in .*nosuch.yaml"
+                      ABSENT "@W@/ds" COMMAND ${DR} -q --rover @W@/nosuch.yaml --plan ${EX4} --out ds)
+roverkit_add_cli_test(dr_bad_start EXIT 2 STDERR "no start pose 'moon'"
+                      ABSENT "@W@/ds" COMMAND ${DR} -q --rover ${SRR} --plan ${EX4} --out ds --start moon)
+roverkit_add_cli_test(dr_needs_out EXIT 2 STDERR "--out is required"
+                      COMMAND ${DR} -q --rover ${SRR} --plan ${EX4})
+
+# The validator catches missing frames, non-monotonic steps and mismatched counts.
+roverkit_add_cli_test(dr_check_missing_frame EXIT 2 STDERR "problem\\(s\\), the first: .*000002_right.png"
+                      SETUP "${RUN4} --out ds && rm ds/frames/000002_right.png"
+                      COMMAND ${DR} --check ds)
+roverkit_add_cli_test(dr_check_step_order EXIT 2 STDERR "odometry.csv:[0-9]+: .*step"
+                      SETUP "sh ${SCEN} swap_steps @BIN@ ${SRR} ${EX4}"
+                      COMMAND ${DR} --check ds)
+roverkit_add_cli_test(dr_check_counts EXIT 2 STDERR "5 steps but groundtruth.tum has 4"
+                      SETUP "${RUN4} --out ds && head -n -1 ds/groundtruth.tum > g && mv g ds/groundtruth.tum"
+                      COMMAND ${DR} --check ds)
+roverkit_add_cli_test(dr_check_not_dataset EXIT 2 STDERR "dataset.yaml"
+                      SETUP "mkdir empty" COMMAND ${DR} --check empty)

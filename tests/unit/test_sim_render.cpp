@@ -51,20 +51,22 @@ TEST(Render, KnownPointsLandOnThePixelsTheModelPredicts) {
   const camera::StereoRig rig = hazcam();
   const Eigen::Isometry3d T_map_rover = Eigen::Isometry3d::Identity();
   const Eigen::Isometry3d T_map_cam = T_map_rover * rig.left.T_rover_camera;
-  // Plate centres in the left camera frame (m): centre, and towards the wide-angle edges.
+  // Plate centres in the left camera frame (m), all above the ground (the optical axis meets it
+  // 0.35 m out): the image centre, and out towards the strongly distorted wide-angle edges.
   const std::vector<Eigen::Vector3d> centres = {
-      {0.0, 0.0, 1.0}, {0.9, 0.0, 1.0}, {-0.9, 0.3, 1.0}, {0.5, -0.5, 1.2}, {-1.2, -0.4, 0.9}};
+      {0.0, 0.0, 0.25}, {0.3, -0.1, 0.3}, {-0.3, -0.2, 0.3}, {0.5, -0.5, 0.6}, {-0.7, -0.4, 0.5}};
+  double worst_px = 0.0;
   for (const Eigen::Vector3d& p_cam : centres) {
     Eigen::Vector2d predicted;
     ASSERT_TRUE(rig.left.model->project(p_cam, predicted));
     ASSERT_TRUE(rig.left.model->in_image(predicted));
-    // A 12 mm square plate, 1 mm thick, perpendicular to the line of sight.
+    // A 24 mm square plate, 1 mm thick, perpendicular to the line of sight.
     Eigen::Isometry3d T_cam_plate = Eigen::Isometry3d::Identity();
     T_cam_plate.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), p_cam.normalized())
                                .toRotationMatrix();
     T_cam_plate.translation() = p_cam;
     World w = world;
-    w.add_object("plate", make_box(Eigen::Vector3d(0.012, 0.012, 0.001), 1.0f), T_map_cam * T_cam_plate);
+    w.add_object("plate", make_box(Eigen::Vector3d(0.024, 0.024, 0.001), 1.0f), T_map_cam * T_cam_plate);
     RenderOptions o = exact_options();
     o.ambient = 1.0;
     const StereoRenderer renderer(w, rig, o);
@@ -82,10 +84,35 @@ TEST(Render, KnownPointsLandOnThePixelsTheModelPredicts) {
     }
     ASSERT_GT(sw, 0.0) << "plate not visible at " << p_cam.transpose();
     const Eigen::Vector2d centroid(su / sw, sv / sw);
+    worst_px = std::max(worst_px, (centroid - predicted).norm());
+    // Exactly the pixels whose model ray meets the plate's front face are the plate's: the
+    // centroid above is limited by pixel quantisation (a plate near the wide-angle edge covers a
+    // few pixels), this is not. Rays within 0.1 mm of the square's edge may go either way.
+    const Eigen::Isometry3d T_plate_cam = T_cam_plate.inverse();
+    int plate_pixels = 0, mismatches = 0;
+    for (int v = 0; v < view.image.rows; ++v) {
+      for (int u = 0; u < view.image.cols; ++u) {
+        const Eigen::Vector3d ray = rig.left.model->ray(Eigen::Vector2d(u, v));
+        const Eigen::Vector3d origin_p = T_plate_cam.translation();
+        const Eigen::Vector3d d = T_plate_cam.linear() * ray;
+        if (!(d.z() > 0.0)) continue;
+        const double t = (-0.0005 - origin_p.z()) / d.z();  // front face z = -0.5 mm, facing the camera
+        const Eigen::Vector3d q = origin_p + t * d;
+        const double margin = 0.012 - std::max(std::abs(q.x()), std::abs(q.y()));
+        const bool hits = margin > 0.0;
+        const bool rendered = view.image.at<std::uint8_t>(v, u) > 0 &&
+                              std::abs(static_cast<double>(view.depth.at<float>(v, u)) - t * ray.z()) < 1e-4;
+        plate_pixels += hits ? 1 : 0;
+        if (hits != rendered && std::abs(margin) > 1e-4) ++mismatches;
+      }
+    }
+    EXPECT_GT(plate_pixels, 3);
+    EXPECT_EQ(mismatches, 0) << "plate at " << p_cam.transpose();
     EXPECT_LT((centroid - predicted).norm(), 0.5)
         << "plate at " << p_cam.transpose() << ": centroid " << centroid.transpose()
         << ", model " << predicted.transpose();
   }
+  RecordProperty("worst_centroid_error_px", std::to_string(worst_px));
 }
 
 TEST(Render, DepthEqualsTheAnalyticRayPlaneIntersection) {
@@ -115,7 +142,7 @@ TEST(Render, DepthEqualsTheAnalyticRayPlaneIntersection) {
             const Eigen::Vector3d hit = o + t * d;
             if (std::abs(hit.x()) > 5.9 || std::abs(hit.y()) > 5.9) continue;  // off the map
             ASSERT_TRUE(std::isfinite(rendered)) << u << "," << v;
-            worst = std::max(worst, std::abs(rendered - t * ray.z()));
+            worst = std::max(worst, std::abs(static_cast<double>(rendered) - t * ray.z()));
             ++checked;
           } else if (t < 0.0) {
             EXPECT_TRUE(std::isinf(rendered)) << u << "," << v;

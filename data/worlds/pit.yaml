@@ -51,8 +51,9 @@ objects:
   - {model: science_rover, x_m: 3.0, y_m: -1.2, yaw_deg: 90.0}   # the target, with its sample cache
   - {model: lander, x_m: -3.5, y_m: 2.5, yaw_deg: 30.0}
 
-# Named start poses for drive-rover --start (map frame; "origin" is 0, 0, 0). The target's
-# retrieval pose puts the SRR 0.8 m behind the target's centre, facing it; "approach" starts 1 m
-# further back (the goal issue's approach experiment, data/plans/approach.yaml).
+# Named start poses for drive-rover --start (map frame; "origin" is 0, 0, 0). The science rover's
+# retrieval pose puts the SRR's body origin 0.90 m behind the target's centre, facing it (map
+# (3.0, -2.1), heading 90 deg): its cache (0.18 m behind the target's centre, on the rear deck, 0.36 m
+# up) is then 0.72 m ahead of the SRR's origin, 0.52 m from the arm's base at the front; "approach" starts 1 m further back (data/plans/approach.yaml).
 starts:
-  approach: {x_m: 3.0, y_m: -3.0, yaw_deg: 90.0}
+  approach: {x_m: 3.0, y_m: -3.1, yaw_deg: 90.0}

@@ -56,8 +56,9 @@ function(roverkit_add_library name)
   target_link_libraries(${name} PUBLIC Eigen3::Eigen opencv_core yaml-cpp
                         PRIVATE roverkit_pcl opencv_imgproc opencv_imgcodecs
                                 Boost::program_options Threads::Threads)
-  target_compile_definitions(${name} PRIVATE ROVERKIT_VERSION="${PROJECT_VERSION}"
-                             ROVERKIT_GIT_REVISION="${ROVERKIT_GIT_REVISION}")
+  # Only version.cpp sees the revision, so a commit recompiles one file, not the library.
+  set_source_files_properties(src/core/version.cpp TARGET_DIRECTORY ${name} PROPERTIES
+    COMPILE_DEFINITIONS "ROVERKIT_VERSION=\"${PROJECT_VERSION}\";ROVERKIT_GIT_REVISION=\"${ROVERKIT_GIT_REVISION}\"")
   target_include_directories(${name} SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
   roverkit_warnings(${name})
 endfunction()

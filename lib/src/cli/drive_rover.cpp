@@ -579,6 +579,9 @@ int drive(int argc, char** argv) {
   io::Dataset::create(dir, info, o.force);
   lock.emplace(dir);
   camera::write_stereo_rig(rig, (dir / "rig.yaml").string());
+  // The resolved options inside the dataset: `drive-rover --config DIR/drive-rover.config.yaml`
+  // replays the run (into another --out, or with --force).
+  opts.write_resolved_config((dir / "drive-rover").string());
   DatasetRecorder recorder(dir, session.has_value());
   run.set_recorder(&recorder);
   io::EventFields start_fields(identity.begin(), identity.end());

@@ -45,3 +45,20 @@ roverkit_add_cli_test(if_truncated_png EXIT 2
 # PCL's PLYReader aborts on a list property in the vertex element; our header check refuses it.
 roverkit_add_cli_test(if_ply_vertex_list EXIT 2 STDERR "PLY vertex element has a list property, in .*vertex_list\\.ply"
                       COMMAND ${IF} -i ${CLI_DATA}/vertex_list.ply)
+
+# The simulation's files (issue 3): plans, rigs, rovers, worlds, journals, a dataset with its check.
+set(D ${PROJECT_SOURCE_DIR}/data)
+roverkit_add_cli_test(if_plan EXIT 0 STDOUT "kind: plan\nname: \"paper-35\"\nsteps: 35\ndrives: 20\nturns: 15"
+                      COMMAND ${IF} -i ${D}/plans/paper-35.yaml)
+roverkit_add_cli_test(if_rig EXIT 0 STDOUT "kind: stereo_rig.*baseline_m: 0.1\n" COMMAND ${IF} -i ${D}/rigs/hazcam.yaml)
+roverkit_add_cli_test(if_rover EXIT 0 STDOUT "kind: rover\nname: \"srr-sim\"\nwheels: 4" COMMAND ${IF} -i ${D}/rovers/srr-sim.yaml)
+roverkit_add_cli_test(if_world EXIT 0 STDOUT "kind: world\nseed: 1\nsize_m: 12.*objects: 2" COMMAND ${IF} -i ${D}/worlds/pit.yaml)
+roverkit_add_cli_test(if_events EXIT 0 STDOUT "kind: events\nrecords: [0-9]+\nsteps_done: 5\nfaults: 0\ntorn_last_record: false"
+                      COMMAND ${IF} -i ${D}/datasets/example-4/events.log)
+roverkit_add_cli_test(if_example_dataset EXIT 0 STDOUT "stereo_frames: 5.*groundtruth_poses: 5\ncheck_problems: 0"
+                      COMMAND ${IF} -i ${D}/datasets/example-4)
+roverkit_add_cli_test(if_plan_typo EXIT 2 STDERR "drive.*typo_plan.yaml:3"
+                      COMMAND ${IF} -i ${CLI_DATA}/drive_rover/typo_plan.yaml)
+roverkit_add_cli_test(if_events_corrupt EXIT 2 STDERR "corrupt event log record: bad CRC .*events.log:1\n"
+                      SETUP "printf '0 0 x - a crc=00000000\\n1 0 x - b crc=00000000\\n' > events.log"
+                      COMMAND ${IF} -i @W@/events.log)

@@ -11,7 +11,14 @@
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/pose.hpp"
 #include "roverkit/io/atomic_file.hpp"
+#include "roverkit/camera/stereo_rig.hpp"
 #include "roverkit/io/dataset.hpp"
+#include "roverkit/io/dataset_check.hpp"
+#include "roverkit/io/event_log.hpp"
+#include "roverkit/io/plan.hpp"
+#include "roverkit/io/yaml.hpp"
+#include "roverkit/sim/rover_config.hpp"
+#include "roverkit/sim/world_config.hpp"
 #include "roverkit/io/image_io.hpp"
 #include "roverkit/io/odometry_csv.hpp"
 #include "roverkit/io/range_map_io.hpp"
@@ -44,7 +51,22 @@ std::string detect_kind(const std::string& path) {
   if (ext == ".tum") return "tum";
   if (ext == ".png") return "png";
   if (ext == ".pfm") return "pfm";
-  if (ext == ".yaml" || ext == ".yml") return p.filename() == "dataset.yaml" ? "dataset" : "transform";
+  if (ext == ".log") return "events";
+  if (ext == ".yaml" || ext == ".yml") {
+    if (p.filename() == "dataset.yaml") return "dataset";
+    // By the top-level keys: a plan has steps, a rig left and right, a rover wheels, a world
+    // terrain/rocks/soil/...; anything else is read as a transform.
+    const YAML::Node root = io::load_yaml_file(path);
+    if (root.IsMap()) {
+      if (root["steps"]) return "plan";
+      if (root["left"] && root["right"]) return "rig";
+      if (root["wheels"]) return "rover";
+      for (const char* k : {"terrain", "rocks", "soil", "texture", "sun", "objects", "starts"}) {
+        if (root[k]) return "world";
+      }
+    }
+    return "transform";
+  }
   if (ext == ".csv") {
     std::string line;
     std::ifstream in = io::open_input(path);
@@ -113,6 +135,8 @@ std::string summarise_dataset(const std::string& dir) {
     o << "registration_rows: " << io::read_registration_csv(d.registration_path().string()).size()
       << '\n';
   }
+  // The validator's verdict (drive-rover --check lists the problems).
+  o << "check_problems: " << io::check_dataset(dir).problems.size() << '\n';
   return o.str();
 }
 
@@ -152,6 +176,44 @@ std::string summarise(const InspectFileOptions& o) {
       << "\ntranslation_m: " << vec3(v.head<3>()) << "\nroll_pitch_yaw_deg: "
       << vec3(v.tail<3>() * (180.0 / M_PI)) << "\ncovariance: " << (r.covariance ? "true" : "false")
       << "\ndiagnostics: " << r.diagnostics.size() << '\n';
+  } else if (kind == "events") {
+    const io::EventLogContents log = io::read_event_log(o.input);
+    std::size_t steps_done = 0, faults = 0;
+    for (const io::EventRecord& r : log.records) {
+      steps_done += r.event == "step_done" ? 1 : 0;
+      faults += r.event == "fault" ? 1 : 0;
+    }
+    s << "kind: events\nrecords: " << log.records.size() << "\nsteps_done: " << steps_done
+      << "\nfaults: " << faults << "\ntorn_last_record: " << (log.partial ? "true" : "false") << '\n';
+  } else if (kind == "plan") {
+    const io::Plan plan = io::read_plan(o.input);
+    std::size_t drives = 0, turns = 0;
+    for (const io::PlanStep& st : plan.steps) {
+      drives += st.kind == io::PlanStep::Kind::kDrive ? 1 : 0;
+      turns += st.kind == io::PlanStep::Kind::kTurn ? 1 : 0;
+    }
+    s << "kind: plan\nname: \"" << plan.name << "\"\nsteps: " << plan.steps.size() << "\ndrives: " << drives
+      << "\nturns: " << turns << "\ndrive_m: " << format_double(plan.total_drive_m())
+      << "\nturn_deg: " << format_double(rad_to_deg(plan.total_turn_rad())) << "\nsha256: " << plan.sha256
+      << '\n';
+  } else if (kind == "rig") {
+    const camera::StereoRig rig = camera::read_stereo_rig(o.input);
+    s << "kind: stereo_rig\nname: \"" << rig.name << "\"\nmodel: " << rig.left.model->kind()
+      << "\nsize: [" << rig.left.model->width() << ", " << rig.left.model->height()
+      << "]\nbaseline_m: " << format_double(rig.baseline_m()) << '\n';
+  } else if (kind == "rover") {
+    const sim::RoverConfig r = sim::read_rover_config(o.input);
+    s << "kind: rover\nname: \"" << r.name << "\"\nwheels: " << r.wheels << "\nwheel_radius: "
+      << format_double(r.wheel_radius) << "\ntrack_width: " << format_double(r.track_width)
+      << "\neffective_track_factor: " << format_double(r.effective_track_factor)
+      << "\nbackends: {drive: " << r.devices.drive.backend << ", arm: " << r.devices.arm.backend
+      << ", cameras: " << r.devices.cameras.backend << "}\nsimulated: " << (r.sim ? "true" : "false")
+      << '\n';
+  } else if (kind == "world") {
+    const sim::WorldConfig w = sim::read_world_config(o.input);
+    s << "kind: world\nseed: " << w.seed << "\nsize_m: " << format_double(w.terrain.size_m)
+      << "\nresolution_m: " << format_double(w.terrain.resolution_m) << "\nobjects: " << w.objects.size()
+      << "\nstarts: " << w.starts.size() + 1 << '\n';
   } else if (kind == "png") {
     const cv::Mat img = io::read_image(o.input);
     s << "kind: image\nwidth: " << img.cols << "\nheight: " << img.rows
@@ -180,7 +242,7 @@ int inspect(int argc, char** argv) {
   opts.alias("i", "input");
   opts.add_choice("kind", &o.kind,
                   {"auto", "pcd", "tum", "kitti", "odometry", "registration", "covariance",
-                   "transform", "png", "pfm", "dataset"},
+                   "transform", "png", "pfm", "dataset", "events", "plan", "rig", "rover", "world"},
                   "what the input is (auto: from its name or CSV header)");
   opts.add("output", &o.output, "summary YAML ('-': standard output)");
   opts.alias("o", "output");

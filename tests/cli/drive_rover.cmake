@@ -11,9 +11,10 @@ roverkit_add_cli_test(dr_example EXIT 0 STDOUT "ds: ok, 5 steps, 10 frames"
                       PRESENT "@W@/ds/dataset.yaml" "@W@/ds/rig.yaml" "@W@/ds/odometry.csv"
                               "@W@/ds/events.log" "@W@/ds/groundtruth.tum" "@W@/ds/frames/000004_right.png"
                       COMMAND sh -c "${RUN4} --out ds && @BIN@/${DR} --check ds")
-# The same seed gives the same dataset, byte for byte; another seed gives another.
+# The same seed gives the same dataset, byte for byte (the resolved config names --out, so it
+# differs); another seed gives another.
 roverkit_add_cli_test(dr_deterministic EXIT 0
-                      COMMAND sh -c "${RUN4} --out a && ${RUN4} --out b && diff -r a b && ${RUN4} --seed 2 --out c && ! cmp -s a/groundtruth.tum c/groundtruth.tum && ! cmp -s a/frames/000002_left.png c/frames/000002_left.png")
+                      COMMAND sh -c "${RUN4} --out a && ${RUN4} --out b && diff -r -x drive-rover.config.yaml a b && ${RUN4} --seed 2 --out c && ! cmp -s a/groundtruth.tum c/groundtruth.tum && ! cmp -s a/frames/000002_left.png c/frames/000002_left.png")
 roverkit_add_cli_test(dr_no_overwrite EXIT 2 STDERR "not empty \\(use --force to replace it\\), in ds"
                       SETUP "${RUN4} --out ds"
                       PRESENT "@W@/ds/frames/000004_left.png"

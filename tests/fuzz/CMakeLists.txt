@@ -4,7 +4,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "ROVERKIT_FUZZ needs clang for libFuzzer (configure with CC=clang CXX=clang++)")
 endif()
 
-set(ROVERKIT_FUZZ_TARGETS fuzz_yaml fuzz_csv fuzz_tum fuzz_pcd fuzz_pfm fuzz_ply fuzz_image)
+set(ROVERKIT_FUZZ_TARGETS fuzz_yaml fuzz_csv fuzz_tum fuzz_pcd fuzz_pfm fuzz_ply fuzz_image fuzz_journal)
 set(ROVERKIT_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
 
 foreach(target IN LISTS ROVERKIT_FUZZ_TARGETS)

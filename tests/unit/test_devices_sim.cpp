@@ -35,6 +35,17 @@ sim::WorldConfig flat_world(int soil_patches, double soil_slip) {
   return c;
 }
 
+/// The SRR on a flat world (soil everywhere when soil_slip > 0) with its sim session.
+struct SimRig {
+  explicit SimRig(double soil_slip, std::uint64_t seed = 1)
+      : rover(sim::read_rover_config(data("rovers/srr-sim.yaml"))),
+        world(flat_world(soil_slip > 0.0 ? 1 : 0, soil_slip)),
+        session(rover, world, camera::read_stereo_rig(data("rigs/hazcam.yaml")), sim::StartPose{}, seed) {}
+  sim::RoverConfig rover;
+  sim::World world;
+  SimSession session;
+};
+
 /// Runs a move to completion on the simulated clock, polling at 20 Hz like drive-rover.
 void run_move(SimSession& s, MotorController& m, const WheelMove& move) {
   m.start_move(move);
@@ -55,10 +66,10 @@ TEST(Trapezoid, DurationAndPositionMatchTheProfile) {
 
 TEST(SimDrive, EncodersSeeTheCommandWhileTheBodySlips) {
   // Soft soil everywhere: the encoders count the full commanded rotation; the body covers less.
-  const sim::RoverConfig rover = sim::read_rover_config(data("rovers/srr-sim.yaml"));
-  const sim::World world(flat_world(1, 1.0));
-  SimSession session(rover, world, camera::read_stereo_rig(data("rigs/hazcam.yaml")),
-                     sim::StartPose{}, 1);
+  SimRig r(1.0, 1);
+  const sim::RoverConfig& rover = r.rover;
+  const sim::World& world = r.world;
+  SimSession& session = r.session;
   SimMotorController drive(session);
   drive.open();
   drive.arm();
@@ -83,10 +94,10 @@ TEST(SimDrive, EncodersSeeTheCommandWhileTheBodySlips) {
 }
 
 TEST(SimDrive, TurnsComeOutShortInSoilWhileTheEncodersAreExact) {
-  const sim::RoverConfig rover = sim::read_rover_config(data("rovers/srr-sim.yaml"));
-  const sim::World world(flat_world(1, 1.0));
-  SimSession session(rover, world, camera::read_stereo_rig(data("rigs/hazcam.yaml")),
-                     sim::StartPose{}, 2);
+  SimRig r(1.0, 2);
+  const sim::RoverConfig& rover = r.rover;
+  const sim::World& world = r.world;
+  SimSession& session = r.session;
   SimMotorController drive(session);
   drive.open();
   drive.arm();
@@ -104,10 +115,8 @@ TEST(SimDrive, TurnsComeOutShortInSoilWhileTheEncodersAreExact) {
 }
 
 TEST(SimDrive, MotionNeedsArm) {
-  const sim::RoverConfig rover = sim::read_rover_config(data("rovers/srr-sim.yaml"));
-  const sim::World world(flat_world(0, 0.0));
-  SimSession session(rover, world, camera::read_stereo_rig(data("rigs/hazcam.yaml")),
-                     sim::StartPose{}, 1);
+  SimRig r(0.0, 1);
+  SimSession& session = r.session;
   SimMotorController drive(session);
   drive.open();
   EXPECT_THROW(drive.start_move({{1.0, 1.0}, 1.0, 1.0}), ComputationError);
@@ -115,10 +124,8 @@ TEST(SimDrive, MotionNeedsArm) {
 }
 
 TEST(SimDrive, AStopMidMoveLeavesThePartDone) {
-  const sim::RoverConfig rover = sim::read_rover_config(data("rovers/srr-sim.yaml"));
-  const sim::World world(flat_world(0, 0.0));
-  SimSession session(rover, world, camera::read_stereo_rig(data("rigs/hazcam.yaml")),
-                     sim::StartPose{}, 1);
+  SimRig r(0.0, 1);
+  SimSession& session = r.session;
   SimMotorController drive(session);
   drive.open();
   drive.arm();
@@ -133,10 +140,8 @@ TEST(SimDrive, AStopMidMoveLeavesThePartDone) {
 }
 
 TEST(SimCameras, GrabRendersFromTheTruePoseAtTheRequestedTime) {
-  const sim::RoverConfig rover = sim::read_rover_config(data("rovers/srr-sim.yaml"));
-  const sim::World world(flat_world(0, 0.0));
-  SimSession session(rover, world, camera::read_stereo_rig(data("rigs/hazcam.yaml")),
-                     sim::StartPose{}, 1);
+  SimRig r(0.0, 1);
+  SimSession& session = r.session;
   SimStereoSource cameras(session);
   cameras.open();
   const StereoFrame a = cameras.grab(2'000'000'000, 1.0);

@@ -240,6 +240,24 @@ class PlanRun {
     return row;
   }
 
+  /// Runs dataset steps from `first` on, at most `max_steps` plan steps (-1: to the end of the
+  /// plan; step 0, the start, is not a plan step), then journals run_done or run_paused.
+  void run_steps(long long first, int max_steps) {
+    const long long n_plan = static_cast<long long>(plan_.steps.size());
+    const long long last = max_steps < 0 ? n_plan : std::min(n_plan, std::max(first - 1, 0LL) + max_steps);
+    ProgressBar progress("steps", static_cast<std::size_t>(std::max(1LL, last - first + 1)));
+    for (long long k = first; k <= last; ++k) {
+      std::optional<Eigen::Isometry3d> truth;
+      execute(k, truth);
+      progress.tick(io::step_stem(k));
+    }
+    progress.finish();
+    log_event(std::nullopt, last == n_plan ? "run_done" : "run_paused", {{"steps", std::to_string(last)}});
+    if (last < n_plan) {
+      log_info("stopped after step ", last, " of ", n_plan, " (--max-steps); --resume continues");
+    }
+  }
+
   void log_event(std::optional<long long> step, const std::string& event, const io::EventFields& f) {
     if (recorder_) recorder_->journal().append(now(), step, event, f);
   }
@@ -550,21 +568,8 @@ int drive(int argc, char** argv) {
                    {"removed_files", std::to_string(removed)},
                    {"torn_record", resumed.repaired.empty() ? "none" : resumed.repaired}});
     log_info("resuming at step ", first_step, " (", removed, " uncommitted file(s) removed)");
-    return [&] {
-      const long long n_plan = static_cast<long long>(plan.steps.size());
-      long long last_step = n_plan;
-      if (o.max_steps >= 0) last_step = std::min(n_plan, first_step - 1 + o.max_steps);
-      ProgressBar progress("steps", static_cast<std::size_t>(std::max(1LL, last_step - first_step + 1)));
-      for (long long k = first_step; k <= last_step; ++k) {
-        std::optional<Eigen::Isometry3d> truth;
-        run.execute(k, truth);
-        progress.tick(io::step_stem(k));
-      }
-      progress.finish();
-      run.log_event(std::nullopt, last_step == n_plan ? "run_done" : "run_paused",
-                    {{"steps", std::to_string(last_step)}});
-      return kExitOk;
-    }();
+    run.run_steps(first_step, o.max_steps);
+    return kExitOk;
   }
 
   io::DatasetInfo info;
@@ -593,20 +598,7 @@ int drive(int argc, char** argv) {
     }
   }
   run.log_event(std::nullopt, "run_start", start_fields);
-  const long long n_plan = static_cast<long long>(plan.steps.size());
-  const long long last_step = o.max_steps >= 0 ? std::min(n_plan, static_cast<long long>(o.max_steps)) : n_plan;
-  ProgressBar progress("steps", static_cast<std::size_t>(last_step + 1));
-  for (long long k = 0; k <= last_step; ++k) {
-    std::optional<Eigen::Isometry3d> truth;
-    run.execute(k, truth);
-    progress.tick(io::step_stem(k));
-  }
-  progress.finish();
-  run.log_event(std::nullopt, last_step == n_plan ? "run_done" : "run_paused",
-                {{"steps", std::to_string(last_step)}});
-  if (last_step < n_plan) {
-    log_info("stopped after step ", last_step, " of ", n_plan, " (--max-steps); --resume continues");
-  }
+  run.run_steps(0, o.max_steps);
   return kExitOk;
 }
 

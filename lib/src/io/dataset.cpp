@@ -23,17 +23,25 @@ std::string step_stem(long long step) {
   return buf;
 }
 
-std::string utc_timestamp() {
-  const auto now = std::chrono::system_clock::now();
-  const std::time_t t = std::chrono::system_clock::to_time_t(now);
-  const auto ms =
-      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+std::string format_utc_ns(std::int64_t unix_ns) {
+  std::int64_t sec = unix_ns / 1000000000;
+  std::int64_t ms = (unix_ns % 1000000000) / 1000000;
+  if (ms < 0) {
+    ms += 1000;
+    sec -= 1;
+  }
+  const std::time_t t = static_cast<std::time_t>(sec);
   std::tm tm{};
   gmtime_r(&t, &tm);
   char buf[96];
   std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900,
                 tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms));
   return buf;
+}
+
+std::string utc_timestamp() {
+  const auto now = std::chrono::system_clock::now();
+  return format_utc_ns(std::chrono::duration_cast<std::chrono::nanoseconds>(now.time_since_epoch()).count());
 }
 
 void write_dataset_info(const DatasetInfo& info, const fs::path& path) {

@@ -42,7 +42,4 @@ class SystemClock : public Clock {
   std::string wall_utc(std::int64_t t_ns) const override;
 };
 
-/// ISO 8601 UTC with milliseconds of a Unix time in ns ("2000-01-01T12:00:00.000Z").
-std::string format_utc_ns(std::int64_t unix_ns);
-
 }  // namespace roverkit::devices

@@ -66,5 +66,7 @@ void write_dataset_info(const DatasetInfo& info, const std::filesystem::path& pa
 DatasetInfo read_dataset_info(const std::filesystem::path& path);
 /// The current UTC time as ISO 8601 with milliseconds ("2026-12-13T19:43:01.123Z").
 std::string utc_timestamp();
+/// ISO 8601 UTC with milliseconds of a Unix time in ns ("2000-01-01T12:00:00.000Z").
+std::string format_utc_ns(std::int64_t unix_ns);
 
 }  // namespace roverkit::io

@@ -9,10 +9,15 @@
 #include <vector>
 
 #include "expect_error.hpp"
+#include "roverkit/camera/cahv_model.hpp"
+#include "roverkit/camera/cahvor_model.hpp"
+#include "roverkit/camera/pds_model_io.hpp"
 #include "roverkit/camera/pinhole_model.hpp"
 #include "roverkit/camera/stereo_rig.hpp"
+#include "roverkit/camera/stereo_triangulation.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/pose.hpp"
+#include "roverkit/io/text_format.hpp"
 #include "roverkit_test_config.hpp"
 #include "temp_dir.hpp"
 
@@ -327,7 +332,9 @@ TEST(StereoRigYaml, BadInputsNameTheFileAndLine) {
       {"negative width", 3, "  width: -640", 4, "'left.width' must be > 0"},
       {"zero height", 11, "  height: 0", 12, "'right.height' must be > 0"},
       {"fractional width", 3, "  width: 640.5", 4, "left.width"},
-      {"unsupported model", 9, "  model: cahv", 10, "unsupported camera model 'cahv' (pinhole)"},
+      {"unsupported model", 9, "  model: fisheye", 10,
+       "unsupported camera model 'fisheye' (pinhole, cahv, cahvor)"},
+      {"cahv with pinhole keys", 2, "  model: cahv", 3, "missing key 'left.C'"},
       {"missing model", 2, nullptr, 3, "missing key 'left.model'"},
       {"empty name", 0, "name: ''", 1, "'name' must not be empty"},
       {"syntax error", 5, "  K: [260, 0, 319.5", 0, "invalid YAML"},
@@ -365,6 +372,190 @@ TEST(StereoRigYaml, FileErrorsNameTheFile) {
   EXPECT_NE(missing.describe().find("none.yaml"), std::string::npos) << missing.describe();
   const auto empty = dir.write("empty.yaml", "# nothing\n");
   expect_input_error([&] { read_stereo_rig(empty.string()); });
+}
+
+// --------------------------------------------------------------------- CAHV and CAHVOR rigs
+
+using roverkit::camera::CahvModel;
+using roverkit::camera::CahvorModel;
+using roverkit::camera::rig_camera_from_model;
+
+const std::string kPairDir =
+    std::string(ROVERKIT_SHARED_DATA_DIR) + "/cameras/mer2_sol767_stereo_pair/";
+
+std::shared_ptr<const CahvorModel> sol767(const std::string& side) {
+  return std::make_shared<const CahvorModel>(roverkit::camera::cahvor_from_pds(
+      roverkit::camera::read_pds_camera_model(kPairDir + "cahvor_" + side + ".txt"), 1024, 1024));
+}
+
+StereoRig sol767_rig() {
+  StereoRig rig;
+  rig.name = "spirit-navcam";
+  rig.left = rig_camera_from_model(sol767("left_NAVCAM_LEFT"));
+  rig.right = rig_camera_from_model(sol767("right_NAVCAM_RIGHT"));
+  return rig;
+}
+
+std::string vec(const Eigen::Vector3d& v) {
+  using roverkit::io::format_double;
+  return "[" + format_double(v.x()) + ", " + format_double(v.y()) + ", " + format_double(v.z()) +
+         "]";
+}
+
+// A CAHVOR left and a CAHV right camera, one key per line.
+std::vector<std::string> cahv_lines() {
+  const auto l = sol767("left_NAVCAM_LEFT");
+  const auto r = sol767("right_NAVCAM_RIGHT");
+  return {
+      "name: navcam",         // 1
+      "left:",                // 2
+      "  model: cahvor",      // 3
+      "  width: 1024",        // 4
+      "  height: 1024",       // 5
+      "  C: " + vec(l->C()),  // 6
+      "  A: " + vec(l->A()),  // 7
+      "  H: " + vec(l->H()),  // 8
+      "  V: " + vec(l->V()),  // 9
+      "  O: " + vec(l->O()),  // 10
+      "  R: " + vec(l->R()),  // 11
+      "right:",               // 12
+      "  model: cahv",        // 13
+      "  width: 1024",        // 14
+      "  height: 1024",       // 15
+      "  C: " + vec(r->C()),  // 16
+      "  A: " + vec(r->A()),  // 17
+      "  H: " + vec(r->H()),  // 18
+      "  V: " + vec(r->V()),  // 19
+  };
+}
+
+std::string pose_line(const Eigen::Isometry3d& T, int digits) {
+  std::ostringstream s;
+  s.imbue(std::locale::classic());
+  s.precision(digits);
+  s << "  T_rover_camera: [";
+  for (int i = 0; i < 16; ++i) s << (i ? ", " : "") << T.matrix()(i / 4, i % 4);
+  s << "]";
+  return s.str();
+}
+
+TEST(CahvRig, ReadsInTheRoverFrameAndDerivesTheCameraPose) {
+  const StereoRig rig = parse_stereo_rig(join(cahv_lines()), "navcam.yaml");
+  ASSERT_EQ(rig.left.model->kind(), "cahvor");
+  ASSERT_EQ(rig.right.model->kind(), "cahv");
+  const auto& l = dynamic_cast<const CahvorModel&>(*rig.left.model);
+  const auto& r = dynamic_cast<const CahvModel&>(*rig.right.model);
+  EXPECT_EQ(l.C(), sol767("left_NAVCAM_LEFT")->C());
+  EXPECT_EQ(l.R(), sol767("left_NAVCAM_LEFT")->R());
+  EXPECT_TRUE(rig.left.T_rover_camera.isApprox(l.T_frame_camera(), 0.0));
+  EXPECT_TRUE(rig.right.T_rover_camera.isApprox(r.T_frame_camera(), 0.0));
+  EXPECT_NEAR(rig.baseline_m(), 0.2003, 5e-5);
+  // Generic code (CameraModel + T_rover_camera) sees the same pixels as the model's own API.
+  const Eigen::Vector3d P_rover = 0.5 * (l.C() + r.C()) + 3.0 * l.A();
+  Eigen::Vector2d generic, own;
+  ASSERT_TRUE(rig.left.model->project(rig.left.T_rover_camera.inverse() * P_rover, generic));
+  ASSERT_TRUE(l.project_point(P_rover, own));
+  EXPECT_LT((generic - own).norm(), 1e-9);
+  Eigen::Vector2d pr;
+  ASSERT_TRUE(r.project_point(P_rover, pr));
+  const auto t = roverkit::camera::triangulate(rig.left, own, rig.right, pr);
+  ASSERT_TRUE(t.valid);
+  EXPECT_LT((t.point - P_rover).norm(), 1e-9);
+}
+
+TEST(CahvRig, GivenPoseMustAgreeWithTheModel) {
+  const StereoRig derived = parse_stereo_rig(join(cahv_lines()), "navcam.yaml");
+  // The derived pose written with 7 digits: within 1 mm and 0.1 deg, accepted; the rig keeps the
+  // model's own frame.
+  std::vector<std::string> lines = cahv_lines();
+  lines.insert(lines.begin() + 11, pose_line(derived.left.T_rover_camera, 7));
+  const StereoRig rig = parse_stereo_rig(join(lines), "navcam.yaml");
+  EXPECT_TRUE(rig.left.T_rover_camera.isApprox(derived.left.T_rover_camera, 0.0));
+  // 2 mm off: an error at that line.
+  Eigen::Isometry3d off = derived.left.T_rover_camera;
+  off.translation().x() += 0.002;
+  lines[11] = pose_line(off, 17);
+  InputError e = expect_input_error([&] { parse_stereo_rig(join(lines), "navcam.yaml"); });
+  EXPECT_EQ(e.line(), 12);
+  EXPECT_NE(e.message().find("'left.T_rover_camera' disagrees with the cahvor model's own frame"),
+            std::string::npos)
+      << e.describe();
+  // 0.2 deg off.
+  off = derived.left.T_rover_camera;
+  off.linear() =
+      off.linear() *
+      Eigen::AngleAxisd(roverkit::deg_to_rad(0.2), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  lines[11] = pose_line(off, 17);
+  e = expect_input_error([&] { parse_stereo_rig(join(lines), "navcam.yaml"); });
+  EXPECT_EQ(e.line(), 12);
+  EXPECT_NE(e.message().find("0.2 deg"), std::string::npos) << e.describe();
+}
+
+TEST(CahvRig, WriteReadRoundTripIsBitIdentical) {
+  TempDir dir;
+  const StereoRig rig = sol767_rig();
+  const auto path = (dir / "navcam.yaml").string();
+  write_stereo_rig(rig, path);
+  const std::string text = roverkit::testing::read_file(path);
+  EXPECT_NE(text.find("model: cahvor"), std::string::npos);
+  EXPECT_NE(text.find("# cahv, cahvor:"), std::string::npos);
+  const StereoRig back = read_stereo_rig(path);
+  for (const auto& [a, b] :
+       {std::pair{&rig.left, &back.left}, std::pair{&rig.right, &back.right}}) {
+    const auto& ma = dynamic_cast<const CahvorModel&>(*a->model);
+    const auto& mb = dynamic_cast<const CahvorModel&>(*b->model);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_TRUE(same_bits(ma.C()(i), mb.C()(i)));
+      EXPECT_TRUE(same_bits(ma.A()(i), mb.A()(i)));
+      EXPECT_TRUE(same_bits(ma.H()(i), mb.H()(i)));
+      EXPECT_TRUE(same_bits(ma.V()(i), mb.V()(i)));
+      EXPECT_TRUE(same_bits(ma.O()(i), mb.O()(i)));
+      EXPECT_TRUE(same_bits(ma.R()(i), mb.R()(i)));
+    }
+    EXPECT_EQ(ma.width(), mb.width());
+    for (int i = 0; i < 16; ++i) {
+      EXPECT_TRUE(same_bits(a->T_rover_camera.matrix()(i / 4, i % 4),
+                            b->T_rover_camera.matrix()(i / 4, i % 4)));
+    }
+  }
+  EXPECT_EQ(format_stereo_rig(back), text);
+  // A CAHV camera whose pose was changed behind its model's back is not written.
+  StereoRig bad = rig;
+  bad.right.T_rover_camera.translation().z() += 0.01;
+  EXPECT_THROW(format_stereo_rig(bad), roverkit::InternalError);
+  // A pinhole rig keeps its three-line header (datasets written before CAHV read the same).
+  EXPECT_EQ(format_stereo_rig(read_stereo_rig(kHazcam)).find("# cahv"), std::string::npos);
+}
+
+TEST(CahvRig, BadInputsNameTheFileAndLine) {
+  const BadCase cases[] = {
+      {"zero A", 6, "  A: [0, 0, 0]", 7, "'left.A' has zero length"},
+      {"long A", 16, "  A: [0, 0, 1.1]", 17, "'right.A' must be a unit vector"},
+      {"zero O", 9, "  O: [0, 0, 0]", 10, "'left.O' has zero length"},
+      {"missing V", 18, nullptr, 13, "missing key 'right.V'"},
+      {"missing O", 9, nullptr, 3, "missing key 'left.O'"},
+      {"two numbers in R", 10, "  R: [0.01, 0.02]", 11, "expected 3 numbers"},
+      {"O in a cahv", -1, "  O: [0, 0, 1]", 20, "unknown key 'right.O'"},
+      {"K in a cahv", -1, "  K: [1, 0, 0, 0, 1, 0, 0, 0, 1]", 20, "unknown key 'right.K'"},
+      {"NaN in H", 7, "  H: [1262.81, .nan, 185.71]", 8, "left.H"},
+      {"H along A", 17, "  H: [0.311825, -0.875514, 0.369109]", 13, "parallel to A"},
+      {"1 + r0 <= 0", 10, "  R: [-1, 0, 0]", 3, "1 + r0 > 0"},
+  };
+  for (const BadCase& c : cases) {
+    SCOPED_TRACE(c.what);
+    std::vector<std::string> lines = cahv_lines();
+    if (c.line_index < 0) {
+      lines.emplace_back(c.replacement);
+    } else if (c.replacement == nullptr) {
+      lines.erase(lines.begin() + c.line_index);
+    } else {
+      lines[static_cast<std::size_t>(c.line_index)] = c.replacement;
+    }
+    const InputError e = expect_input_error([&] { parse_stereo_rig(join(lines), "bad-rig.yaml"); });
+    EXPECT_EQ(e.file(), "bad-rig.yaml");
+    EXPECT_EQ(e.line(), c.expected_line) << e.describe();
+    EXPECT_NE(e.message().find(c.message_part), std::string::npos) << e.describe();
+  }
 }
 
 }  // namespace

@@ -2,8 +2,13 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
+#include <optional>
+#include <sstream>
 #include <vector>
 
+#include "roverkit/camera/cahv_model.hpp"
+#include "roverkit/camera/cahvor_model.hpp"
 #include "roverkit/camera/pinhole_model.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/pose.hpp"
@@ -19,6 +24,27 @@ double StereoRig::baseline_m() const {
 
 Eigen::Isometry3d StereoRig::T_left_right() const {
   return left.T_rover_camera.inverse(Eigen::Isometry) * right.T_rover_camera;
+}
+
+Eigen::Isometry3d model_frame(const CameraModel& model) {
+  if (const auto* c = dynamic_cast<const CahvModel*>(&model)) return c->T_frame_camera();
+  if (const auto* c = dynamic_cast<const CahvorModel*>(&model)) return c->T_frame_camera();
+  throw InternalError("stereo rig: a " + model.kind() + " model has no frame of its own");
+}
+
+bool frames_agree(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double& dt_m,
+                  double& dr_rad) {
+  dt_m = (a.translation() - b.translation()).norm();
+  dr_rad = rotation_angle(a.linear().transpose() * b.linear());
+  return dt_m <= kFrameToleranceM && dr_rad <= deg_to_rad(kFrameToleranceDeg);
+}
+
+RigCamera rig_camera_from_model(std::shared_ptr<const CameraModel> model) {
+  if (!model) throw InternalError("rig_camera_from_model: no model");
+  RigCamera cam;
+  cam.T_rover_camera = model_frame(*model);
+  cam.model = std::move(model);
+  return cam;
 }
 
 // ---------------------------------------------------------------------------------- reading
@@ -81,11 +107,7 @@ Eigen::Isometry3d read_pose(io::YamlMap& m, const std::string& key, const std::s
   return T;
 }
 
-RigCamera read_camera(io::YamlMap m, const std::string& side) {
-  const std::string model = m.get_string("model");
-  if (model != "pinhole") {
-    fail_at(m, "model", "'" + side + ".model': unsupported camera model '" + model + "' (pinhole)");
-  }
+RigCamera read_pinhole(io::YamlMap& m, const std::string& side) {
   const int width = read_size(m, "width", side + ".width");
   const int height = read_size(m, "height", side + ".height");
   const Eigen::Matrix3d K = read_k(m, side + ".K");
@@ -99,6 +121,80 @@ RigCamera read_camera(io::YamlMap m, const std::string& side) {
     throw InputError("'" + side + "': " + e.message(), m.file(), m.line());
   }
   return cam;
+}
+
+Eigen::Vector3d read_vector(io::YamlMap& m, const std::string& key) {
+  const std::vector<double> v = m.get_doubles(key, 3);
+  return Eigen::Vector3d(v[0], v[1], v[2]);
+}
+
+void require_unit(io::YamlMap& m, const std::string& key, const Eigen::Vector3d& v,
+                  const std::string& where) {
+  if (!(v.norm() > 0.0)) fail_at(m, key, "'" + where + "' has zero length");
+  if (!(std::abs(v.norm() - 1.0) <= CahvModel::kUnitTolerance)) {
+    fail_at(
+        m, key,
+        "'" + where + "' must be a unit vector, |" + key + "| = " + io::format_double(v.norm()));
+  }
+}
+
+// CAHV and CAHVOR: the model in the rover frame; T_rover_camera, when given, must agree with
+// the model's own optical frame (methods.md §5.3 "Frames"), which is what the rig keeps.
+RigCamera read_cahv(io::YamlMap& m, const std::string& side, bool with_or) {
+  const int width = read_size(m, "width", side + ".width");
+  const int height = read_size(m, "height", side + ".height");
+  const Eigen::Vector3d C = read_vector(m, "C");
+  const Eigen::Vector3d A = read_vector(m, "A");
+  const Eigen::Vector3d H = read_vector(m, "H");
+  const Eigen::Vector3d V = read_vector(m, "V");
+  require_unit(m, "A", A, side + ".A");
+  Eigen::Vector3d O = Eigen::Vector3d::Zero();
+  Eigen::Vector3d R = Eigen::Vector3d::Zero();
+  if (with_or) {
+    O = read_vector(m, "O");
+    R = read_vector(m, "R");
+    require_unit(m, "O", O, side + ".O");
+  }
+  std::optional<Eigen::Isometry3d> given;
+  if (m.has("T_rover_camera")) {
+    given = read_pose(m, "T_rover_camera", side + ".T_rover_camera");
+  }
+  m.finish();
+  RigCamera cam;
+  try {
+    if (with_or) {
+      cam.model = std::make_shared<const CahvorModel>(width, height, C, A, H, V, O, R);
+    } else {
+      cam.model = std::make_shared<const CahvModel>(width, height, C, A, H, V);
+    }
+  } catch (const InputError& e) {
+    throw InputError("'" + side + "': " + e.message(), m.file(), m.line());
+  }
+  cam.T_rover_camera = model_frame(*cam.model);
+  if (given) {
+    double dt_m = 0.0;
+    double dr_rad = 0.0;
+    if (!frames_agree(*given, cam.T_rover_camera, dt_m, dr_rad)) {
+      std::ostringstream msg;
+      msg.imbue(std::locale::classic());
+      msg.precision(3);
+      msg << "'" << side << ".T_rover_camera' disagrees with the " << cam.model->kind()
+          << " model's own frame by " << dt_m * 1e3 << " mm and " << rad_to_deg(dr_rad)
+          << " deg (at most " << kFrameToleranceM * 1e3 << " mm and " << kFrameToleranceDeg
+          << " deg)";
+      fail_at(m, "T_rover_camera", msg.str());
+    }
+  }
+  return cam;
+}
+
+RigCamera read_camera(io::YamlMap m, const std::string& side) {
+  const std::string model = m.get_string("model");
+  if (model == "pinhole") return read_pinhole(m, side);
+  if (model == "cahv") return read_cahv(m, side, false);
+  if (model == "cahvor") return read_cahv(m, side, true);
+  fail_at(m, "model",
+          "'" + side + ".model': unsupported camera model '" + model + "' (pinhole, cahv, cahvor)");
 }
 
 }  // namespace
@@ -135,24 +231,61 @@ void emit_row_major(YAML::Emitter& out, const Eigen::MatrixBase<Derived>& M) {
   out << YAML::EndSeq;
 }
 
+void emit_vector(YAML::Emitter& out, const char* key, const Eigen::Vector3d& v) {
+  out << YAML::Key << key << YAML::Value;
+  emit_row_major(out, v.transpose());
+}
+
 void emit_camera(YAML::Emitter& out, const RigCamera& cam, const std::string& side) {
   if (!cam.model) throw InternalError("stereo rig: the " + side + " camera has no model");
-  const auto* pinhole = dynamic_cast<const PinholeModel*>(cam.model.get());
-  if (pinhole == nullptr) {
-    throw InternalError("stereo rig: cannot write camera model '" + cam.model->kind() + "' yet");
-  }
+  const CameraModel& model = *cam.model;
   out << YAML::BeginMap;
-  out << YAML::Key << "model" << YAML::Value << pinhole->kind();
-  out << YAML::Key << "width" << YAML::Value << pinhole->width();
-  out << YAML::Key << "height" << YAML::Value << pinhole->height();
-  out << YAML::Key << "K" << YAML::Value;
-  emit_row_major(out, pinhole->K());
-  out << YAML::Key << "distortion" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-  for (const double k : pinhole->distortion()) out << io::format_double(k);
-  out << YAML::EndSeq;
+  out << YAML::Key << "model" << YAML::Value << model.kind();
+  out << YAML::Key << "width" << YAML::Value << model.width();
+  out << YAML::Key << "height" << YAML::Value << model.height();
+  if (const auto* pinhole = dynamic_cast<const PinholeModel*>(&model)) {
+    out << YAML::Key << "K" << YAML::Value;
+    emit_row_major(out, pinhole->K());
+    out << YAML::Key << "distortion" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (const double k : pinhole->distortion()) out << io::format_double(k);
+    out << YAML::EndSeq;
+  } else {
+    const CahvModel* cahv = dynamic_cast<const CahvModel*>(&model);
+    const CahvorModel* cahvor = dynamic_cast<const CahvorModel*>(&model);
+    if (cahvor != nullptr) cahv = &cahvor->cahv();
+    if (cahv == nullptr) {
+      throw InternalError("stereo rig: cannot write camera model '" + model.kind() + "'");
+    }
+    double dt_m = 0.0;
+    double dr_rad = 0.0;
+    if (!frames_agree(cam.T_rover_camera, cahv->T_frame_camera(), dt_m, dr_rad)) {
+      throw InternalError("stereo rig: the " + side + " camera's T_rover_camera is " +
+                          io::format_double(dt_m) + " m, " + io::format_double(dr_rad) +
+                          " rad from its " + model.kind() + " model's own frame");
+    }
+    emit_vector(out, "C", cahv->C());
+    emit_vector(out, "A", cahv->A());
+    emit_vector(out, "H", cahv->H());
+    emit_vector(out, "V", cahv->V());
+    if (cahvor != nullptr) {
+      emit_vector(out, "O", cahvor->O());
+      emit_vector(out, "R", cahvor->R());
+    }
+  }
   out << YAML::Key << "T_rover_camera" << YAML::Value;
   emit_row_major(out, cam.T_rover_camera.matrix());
   out << YAML::EndMap;
+}
+
+constexpr const char* kCahvHeader =
+    "# cahv, cahvor: C [m], A (unit), H, V [px], O (unit), R = (r0, r1, r2), in the rover frame;\n"
+    "# their T_rover_camera is the model's own optical frame (origin C, z = A, x along H')\n";
+
+bool has_cahv(const StereoRig& rig) {
+  for (const RigCamera* c : {&rig.left, &rig.right}) {
+    if (c->model && (c->model->kind() == "cahv" || c->model->kind() == "cahvor")) return true;
+  }
+  return false;
 }
 
 }  // namespace
@@ -172,7 +305,7 @@ std::string format_stereo_rig(const StereoRig& rig) {
   return "# stereo rig (design.md \"Files\"): per camera the model, the image size [px],\n"
          "# K (row-major 3x3 [px]), distortion (OpenCV order k1 k2 p1 p2 [k3 [k4 k5 k6]]) and\n"
          "# T_rover_camera (row-major 4x4, camera optical frame -> rover frame [m])\n" +
-         std::string(out.c_str()) + "\n";
+         std::string(has_cahv(rig) ? kCahvHeader : "") + std::string(out.c_str()) + "\n";
 }
 
 void write_stereo_rig(const StereoRig& rig, const std::string& path) {

@@ -12,10 +12,29 @@
 ///     T_rover_camera: [16 numbers]             # row-major 4x4, camera optical frame -> rover
 ///   right: {...the same keys...}
 ///
-/// Every key is required and unknown keys are errors. T_rover_camera's rotation must be
-/// orthonormal within 1e-6 (determinant +1) and its last row 0 0 0 1. A rotation already
-/// orthonormal to 1e-12 is kept exactly as written (so a rig written by write_stereo_rig reads
-/// back bit for bit); a less exact one is replaced by the nearest rotation.
+/// or, for a CAHV or CAHVOR camera (methods.md §5.1–5.3), the model in the rover frame:
+///
+///   left:
+///     model: cahvor                            # or cahv (without O and R)
+///     width: 1024
+///     height: 1024
+///     C: [x, y, z]                             # centre [m]
+///     A: [x, y, z]                             # unit axis
+///     H: [x, y, z]                             # [px]
+///     V: [x, y, z]                             # [px]
+///     O: [x, y, z]                             # unit radial-distortion axis (cahvor)
+///     R: [r0, r1, r2]                          # radial coefficients (cahvor)
+///     T_rover_camera: [16 numbers]             # optional
+///
+/// A CAHV(OR) camera's optical frame is the model's own (CahvModel::T_frame_camera(): origin C,
+/// z = A, x along H'), and that is the T_rover_camera the rig keeps; a T_rover_camera given in
+/// the file must agree with it within 1 mm and 0.1 degree (methods.md §5.3 "Frames"), else
+/// InputError. write_stereo_rig writes it (derived) after the model's numbers.
+///
+/// Every key is required (but a CAHV(OR) T_rover_camera) and unknown keys are errors.
+/// T_rover_camera's rotation must be orthonormal within 1e-6 (determinant +1) and its last row 0 0
+/// 0 1. A rotation already orthonormal to 1e-12 is kept exactly as written (so a rig written by
+/// write_stereo_rig reads back bit for bit); a less exact one is replaced by the nearest rotation.
 
 #include <Eigen/Geometry>
 #include <memory>
@@ -42,13 +61,27 @@ struct StereoRig {
   Eigen::Isometry3d T_left_right() const;
 };
 
+/// How far a given T_rover_camera may be from a CAHV(OR) model's own frame.
+constexpr double kFrameToleranceM = 1e-3;   ///< [m]
+constexpr double kFrameToleranceDeg = 0.1;  ///< [deg]
+
+/// The optical frame a CAHV or CAHVOR model defines in its own frame (T_frame_camera()); throws
+/// InternalError for a model without one (pinhole).
+Eigen::Isometry3d model_frame(const CameraModel& model);
+/// True when two poses are within kFrameToleranceM and kFrameToleranceDeg; the distances out.
+bool frames_agree(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double& dt_m,
+                  double& dr_rad);
+/// A rig camera from a CAHV or CAHVOR model in the rover frame: T_rover_camera = model_frame().
+RigCamera rig_camera_from_model(std::shared_ptr<const CameraModel> model);
+
 /// Reads a rig file (`-` reads standard input). Throws InputError with the file and line.
 StereoRig read_stereo_rig(const std::string& path);
 /// Parses rig YAML text; `name` is the file name used in messages.
 StereoRig parse_stereo_rig(const std::string& yaml_text, const std::string& name);
 /// Writes the rig atomically (or to standard output for `-`) as plain YAML, numbers in their
 /// shortest round-trip form, so read_stereo_rig returns bit-identical numbers. Throws
-/// OutputError when the file cannot be written, InternalError for a model it cannot write.
+/// OutputError when the file cannot be written, InternalError for a model it cannot write or a
+/// CAHV(OR) camera whose T_rover_camera disagrees with its model's frame.
 void write_stereo_rig(const StereoRig& rig, const std::string& path);
 /// The text write_stereo_rig writes.
 std::string format_stereo_rig(const StereoRig& rig);

@@ -28,6 +28,7 @@ set(ROVERKIT_IO_SOURCES
 set(ROVERKIT_EVALUATION_SOURCES
   src/evaluation/association.cpp
   src/evaluation/alignment.cpp
+  src/evaluation/disparity_metrics.cpp
   src/evaluation/trajectory_metrics.cpp
   src/evaluation/trajectory_plot.cpp)
 # Modules still growing (issue 3 on): every file of the module.
@@ -35,6 +36,7 @@ file(GLOB ROVERKIT_CAMERA_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 file(GLOB ROVERKIT_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/sim/*.cpp)
 file(GLOB ROVERKIT_FUSION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/fusion/*.cpp)
 file(GLOB ROVERKIT_DEVICES_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/devices/*.cpp)
+file(GLOB ROVERKIT_STEREO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/stereo/*.cpp)
 set(ROVERKIT_CLI_SOURCES
   src/cli/options.cpp
   src/cli/tool.cpp
@@ -54,7 +56,7 @@ function(roverkit_add_library name)
   add_library(${name} ${ARGN})
   target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(${name} PUBLIC Eigen3::Eigen opencv_core yaml-cpp
-                        PRIVATE roverkit_pcl opencv_imgproc opencv_imgcodecs
+                        PRIVATE roverkit_pcl opencv_imgproc opencv_imgcodecs opencv_calib3d
                                 Boost::program_options Threads::Threads)
   # Only version.cpp sees the revision, so a commit recompiles one file, not the library.
   set_source_files_properties(src/core/version.cpp TARGET_DIRECTORY ${name} PROPERTIES
@@ -71,4 +73,5 @@ endif()
 
 roverkit_add_library(roverkit STATIC ${ROVERKIT_CORE_SOURCES} ${ROVERKIT_IO_SOURCES}
                      ${ROVERKIT_EVALUATION_SOURCES} ${ROVERKIT_CAMERA_SOURCES} ${ROVERKIT_SIM_SOURCES}
-                     ${ROVERKIT_DEVICES_SOURCES} ${ROVERKIT_FUSION_SOURCES} ${ROVERKIT_CLI_SOURCES})
+                     ${ROVERKIT_DEVICES_SOURCES} ${ROVERKIT_FUSION_SOURCES} ${ROVERKIT_STEREO_SOURCES}
+                     ${ROVERKIT_CLI_SOURCES})

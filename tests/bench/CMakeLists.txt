@@ -21,3 +21,8 @@ add_executable(bench_sim_render bench_sim_render.cpp)
 target_link_libraries(bench_sim_render PRIVATE roverkit benchmark::benchmark)
 target_compile_definitions(bench_sim_render PRIVATE ROVERKIT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 roverkit_warnings(bench_sim_render)
+
+add_executable(bench_stereo_middlebury bench_stereo_middlebury.cpp)
+target_link_libraries(bench_stereo_middlebury PRIVATE roverkit opencv_calib3d)
+target_compile_definitions(bench_stereo_middlebury PRIVATE ROVERKIT_DATA_DIR="${PROJECT_SOURCE_DIR}/data" ROVERKIT_SHARED_DATA_DIR="${ROVERKIT_SHARED_DATA_DIR}")
+roverkit_warnings(bench_stereo_middlebury)

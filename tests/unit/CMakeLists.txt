@@ -28,3 +28,9 @@ file(GLOB ROVERKIT_FUSION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/te
 if(ROVERKIT_FUSION_TESTS)
   roverkit_add_unit_test(test_fusion ${ROVERKIT_FUSION_TESTS})
 endif()
+
+# Stereo matching and disparity scoring: one binary from every test_stereo_*.cpp.
+file(GLOB ROVERKIT_STEREO_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_stereo_*.cpp)
+if(ROVERKIT_STEREO_TESTS)
+  roverkit_add_unit_test(test_stereo ${ROVERKIT_STEREO_TESTS})
+endif()

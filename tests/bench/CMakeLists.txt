@@ -26,3 +26,9 @@ add_executable(bench_stereo_middlebury bench_stereo_middlebury.cpp)
 target_link_libraries(bench_stereo_middlebury PRIVATE roverkit opencv_calib3d)
 target_compile_definitions(bench_stereo_middlebury PRIVATE ROVERKIT_DATA_DIR="${PROJECT_SOURCE_DIR}/data" ROVERKIT_SHARED_DATA_DIR="${ROVERKIT_SHARED_DATA_DIR}")
 roverkit_warnings(bench_stereo_middlebury)
+
+# stereo2range on simulated hazcam pairs against the rendered depth (a plain program: a table).
+add_executable(bench_stereo_sim bench_stereo_sim.cpp)
+target_link_libraries(bench_stereo_sim PRIVATE roverkit opencv_calib3d)
+target_compile_definitions(bench_stereo_sim PRIVATE ROVERKIT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+roverkit_warnings(bench_stereo_sim)

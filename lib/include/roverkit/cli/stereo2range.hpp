@@ -1,0 +1,31 @@
+#pragma once
+/// @file stereo2range: range maps from stereo pairs (design.md "Tools", methods.md §1): one pair
+/// with a rig, an already rectified pair, or every pair of a dataset.
+
+#include <string>
+
+#include "roverkit/stereo/stereo_pipeline.hpp"
+
+namespace roverkit::cli {
+
+/// Every option of stereo2range besides the stereo parameters (stereo::StereoOptions); the
+/// in-class values are the defaults --help shows.
+struct Stereo2RangeOptions {
+  std::string rig;             ///< stereo rig YAML (a dataset's rig.yaml by default)
+  std::string left;            ///< left image
+  std::string right;           ///< right image
+  std::string output;          ///< range map (.pcd; '-' standard output)
+  std::string dataset;         ///< dataset directory: every pair to maps/NNNNNN.pcd
+  std::string disparity;       ///< also write the disparity (PFM, rectified left image; one pair)
+  std::string format = "pcd";  ///< pcd (binary), pcd-ascii or ply
+  bool rectified = false;      ///< the pair is already rectified: --focal and --baseline, no rig
+  double focal = 0.0;          ///< --rectified: focal length [px]
+  double baseline = 0.0;       ///< --rectified: baseline [m]
+  double doffs = 0.0;          ///< --rectified: disparity offset added before triangulation [px]
+  bool force = false;          ///< --dataset: redo maps that are up to date
+  stereo::StereoOptions stereo;
+};
+
+int run_stereo2range(int argc, char** argv);
+
+}  // namespace roverkit::cli

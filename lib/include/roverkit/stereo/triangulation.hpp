@@ -1,0 +1,42 @@
+#pragma once
+/// @file From a disparity map to a range map (methods.md §1.5): triangulation in the rectified
+/// left camera frame, z = f b / (d + offset), then into the rover frame with T_rover_rect; the
+/// per-point 1-sigma range uncertainty sigma_z = z^2 sigma_d / (f b); filters by disparity,
+/// range, height above the ground and sigma; optional voxel downsampling.
+
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "roverkit/core/range_map.hpp"
+#include "roverkit/stereo/rectification.hpp"
+
+namespace roverkit::stereo {
+
+/// The one source of the defaults of triangulation and filtering.
+struct RangeOptions {
+  /// 1-sigma disparity precision sigma_d [px] (methods.md §1.5: "set by test"). 0.4 puts 91.7 %
+  /// of simulated hazcam points within 2 sigma of the true range (bench_stereo_sim); 0.3 gave 87 %.
+  double sigma_disparity_px = 0.4;
+  double min_disparity_px = 1.0;    ///< smaller disparities are dropped [px]
+  double max_range_m = 5.0;         ///< depth z beyond this is dropped [m] (hazcams: 5 m)
+  double max_sigma_m = 1e9;         ///< points with a larger sigma_z are dropped [m]
+  /// Height window in the rover frame (z up, origin on the ground) [m]; frame rover only.
+  double min_height_m = -1e9;
+  double max_height_m = 1e9;
+  double voxel_size_m = 0.0;        ///< > 0: one point per voxel (the centroid) [m]
+  std::string frame = "rover";      ///< output frame: rover, or camera (the rectified left camera)
+
+  void check() const;
+};
+
+/// Triangulates every finite disparity whose left pixel and matched right pixel are inside the
+/// valid masks. `intensity` (the rectified left image, 8-bit grey or colour) gives the points'
+/// intensity. The result may be empty; callers decide whether that is an error.
+RangeMap triangulate_disparity(const cv::Mat& disparity, const cv::Mat& intensity,
+                               const RectifiedRig& rig, const RangeOptions& options);
+
+/// One point per voxel: the mean position, intensity and sigma of the points in it, in a fixed
+/// order (sorted voxel keys), so the output is deterministic.
+RangeMap voxel_downsample(const RangeMap& map, double voxel_size_m);
+
+}  // namespace roverkit::stereo

@@ -1,0 +1,53 @@
+#include "roverkit/stereo/stereo_pipeline.hpp"
+
+#include <limits>
+
+#include "roverkit/core/error.hpp"
+
+namespace roverkit::stereo {
+namespace {
+cv::Mat to_8bit(const cv::Mat& m, const std::string& name) {
+  if (m.depth() == CV_8U) return m;
+  if (m.depth() == CV_16U) {
+    cv::Mat out;
+    m.convertTo(out, CV_8U, 1.0 / 256.0);
+    return out;
+  }
+  throw InputError("stereo images must be 8- or 16-bit", name);
+}
+}  // namespace
+
+StereoPipeline::StereoPipeline(RectifiedRig rig, StereoOptions options)
+    : rig_(std::move(rig)), options_(std::move(options)) {
+  options_.matcher.check();
+  options_.range.check();
+  if (options_.mask_near_ground && rig_.method != "rectified") {
+    const double d_max = options_.matcher.min_disparity + options_.matcher.num_disparities - 1;
+    const cv::Mat g = ground_disparity(rig_);
+    unmatchable_ = g > d_max;  // +inf (sky) compares false... and so stays matchable
+    cv::Mat inf_mask = g == std::numeric_limits<float>::infinity();
+    unmatchable_.setTo(0, inf_mask);
+  }
+}
+
+StereoResult StereoPipeline::process(const cv::Mat& left, const cv::Mat& right,
+                                     const std::string& left_name, const std::string& right_name) const {
+  if (left.size() != right.size()) {
+    throw InputError("left and right images differ in size (" + std::to_string(left.cols) + "x" +
+                         std::to_string(left.rows) + " and " + std::to_string(right.cols) + "x" +
+                         std::to_string(right.rows) + ")",
+                     right_name);
+  }
+  if (left.channels() != right.channels()) {
+    throw InputError("left and right images differ in channels", right_name);
+  }
+  cv::Mat l, r;
+  rectify_pair(rig_, to_8bit(left, left_name), to_8bit(right, right_name), l, r, left_name, right_name);
+  StereoResult out;
+  out.disparity = compute_disparity(l, r, options_.matcher);
+  if (!unmatchable_.empty()) out.disparity.setTo(std::numeric_limits<float>::infinity(), unmatchable_);
+  out.map = triangulate_disparity(out.disparity, l, rig_, options_.range);
+  return out;
+}
+
+}  // namespace roverkit::stereo

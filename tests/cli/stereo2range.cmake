@@ -1,0 +1,46 @@
+# stereo2range: a simulated pair with its rig, a dataset, a Middlebury pair through --rectified,
+# and each kind of bad input (exit 2 naming the file, or 1 for an empty result; no map written).
+set(S2R stereo2range)
+set(EXF ${PROJECT_SOURCE_DIR}/data/datasets/example-4/frames)
+set(EXRIG ${PROJECT_SOURCE_DIR}/data/datasets/example-4/rig.yaml)
+set(SD ${CLI_DATA}/stereo)
+set(PAIR --left ${EXF}/000000_left.png --right ${EXF}/000000_right.png)
+
+roverkit_add_cli_test(s2r_help EXIT 0 STDOUT "usage: stereo2range.*--rectified.*Example:" COMMAND ${S2R} --help)
+roverkit_add_cli_test(s2r_pair EXIT 0 PRESENT "@W@/map.pcd" "@W@/d.pfm" "@W@/map.pcd.config.yaml"
+                      COMMAND ${S2R} -q --rig ${EXRIG} ${PAIR} -o @W@/map.pcd --disparity @W@/d.pfm)
+roverkit_add_cli_test(s2r_pair_generic EXIT 0 STDOUT "kind: range_map\npoints: [0-9][0-9][0-9][0-9][0-9]"
+                      COMMAND sh -c "@BIN@/${S2R} -q --rig ${EXRIG} --left ${EXF}/000002_left.png --right ${EXF}/000002_right.png --rectification generic -o - | @BIN@/inspect-file -i - --kind pcd")
+roverkit_add_cli_test(s2r_middlebury EXIT 0 PRESENT "@W@/cones.pcd"
+                      COMMAND ${S2R} -q --rectified --focal 3740 --baseline 0.16 --num-disparities 64
+                              --left ${SHARED}/middlebury/cones/im2.png --right ${SHARED}/middlebury/cones/im6.png
+                              -o @W@/cones.pcd --max-range 1000)
+# A dataset: every pair to maps/; a second run finds them up to date.
+roverkit_add_cli_test(s2r_dataset EXIT 0 STDERR "0 maps written, 5 up to date, 0 empty"
+                      PRESENT "@W@/ds/maps/000004.pcd" "@W@/ds/maps.config.yaml"
+                      COMMAND sh -c "cp -r ${PROJECT_SOURCE_DIR}/data/datasets/example-4 ds && @BIN@/${S2R} -q --dataset ds && @BIN@/${S2R} -v --dataset ds")
+
+roverkit_add_cli_test(s2r_size_mismatch EXIT 2 STDERR "differ in size \\(640x480 and 450x375\\), in .*im6.png"
+                      ABSENT "@W@/map.pcd*"
+                      COMMAND ${S2R} --rig ${EXRIG} --left ${EXF}/000000_left.png --right ${SHARED}/middlebury/cones/im6.png -o @W@/map.pcd)
+roverkit_add_cli_test(s2r_rig_size EXIT 2 STDERR "image is 450x375 but the rig's cameras are 640x480, in .*im2.png"
+                      ABSENT "@W@/map.pcd*"
+                      COMMAND ${S2R} --rig ${EXRIG} --left ${SHARED}/middlebury/cones/im2.png --right ${SHARED}/middlebury/cones/im6.png -o @W@/map.pcd)
+roverkit_add_cli_test(s2r_unreadable EXIT 2 STDERR "garbage.png" ABSENT "@W@/map.pcd*"
+                      COMMAND ${S2R} --rig ${EXRIG} --left ${SD}/garbage.png --right ${EXF}/000000_right.png -o @W@/map.pcd)
+roverkit_add_cli_test(s2r_rig_missing_field EXIT 2 STDERR "K.*rig_missing_k.yaml:[0-9]+" ABSENT "@W@/map.pcd*"
+                      COMMAND ${S2R} --rig ${SD}/rig_missing_k.yaml ${PAIR} -o @W@/map.pcd)
+roverkit_add_cli_test(s2r_rig_swapped EXIT 2 STDERR "not along \\+x of the left camera.*rig_swapped.yaml" ABSENT "@W@/map.pcd*"
+                      COMMAND ${S2R} --rig ${SD}/rig_swapped.yaml ${PAIR} -o @W@/map.pcd)
+roverkit_add_cli_test(s2r_disparity_range EXIT 2 STDERR "disparit" ABSENT "@W@/map.pcd*"
+                      COMMAND ${S2R} --rig ${EXRIG} ${PAIR} -o @W@/map.pcd --num-disparities 640)
+roverkit_add_cli_test(s2r_disparity_multiple EXIT 2 STDERR "num_disparities" ABSENT "@W@/map.pcd*"
+                      COMMAND ${S2R} --rig ${EXRIG} ${PAIR} -o @W@/map.pcd --num-disparities 50)
+roverkit_add_cli_test(s2r_nan_option EXIT 2 STDERR "max-range" ABSENT "@W@/map.pcd*"
+                      COMMAND ${S2R} --rig ${EXRIG} ${PAIR} -o @W@/map.pcd --max-range nan)
+roverkit_add_cli_test(s2r_empty_result EXIT 1 STDERR "no valid points after matching and filtering" ABSENT "@W@/map.pcd*"
+                      COMMAND ${S2R} --rig ${EXRIG} ${PAIR} -o @W@/map.pcd --max-range 0.01)
+roverkit_add_cli_test(s2r_rectified_needs_focal EXIT 2 STDERR "--focal must be > 0"
+                      COMMAND ${S2R} --rectified --baseline 0.1 --left ${SHARED}/middlebury/cones/im2.png --right ${SHARED}/middlebury/cones/im6.png -o @W@/m.pcd)
+roverkit_add_cli_test(s2r_no_rig EXIT 2 STDERR "give --rig"
+                      COMMAND ${S2R} ${PAIR} -o @W@/m.pcd)

@@ -23,6 +23,7 @@
 #include "roverkit/evaluation/disparity_metrics.hpp"
 #include "roverkit/io/image_io.hpp"
 #include "roverkit/stereo/matcher.hpp"
+#include "roverkit/stereo/stereo_pipeline.hpp"
 
 namespace {
 
@@ -233,10 +234,15 @@ int main() try {
     const cv::Ptr<cv::StereoSGBM> sgbm = methods_sgbm(p.num_disparities, p.left.channels());
     stereo::MatcherOptions o;
     o.num_disparities = p.num_disparities;
+    // roverkit through stereo2range's --rectified path (no remap; triangulation included in the
+    // time): the disparity it scores is the one stereo2range --disparity writes.
+    stereo::StereoOptions so;
+    so.matcher = o;
+    const stereo::StereoPipeline pipeline(stereo::from_rectified(p.left.size(), 1000.0, 0.1), so);
     cv::Mat raw, ours;
     const auto [raw_ms, ours_ms] =
         median_ms([&] { sgbm->compute(p.left, p.right, raw); },
-                  [&] { ours = stereo::compute_disparity(p.left, p.right, o); });
+                  [&] { ours = pipeline.process(p.left, p.right, "left", "right").disparity; });
     const evaluation::DisparityScore rs =
         evaluation::score_disparity(raw_to_float(raw), p.gt, p.noc);
     const evaluation::DisparityScore os = evaluation::score_disparity(ours, p.gt, p.noc);

@@ -221,6 +221,25 @@ void write_range_map(const RangeMap& map, const std::string& path_or_dash, Cloud
   if (map.empty()) throw ComputationError("range map is empty: nothing written", path_or_dash);
   const pcl::PCLPointCloud2 cloud = to_cloud2(map);
   if (cloud.width == 0) throw ComputationError("range map has no finite point: nothing written", path_or_dash);
+  if (format == CloudFormat::kPcdBinary && !is_stdio(path_or_dash)) {
+    // Binary PCD is a text header (the one PCL's PCDWriter::writeBinary writes) and the packed
+    // records: written directly, as going through PCL cost ~17 ms per hazcam map
+    // (bench_stereo_sim), and checked through the stream like every atomic output.
+    write_binary_atomically(path_or_dash, [&](std::ostream& out) {
+      out << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS";
+      for (const auto& f : cloud.fields) out << ' ' << f.name;
+      out << "\nSIZE";
+      for (std::size_t i = 0; i < cloud.fields.size(); ++i) out << " 4";
+      out << "\nTYPE";
+      for (std::size_t i = 0; i < cloud.fields.size(); ++i) out << " F";
+      out << "\nCOUNT";
+      for (std::size_t i = 0; i < cloud.fields.size(); ++i) out << " 1";
+      out << "\nWIDTH " << cloud.width << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << cloud.width
+          << "\nDATA binary\n";
+      out.write(reinterpret_cast<const char*>(cloud.data.data()), static_cast<std::streamsize>(cloud.data.size()));
+    });
+    return;
+  }
   const auto write_to = [&](const fs::path& p) {
     int rc = -1;
     if (format == CloudFormat::kPly) {

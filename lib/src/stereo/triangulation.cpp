@@ -40,10 +40,14 @@ RangeMap triangulate_disparity(const cv::Mat& disparity, const cv::Mat& intensit
   const Eigen::Vector3d t = rover ? Eigen::Vector3d(rig.T_rover_rect.translation()) : Eigen::Vector3d::Zero();
   const double inv_f = 1.0 / rig.f_px, sigma_k = o.sigma_disparity_px / fb;
   const std::size_t expect = static_cast<std::size_t>(cv::countNonZero(disparity == disparity));
-  std::vector<float> xyz, inten, sig;
-  xyz.reserve(3 * expect);
-  inten.reserve(expect);
-  sig.reserve(expect);
+  // One allocation each, sized for every candidate pixel, trimmed at the end.
+  RangeMap m;
+  m.frame = rover ? "rover" : "camera";
+  m.points.resize(3, static_cast<Eigen::Index>(expect));
+  m.intensity.resize(expect);
+  m.sigma.resize(expect);
+  float* xyz = m.points.data();
+  std::size_t n = 0;
   for (int v = 0; v < disparity.rows; ++v) {
     const float* drow = disparity.ptr<float>(v);
     const std::uint8_t* vl = rig.valid_left.ptr<std::uint8_t>(v);
@@ -66,19 +70,19 @@ RangeMap triangulate_disparity(const cv::Mat& disparity, const cv::Mat& intensit
       const double py = R(1, 0) * xc + R(1, 1) * yc + R(1, 2) * z + t.y();
       const double pz = R(2, 0) * xc + R(2, 1) * yc + R(2, 2) * z + t.z();
       if (rover && (pz < o.min_height_m || pz > o.max_height_m)) continue;
-      xyz.push_back(static_cast<float>(px));
-      xyz.push_back(static_cast<float>(py));
-      xyz.push_back(static_cast<float>(pz));
-      inten.push_back(static_cast<float>(g[u]));
-      sig.push_back(static_cast<float>(sigma));
+      xyz[3 * n] = static_cast<float>(px);
+      xyz[3 * n + 1] = static_cast<float>(py);
+      xyz[3 * n + 2] = static_cast<float>(pz);
+      m.intensity[n] = static_cast<float>(g[u]);
+      m.sigma[n] = static_cast<float>(sigma);
+      ++n;
     }
   }
-  RangeMap m;
-  m.frame = rover ? "rover" : "camera";
-  m.points = Eigen::Map<const Eigen::Matrix3Xf>(xyz.data(), 3, static_cast<Eigen::Index>(xyz.size() / 3));
-  m.intensity = std::move(inten);
-  m.sigma = std::move(sig);
-  return o.voxel_size_m > 0.0 ? voxel_downsample(m, o.voxel_size_m) : m;
+  m.points.conservativeResize(3, static_cast<Eigen::Index>(n));
+  m.intensity.resize(n);
+  m.sigma.resize(n);
+  if (o.voxel_size_m > 0.0) return voxel_downsample(m, o.voxel_size_m);
+  return m;
 }
 
 RangeMap voxel_downsample(const RangeMap& map, double voxel) {

@@ -1,5 +1,6 @@
 // Middlebury stereo benchmark (issue 4): raw OpenCV StereoSGBM with methods.md §1.3's parameters
-// at block size 5 beside roverkit's stereo::compute_disparity with its defaults, on tsukuba,
+// at block size 5 beside roverkit with its defaults, through stereo2range's --rectified path
+// (stereo::StereoPipeline on from_rectified: match and triangulate, in the time), on tsukuba,
 // venus, teddy and cones (numDisparities 16/32/64/64, colour input), scored as methods.md §1.6
 // (evaluation/disparity_metrics.hpp); then a list of variants per pair (how the defaults were
 // chosen: on all four pairs together), and a matcher-only timing on a 640x480 pair. Everything runs
@@ -217,7 +218,7 @@ int main() try {
   const stereo::MatcherOptions defaults;
   std::printf(
       "# raw = OpenCV StereoSGBM, methods.md §1.3 parameters, bs5; roverkit = "
-      "compute_disparity, MatcherOptions defaults (mode %s, bs%d, P1 %s, P2 %s, "
+      "stereo2range --rectified path (StereoPipeline: match + triangulate), MatcherOptions defaults (mode %s, bs%d, P1 %s, P2 %s, "
       "preFilterCap %d, uniqueness %d, speckle %d/%d px, lr check %s) with the pair's "
       "num_disparities\n",
       defaults.mode.c_str(), defaults.block_size,

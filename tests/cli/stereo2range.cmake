@@ -44,3 +44,7 @@ roverkit_add_cli_test(s2r_rectified_needs_focal EXIT 2 STDERR "--focal must be >
                       COMMAND ${S2R} --rectified --baseline 0.1 --left ${SHARED}/middlebury/cones/im2.png --right ${SHARED}/middlebury/cones/im6.png -o @W@/m.pcd)
 roverkit_add_cli_test(s2r_no_rig EXIT 2 STDERR "give --rig"
                       COMMAND ${S2R} ${PAIR} -o @W@/m.pcd)
+# The example settings file works as --config.
+roverkit_add_cli_test(s2r_config EXIT 0 PRESENT "@W@/map.pcd"
+                      COMMAND ${S2R} -q --config ${PROJECT_SOURCE_DIR}/data/configs/stereo-hazcam.yaml
+                              --rig ${EXRIG} ${PAIR} -o @W@/map.pcd)

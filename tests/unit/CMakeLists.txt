@@ -34,3 +34,9 @@ file(GLOB ROVERKIT_STEREO_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/te
 if(ROVERKIT_STEREO_TESTS)
   roverkit_add_unit_test(test_stereo ${ROVERKIT_STEREO_TESTS})
 endif()
+
+# Registration (methods.md 2.1-2.2): one binary from every test_registration_*.cpp.
+file(GLOB ROVERKIT_REGISTRATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_registration_*.cpp)
+if(ROVERKIT_REGISTRATION_TESTS)
+  roverkit_add_unit_test(test_registration ${ROVERKIT_REGISTRATION_TESTS})
+endif()

@@ -1,0 +1,60 @@
+#pragma once
+/// @file The fixed cloud's surface for the paper's hybrid ICP/IPM (methods.md 2.1): a k-D tree
+/// (nanoflann, kept in the .cpp) and, per point, the fan of triangles it forms with its 6
+/// nearest neighbours, sorted by angle about its PCA normal. Built once per fixed cloud.
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <utility>
+#include <vector>
+
+namespace roverkit::registration {
+
+struct SurfaceFanOptions {
+  int neighbours = 6;               ///< Neighbours per point that form its fan (paper: 6).
+  double max_edge_factor = 3.0;     ///< Faces with an edge over this x the local spacing go.
+  /// Faces with area under this x (local spacing)^2 go (slivers).
+  double min_area_factor = 0.01;
+};
+
+/// What a query finds on the fixed surface.
+struct SurfaceMatch {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();   ///< Closest surface point c [m].
+  /// Face normal at c (unit); the point's PCA normal when no face was left (IPM case).
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  std::size_t nearest = 0;      ///< Index of the nearest fixed point p2.
+  bool on_face = false;         ///< False: c = p2 (p2 has no face: the IPM case).
+  double distance_m = 0.0;      ///< |query - c| [m].
+};
+
+/// Surface fans of a fixed cloud. The points are copied (as given; callers centre them).
+class SurfaceFans {
+ public:
+  /// Builds the k-D tree, the normals and the fans. Needs at least neighbours + 1 points.
+  explicit SurfaceFans(const Eigen::Matrix3Xd& points, const SurfaceFanOptions& options = {});
+  ~SurfaceFans();
+  SurfaceFans(SurfaceFans&&) noexcept;
+  SurfaceFans& operator=(SurfaceFans&&) noexcept;
+  SurfaceFans(const SurfaceFans&) = delete;
+  SurfaceFans& operator=(const SurfaceFans&) = delete;
+
+  /// Nearest fixed point p2 to q, then the closest point on p2's faces (or p2 itself).
+  SurfaceMatch closest(const Eigen::Vector3d& q) const;
+
+  std::size_t size() const;                ///< Number of fixed points.
+  const Eigen::Matrix3Xd& points() const;  ///< The fixed points [m].
+  const Eigen::Matrix3Xd& normals() const; ///< Per-point unit PCA normals (sign arbitrary).
+  std::size_t face_count() const;          ///< Total faces kept, over all fans.
+  /// Faces (index pairs of neighbours, the third vertex being point i) of point i's fan.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> fan(std::size_t i) const;
+  /// Median nearest-neighbour distance over the cloud [m].
+  double median_spacing_m() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace roverkit::registration

@@ -1,0 +1,267 @@
+// The paper's hybrid ICP/IPM (methods.md 2.1): surface fans on a plane; the stop rule (a cloud
+// onto itself, a known offset, zero thresholds); the Stanford bunny (bun000 onto a moved copy
+// of itself, and bun045 onto bun000 from a perturbed ground truth); bad input.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <string>
+
+#include "roverkit/core/error.hpp"
+#include "roverkit/core/pose.hpp"
+#include "roverkit/io/range_map_io.hpp"
+#include "roverkit/registration/icp.hpp"
+#include "roverkit/registration/surface_fans.hpp"
+#include "roverkit_test_config.hpp"
+#include "expect_error.hpp"
+
+namespace roverkit::registration {
+namespace {
+
+const std::string kBunny = std::string(ROVERKIT_SHARED_DATA_DIR) + "/bunny/";
+
+void pose_error(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double& rot_deg,
+                double& trans_m) {
+  rot_deg = rad_to_deg(rotation_angle(a.linear().transpose() * b.linear()));
+  trans_m = (a.translation() - b.translation()).norm();
+}
+
+// A wavy grid (z = 0.02 sin(20 x) cos(15 y), 1 cm spacing, 40 x 40) [m].
+RangeMap wavy_grid(int n = 40, double step = 0.01) {
+  RangeMap m;
+  m.points.resize(3, n * n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double x = i * step, y = j * step;
+      m.points.col(i * n + j) =
+          Eigen::Vector3f(float(x), float(y), float(0.02 * std::sin(20 * x) * std::cos(15 * y)));
+    }
+  return m;
+}
+
+RangeMap transformed(const RangeMap& in, const Eigen::Isometry3d& T) {
+  RangeMap out = in;
+  for (Eigen::Index i = 0; i < in.points.cols(); ++i)
+    out.points.col(i) = (T * in.points.col(i).cast<double>()).cast<float>();
+  return out;
+}
+
+const RangeMap& bun000() {
+  static const RangeMap m = io::read_range_map(kBunny + "bun000.ply");
+  return m;
+}
+
+TEST(SurfaceFans, PlaneGivesFacesAndProjections) {
+  RangeMap flat = wavy_grid(20, 0.01);
+  flat.points.row(2).setZero();
+  const Eigen::Matrix3Xd pts = flat.points.cast<double>();
+  const SurfaceFans fans(pts);
+  EXPECT_EQ(fans.size(), 400u);
+  EXPECT_NEAR(fans.median_spacing_m(), 0.01, 1e-6);
+  EXPECT_GT(fans.face_count(), 400u * 4);
+  // An interior point has a closed fan; a query above the plane projects onto it.
+  EXPECT_GE(fans.fan(10 * 20 + 10).size(), 4u);
+  const SurfaceMatch m = fans.closest(Eigen::Vector3d(0.1033, 0.0871, 0.002));
+  EXPECT_TRUE(m.on_face);
+  EXPECT_NEAR(m.distance_m, 0.002, 1e-6);
+  EXPECT_NEAR(m.point.x(), 0.1033, 1e-6);
+  EXPECT_NEAR(m.point.y(), 0.0871, 1e-6);
+  EXPECT_NEAR(std::abs(m.normal.z()), 1.0, 1e-9);
+}
+
+TEST(SurfaceFans, IsolatedPointsHaveNoFaces) {
+  // Seven points on a line far apart plus a cluster: collinear fans are slivers (IPM case).
+  Eigen::Matrix3Xd pts(3, 8);
+  for (int i = 0; i < 8; ++i) pts.col(i) = Eigen::Vector3d(i * 0.1, 0, 0);
+  const SurfaceFans fans(pts);
+  EXPECT_EQ(fans.face_count(), 0u);
+  const SurfaceMatch m = fans.closest(Eigen::Vector3d(0.31, 0.05, 0));
+  EXPECT_FALSE(m.on_face);
+  EXPECT_EQ(m.nearest, 3u);
+  EXPECT_LT((m.point - pts.col(3)).norm(), 1e-15);
+}
+
+TEST(RegisterPaper, CloudOntoItselfConvergesAtOnce) {
+  const RangeMap grid = wavy_grid();
+  const RegistrationResult r = register_paper(grid, grid, Eigen::Isometry3d::Identity());
+  EXPECT_TRUE(r.converged);
+  EXPECT_EQ(r.iterations, 1);
+  EXPECT_EQ(r.inliers, grid.size());
+  EXPECT_LT((r.T_fixed_moving.matrix() - Eigen::Matrix4d::Identity()).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT(r.rmse_m, 1e-7);
+}
+
+TEST(RegisterPaper, KnownSmallOffsetConverges) {
+  const RangeMap fixed = wavy_grid();
+  const Eigen::Isometry3d T_true = Eigen::Translation3d(0.003, -0.002, 0.001) *
+                                   Eigen::AngleAxisd(deg_to_rad(2.0), Eigen::Vector3d(0.2, 0.3, 1).normalized());
+  const RangeMap moving = transformed(fixed, T_true.inverse());
+  RegistrationOptions opt;
+  opt.max_iterations = 200;
+  opt.stop_rotation_deg = 1e-3;
+  opt.stop_translation_m = 1e-6;
+  const RegistrationResult r = register_paper(fixed, moving, Eigen::Isometry3d::Identity(), opt);
+  double dr = 0, dt = 0;
+  pose_error(r.T_fixed_moving, T_true, dr, dt);
+  std::printf("[ grid ] 2 deg / 3.7 mm: %d iterations, %.4g deg, %.4g mm, rmse %.3g mm, %.3f s\n",
+              r.iterations, dr, dt * 1e3, r.rmse_m * 1e3, r.seconds);
+  EXPECT_TRUE(r.converged);
+  EXPECT_GT(r.iterations, 1);
+  EXPECT_LT(dr, 0.05);
+  EXPECT_LT(dt, 1e-4);
+
+  // Zero thresholds: the stop rule never holds, so the loop runs to max_iterations.
+  opt.max_iterations = 7;
+  opt.stop_rotation_deg = 0.0;
+  opt.stop_translation_m = 0.0;
+  const RegistrationResult z = register_paper(fixed, moving, Eigen::Isometry3d::Identity(), opt);
+  EXPECT_FALSE(z.converged);
+  EXPECT_EQ(z.iterations, 7);
+}
+
+TEST(RegisterPaper, RelativeStopIsScaleFree) {
+  const RangeMap fixed = wavy_grid();
+  const Eigen::Isometry3d T_true = Eigen::Translation3d(0.002, 0.001, 0.0) *
+                                   Eigen::AngleAxisd(deg_to_rad(1.0), Eigen::Vector3d::UnitZ());
+  const RangeMap moving = transformed(fixed, T_true.inverse());
+  RegistrationOptions opt;
+  opt.relative_stop = true;
+  opt.max_iterations = 200;
+  const RegistrationResult r = register_paper(fixed, moving, Eigen::Isometry3d::Identity(), opt);
+  // x1000: same iterations, translation x1000.
+  RangeMap fixed_k = fixed, moving_k = moving;
+  fixed_k.points *= 1000.0f;
+  moving_k.points *= 1000.0f;
+  opt.gate_m *= 1000.0;
+  const RegistrationResult k = register_paper(fixed_k, moving_k, Eigen::Isometry3d::Identity(), opt);
+  EXPECT_TRUE(r.converged);
+  EXPECT_TRUE(k.converged);
+  EXPECT_EQ(r.iterations, k.iterations);
+  EXPECT_NEAR(rotation_angle(r.T_fixed_moving.linear().transpose() * k.T_fixed_moving.linear()), 0.0, 1e-5);
+  EXPECT_LT((k.T_fixed_moving.translation() / 1000.0 - r.T_fixed_moving.translation()).norm(), 1e-6);
+}
+
+TEST(RegisterPaper, BunnyOntoAMovedCopyOfItself) {
+  const RangeMap& fixed = bun000();
+  ASSERT_GT(fixed.size(), 40000u);
+  const Eigen::Isometry3d T_true = Eigen::Translation3d(Eigen::Vector3d(3, -2, 3).normalized() * 0.005) *
+                                   Eigen::AngleAxisd(deg_to_rad(5.0), Eigen::Vector3d(1, 2, 3).normalized());
+  const RangeMap moving = transformed(fixed, T_true.inverse());
+  // The paper's thresholds (0.01 deg, 0.1 mm per step) stop the linear slide along the surface
+  // early; tighter ones (0.001 deg, 1 um) reach the goal.
+  for (const bool tight : {false, true}) {
+    RegistrationOptions opt;
+    opt.max_iterations = 200;
+    if (tight) {
+      opt.stop_rotation_deg = 1e-3;
+      opt.stop_translation_m = 1e-6;
+    }
+    const RegistrationResult r = register_paper(fixed, moving, Eigen::Isometry3d::Identity(), opt);
+    double dr = 0, dt = 0;
+    pose_error(r.T_fixed_moving, T_true, dr, dt);
+    std::printf("[ bunny ] bun000 onto itself moved 5 deg / 5 mm, stop %g deg / %g mm: converged %d, "
+                "%d iterations, %.4g deg, %.4g mm, rmse %.3g mm, %zu inliers, %.2f s\n",
+                opt.stop_rotation_deg, opt.stop_translation_m * 1e3, int(r.converged), r.iterations,
+                dr, dt * 1e3, r.rmse_m * 1e3, r.inliers, r.seconds);
+    EXPECT_TRUE(r.converged);
+    if (tight) {
+      EXPECT_LT(dr, 0.05);
+      EXPECT_LT(dt, 1e-4);
+    } else {
+      EXPECT_LT(dr, 0.2);
+      EXPECT_LT(dt, 1e-3);
+    }
+  }
+}
+
+Eigen::Isometry3d read_matrix(const std::string& path) {
+  std::ifstream in(path);
+  Eigen::Matrix4d M;
+  for (int i = 0; i < 16; ++i) in >> M(i / 4, i % 4);
+  EXPECT_TRUE(bool(in)) << path;
+  Eigen::Isometry3d T;
+  T.matrix() = M;
+  T.linear() = nearest_rotation(M.topLeftCorner<3, 3>());
+  return T;
+}
+
+TEST(RegisterPaper, Bun045OntoBun000FromAPerturbedGroundTruth) {
+  const RangeMap& fixed = bun000();
+  const RangeMap moving = io::read_range_map(kBunny + "bun045.ply");
+  const Eigen::Isometry3d T_gt = read_matrix(kBunny + "T_bun000_bun045.txt");
+  // The GT from bun.conf: p000 = R(q)^T p045 + t, q read as (x, y, z, w).
+  const Eigen::Quaterniond q(0.955586, 0.00548449, -0.294635, -0.0038555);  // (w, x, y, z)
+  const Eigen::Matrix3d R_conf = q.normalized().toRotationMatrix().transpose();
+  EXPECT_LT(rad_to_deg(rotation_angle(R_conf.transpose() * T_gt.linear())), 1e-4);
+
+  const Eigen::Isometry3d perturb = Eigen::Translation3d(Eigen::Vector3d(1, -1, 1).normalized() * 0.01) *
+                                    Eigen::AngleAxisd(deg_to_rad(5.0), Eigen::Vector3d(-2, 1, 1).normalized());
+  const Eigen::Isometry3d T_init = perturb * T_gt;
+  double dr0 = 0, dt0 = 0;
+  pose_error(T_init, T_gt, dr0, dt0);
+  // Coarse to fine gates (the paper's loop at each): 20 mm, then 5 mm, then 2 mm.
+  Eigen::Isometry3d T = T_init;
+  int iterations = 0;
+  double seconds = 0.0;
+  RegistrationResult r;
+  for (const double gate : {0.02, 0.005, 0.002}) {
+    RegistrationOptions opt;
+    opt.gate_m = gate;
+    opt.max_iterations = 100;
+    r = register_paper(fixed, moving, T, opt);
+    T = r.T_fixed_moving;
+    iterations += r.iterations;
+    seconds += r.seconds;
+    double dr = 0, dt = 0;
+    pose_error(T, T_gt, dr, dt);
+    std::printf("[ bunny ] bun045 -> bun000, gate %4.1f mm: converged %d, %3d iterations, "
+                "%.4g deg, %.4g mm, rmse %.3g mm, %zu inliers, %.2f s\n",
+                gate * 1e3, int(r.converged), r.iterations, dr, dt * 1e3, r.rmse_m * 1e3,
+                r.inliers, r.seconds);
+  }
+  double dr = 0, dt = 0;
+  pose_error(T, T_gt, dr, dt);
+  std::printf("[ bunny ] bun045 -> bun000 from %.3g deg / %.3g mm: %.4g deg / %.4g mm after %d "
+              "iterations, %.2f s\n", dr0, dt0 * 1e3, dr, dt * 1e3, iterations, seconds);
+  EXPECT_LT(dr, 1.0);
+}
+
+TEST(RegisterPaper, FewerThan100FinitePointsIsAnInputError) {
+  RangeMap small = wavy_grid(10, 0.01);  // 100 points
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  small.points.col(3).setConstant(nan);  // 99 finite
+  const RangeMap good = wavy_grid();
+  testing::expect_input_error([&] { register_paper(small, good, Eigen::Isometry3d::Identity()); });
+  testing::expect_input_error([&] { register_paper(good, small, Eigen::Isometry3d::Identity()); });
+  // NaN points are dropped, not fatal, when enough remain.
+  RangeMap holes = good;
+  for (Eigen::Index i = 0; i < holes.points.cols(); i += 10) holes.points(1, i) = nan;
+  const RegistrationResult r = register_paper(good, holes, Eigen::Isometry3d::Identity());
+  EXPECT_TRUE(r.converged);
+  EXPECT_EQ(r.inliers, good.size() - good.size() / 10);
+}
+
+TEST(RegisterPaper, OptionsAreChecked) {
+  const RangeMap g = wavy_grid();
+  RegistrationOptions opt;
+  opt.gate_m = std::numeric_limits<double>::quiet_NaN();
+  testing::expect_input_error([&] { register_paper(g, g, Eigen::Isometry3d::Identity(), opt); });
+  opt = {};
+  opt.mode = "robust";
+  testing::expect_input_error([&] { register_paper(g, g, Eigen::Isometry3d::Identity(), opt); });
+}
+
+TEST(RegisterPaper, TooFewPairsIsNotConverged) {
+  const RangeMap g = wavy_grid();
+  const RangeMap far = transformed(g, Eigen::Isometry3d(Eigen::Translation3d(0, 0, 1.0)));
+  const RegistrationResult r = register_paper(g, far, Eigen::Isometry3d::Identity());
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.inliers, 0u);
+  EXPECT_EQ(r.iterations, 0);
+}
+
+}  // namespace
+}  // namespace roverkit::registration

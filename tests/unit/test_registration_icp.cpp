@@ -94,6 +94,16 @@ TEST(RegisterPaper, CloudOntoItselfConvergesAtOnce) {
   EXPECT_LT(r.rmse_m, 1e-7);
 }
 
+TEST(RegisterPaper, FarFromTheOriginWorksAboutTheFixedCentroid) {
+  // 10 km away: uncentred sums would lose the digits; about the fixed centroid they do not.
+  const RangeMap grid =
+      transformed(wavy_grid(), Eigen::Isometry3d(Eigen::Translation3d(1e4, -2e4, 300.0)));
+  const RegistrationResult r = register_paper(grid, grid, Eigen::Isometry3d::Identity());
+  EXPECT_TRUE(r.converged);
+  EXPECT_EQ(r.iterations, 1);
+  EXPECT_LT((r.T_fixed_moving.matrix() - Eigen::Matrix4d::Identity()).cwiseAbs().maxCoeff(), 1e-9);
+}
+
 TEST(RegisterPaper, KnownSmallOffsetConverges) {
   const RangeMap fixed = wavy_grid();
   const Eigen::Isometry3d T_true = Eigen::Translation3d(0.003, -0.002, 0.001) *
@@ -202,15 +212,31 @@ TEST(RegisterPaper, Bun045OntoBun000FromAPerturbedGroundTruth) {
   const Eigen::Isometry3d T_init = perturb * T_gt;
   double dr0 = 0, dt0 = 0;
   pose_error(T_init, T_gt, dr0, dt0);
+  {
+    // The paper's loop once, with the default 50 mm gate (partial overlap biases it).
+    const RegistrationResult once = register_paper(fixed, moving, T_init, RegistrationOptions());
+    double dr = 0, dt = 0;
+    pose_error(once.T_fixed_moving, T_gt, dr, dt);
+    std::printf("[ bunny ] bun045 -> bun000, default gate 50 mm: converged %d, %d iterations, "
+                "%.4g deg, %.4g mm, rmse %.3g mm, %.2f s\n",
+                int(once.converged), once.iterations, dr, dt * 1e3, once.rmse_m * 1e3, once.seconds);
+  }
   // Coarse to fine gates (the paper's loop at each): 20 mm, then 5 mm, then 2 mm.
   Eigen::Isometry3d T = T_init;
   int iterations = 0;
   double seconds = 0.0;
   RegistrationResult r;
-  for (const double gate : {0.02, 0.005, 0.002}) {
+  // The last stage again with tight thresholds (0.001 deg, 1 um), as the slide is slow.
+  const double gates[] = {0.02, 0.005, 0.002, 0.002};
+  for (int stage = 0; stage < 4; ++stage) {
+    const double gate = gates[stage];
     RegistrationOptions opt;
     opt.gate_m = gate;
-    opt.max_iterations = 100;
+    opt.max_iterations = 200;
+    if (stage == 3) {
+      opt.stop_rotation_deg = 1e-3;
+      opt.stop_translation_m = 1e-6;
+    }
     r = register_paper(fixed, moving, T, opt);
     T = r.T_fixed_moving;
     iterations += r.iterations;

@@ -45,6 +45,7 @@ set(ROVERKIT_CLI_SOURCES
   src/cli/drive_rover.cpp
   src/cli/fuse_odometry.cpp
   src/cli/stereo2range.cpp
+  src/cli/register.cpp
   src/cli/evaluate_trajectory.cpp
   src/cli/inspect_file.cpp)
 

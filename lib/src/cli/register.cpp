@@ -1,0 +1,169 @@
+#include "roverkit/cli/register.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <vector>
+
+#include "roverkit/cli/options.hpp"
+#include "roverkit/cli/tool.hpp"
+#include "roverkit/core/error.hpp"
+#include "roverkit/core/log.hpp"
+#include "roverkit/core/pose.hpp"
+#include "roverkit/core/progress.hpp"
+#include "roverkit/fusion/wheel_odometry.hpp"
+#include "roverkit/io/dataset.hpp"
+#include "roverkit/io/odometry_csv.hpp"
+#include "roverkit/io/range_map_io.hpp"
+#include "roverkit/io/registration_csv.hpp"
+#include "roverkit/io/text_format.hpp"
+#include "roverkit/io/transform_yaml.hpp"
+#include "roverkit/registration/icp.hpp"
+#include "roverkit/sim/rover_config.hpp"
+
+namespace roverkit::cli {
+namespace {
+
+constexpr const char* kTool = "register";
+
+Eigen::Isometry3d parse_xyzrpy(const std::string& text) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      v.push_back(io::parse_double(item, "--init-xyzrpy", "", 0));
+    } catch (const InputError& e) {
+      throw UsageError(e.message());
+    }
+  }
+  if (v.size() != 6) throw UsageError("--init-xyzrpy takes x,y,z,roll,pitch,yaw (m, rad)");
+  Vector6d x;
+  for (int i = 0; i < 6; ++i) x[i] = v[static_cast<std::size_t>(i)];
+  return pose_from_xyzrpy(x);
+}
+
+io::TransformRecord to_record(const registration::RegistrationResult& r) {
+  io::TransformRecord rec;
+  rec.to_frame = "fixed";
+  rec.from_frame = "moving";
+  rec.T = r.T_fixed_moving;
+  rec.diagnostics = {{"mode", "paper"},
+                     {"rmse_m", io::format_double(r.rmse_m)},
+                     {"inliers", std::to_string(r.inliers)},
+                     {"iterations", std::to_string(r.iterations)},
+                     {"converged", r.converged ? "true" : "false"},
+                     {"time_s", io::format_double(r.seconds)}};
+  return rec;
+}
+
+/// Each map onto the previous one (from = j fixed, to = k moving: T_j_k directly, methods.md
+/// §2.1), the initial guess from the wheel odometry between the two steps (§2.3 item 7).
+int run_dataset(const RegisterOptions& o, const registration::RegistrationOptions& ro,
+                const OptionSet& opts) {
+  const io::Dataset d = io::Dataset::open(o.dataset);
+  const std::vector<long long> steps = d.map_steps();
+  if (steps.size() < 2) throw InputError("the dataset needs at least two range maps (run stereo2range --dataset)", o.dataset);
+  const std::string rover_path = o.rover.empty() ? d.info().rover : o.rover;
+  const fusion::WheelGeometry geometry = fusion::WheelGeometry::from_rover(sim::read_rover_config(rover_path));
+  const std::vector<io::OdometryRow> odo = io::read_odometry_csv(d.odometry_path().string());
+  const auto odometry_of = [&](long long step) -> const io::OdometryRow& {
+    for (const io::OdometryRow& r : odo)
+      if (r.step == step) return r;
+    throw InputError("no odometry row for step " + std::to_string(step), d.odometry_path().string());
+  };
+  std::vector<io::RegistrationRow> rows;
+  ProgressBar progress("pairs", steps.size() - 1);
+  std::size_t failed = 0;
+  RangeMap fixed = io::read_range_map(d.map_path(steps.front()).string());
+  for (std::size_t i = 1; i < steps.size(); ++i) {
+    const RangeMap moving = io::read_range_map(d.map_path(steps[i]).string());
+    const io::OdometryRow& a = odometry_of(steps[i - 1]);
+    const io::OdometryRow& b = odometry_of(steps[i]);
+    const fusion::PlanarState delta =
+        fusion::propagate_arc({}, b.left_rad - a.left_rad, b.right_rad - a.right_rad, geometry);
+    const registration::RegistrationResult r =
+        registration::register_paper(fixed, moving, fusion::planar_to_pose(delta), ro);
+    io::RegistrationRow row;
+    row.from = steps[i - 1];
+    row.to = steps[i];
+    row.delta = xyzrpy_from_pose(r.T_fixed_moving);
+    row.rmse_m = r.rmse_m;
+    row.inliers = static_cast<long long>(r.inliers);
+    row.iterations = r.iterations;
+    row.converged = r.converged;
+    row.degenerate = false;  // the paper mode has no degeneracy test (methods.md §2.4 comes later)
+    rows.push_back(row);
+    failed += r.converged ? 0 : 1;
+    progress.tick(io::step_stem(steps[i]));
+    fixed = moving;
+  }
+  progress.finish();
+  const std::string out = o.output.empty() ? d.registration_path().string() : o.output;
+  io::write_registration_csv(rows, out);
+  opts.write_resolved_config(out);
+  if (failed > 0) {
+    throw ComputationError(std::to_string(failed) + " of " + std::to_string(rows.size()) +
+                               " registrations did not converge (rows written, converged 0)",
+                           out);
+  }
+  return kExitOk;
+}
+
+int run(int argc, char** argv) {
+  RegisterOptions o;
+  registration::RegistrationOptions& ro = o.registration;
+  OptionSet opts(kTool,
+                 "Registers a moving range map onto a fixed one with the paper's ICP/IPM hybrid "
+                 "(methods.md §2.1:\npoint-to-triangle matching, Walker's dual-quaternion step) "
+                 "and writes T_fixed_moving; or each map of a dataset onto the previous one.");
+  opts.add("fixed", &o.fixed, "fixed range map (PCD or PLY)");
+  opts.add("moving", &o.moving, "moving range map (PCD or PLY)");
+  opts.add("init", &o.init, "initial T_fixed_moving (transform YAML)");
+  opts.add("init-xyzrpy", &o.init_xyzrpy, "initial T_fixed_moving as x,y,z,roll,pitch,yaw (m, rad)");
+  opts.add("output", &o.output, "transform YAML ('-': standard output), or registration.csv with --dataset");
+  opts.alias("o", "output");
+  opts.add("dataset", &o.dataset, "dataset directory: maps/ pairwise to registration.csv");
+  opts.add("rover", &o.rover, "--dataset: rover YAML for the odometry guess (default: dataset.yaml's)");
+  opts.add("gate", &ro.gate_m, "pairs farther apart than this are dropped (d_max) [m]");
+  opts.add("max-iterations", &ro.max_iterations, "iterations before giving up");
+  opts.add("stop-rotation-deg", &ro.stop_rotation_deg, "stop when the increment's rotation is under this [deg]");
+  opts.add("stop-translation-m", &ro.stop_translation_m, "... and its translation under this [m]");
+  opts.add("relative-stop", &ro.relative_stop, "stop thresholds relative to the point spacing (methods.md §2.3)");
+  opts.set_example("register --fixed maps/000000.pcd --moving maps/000001.pcd -o T.yaml");
+  if (!opts.parse(argc, argv)) return kExitOk;
+  ro.check();
+  if (!o.dataset.empty()) {
+    if (!o.fixed.empty() || !o.moving.empty() || !o.init.empty() || !o.init_xyzrpy.empty()) {
+      throw UsageError("--dataset registers its own maps: no --fixed, --moving or --init");
+    }
+    return run_dataset(o, ro, opts);
+  }
+  if (o.fixed.empty() || o.moving.empty() || o.output.empty()) {
+    throw UsageError("give --fixed, --moving and -o (or --dataset DIR)");
+  }
+  if (!o.init.empty() && !o.init_xyzrpy.empty()) throw UsageError("give --init or --init-xyzrpy, not both");
+  Eigen::Isometry3d T_init = Eigen::Isometry3d::Identity();
+  if (!o.init.empty()) T_init = io::read_transform_yaml(o.init).T;  // rigid, or InputError
+  if (!o.init_xyzrpy.empty()) T_init = parse_xyzrpy(o.init_xyzrpy);
+  const RangeMap fixed = io::read_range_map(o.fixed);
+  const RangeMap moving = io::read_range_map(o.moving);
+  if (fixed.empty()) throw InputError("no finite points", o.fixed);
+  if (moving.empty()) throw InputError("no finite points", o.moving);
+  const registration::RegistrationResult r = registration::register_paper(fixed, moving, T_init, ro);
+  io::write_transform_yaml(to_record(r), o.output);
+  opts.write_resolved_config(o.output);
+  log_info("rmse ", r.rmse_m, " m, ", r.inliers, " inliers, ", r.iterations, " iterations, ",
+           r.converged ? "converged" : "NOT converged", ", ", r.seconds, " s");
+  if (!r.converged) {
+    throw ComputationError("registration did not converge (diagnostics written, converged: false)", o.output);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+int run_register(int argc, char** argv) {
+  return run_guarded(kTool, [&] { return run(argc, argv); });
+}
+
+}  // namespace roverkit::cli

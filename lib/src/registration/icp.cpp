@@ -1,6 +1,7 @@
 // The paper's hybrid ICP/IPM loop (methods.md 2.1).
 #include "roverkit/registration/icp.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <vector>

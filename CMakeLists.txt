@@ -10,6 +10,7 @@ option(ROVERKIT_WERROR "Treat warnings as errors (CI sets this)" OFF)
 set(ROVERKIT_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
 option(ROVERKIT_BUILD_TESTS "Build unit, CLI and golden tests" ON)
 option(ROVERKIT_BUILD_BENCH "Build benchmarks" ON)
+option(ROVERKIT_BUILD_PCL_ANCHORS "build benchmarks that link PCL's registration (slow to compile)" OFF)
 option(ROVERKIT_FUZZ "Build libFuzzer targets only (needs clang)" OFF)
 set(ROVERKIT_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
     "The shared public test data (../shared/data beside the project)")

@@ -32,3 +32,29 @@ add_executable(bench_stereo_sim bench_stereo_sim.cpp)
 target_link_libraries(bench_stereo_sim PRIVATE roverkit opencv_calib3d)
 target_compile_definitions(bench_stereo_sim PRIVATE ROVERKIT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 roverkit_warnings(bench_stereo_sim)
+
+# bun045 -> bun000 beside PCL's ICP, point-to-plane ICP and GICP in the same process (issue 5,
+# methods.md 2.6 "PCL protocol"); a plain program printing tables. PCL's registration stack is
+# found directly, like roverkit_pcl (no PCLConfig), and only with ROVERKIT_BUILD_PCL_ANCHORS.
+if(ROVERKIT_BUILD_PCL_ANCHORS)
+  find_library(ROVERKIT_PCL_REGISTRATION_LIB pcl_registration REQUIRED)
+  find_library(ROVERKIT_PCL_KDTREE_LIB pcl_kdtree REQUIRED)
+  find_library(ROVERKIT_PCL_SEARCH_LIB pcl_search REQUIRED)
+  find_library(ROVERKIT_PCL_FEATURES_LIB pcl_features REQUIRED)
+  find_library(ROVERKIT_PCL_FILTERS_LIB pcl_filters REQUIRED)
+  find_library(ROVERKIT_FLANN_CPP_LIB NAMES flann_cpp REQUIRED)
+  find_library(ROVERKIT_LZ4_LIB NAMES lz4)
+  add_executable(bench_registration bench_registration.cpp)
+  target_link_libraries(bench_registration PRIVATE roverkit roverkit_pcl
+    ${ROVERKIT_PCL_REGISTRATION_LIB} ${ROVERKIT_PCL_FEATURES_LIB} ${ROVERKIT_PCL_FILTERS_LIB}
+    ${ROVERKIT_PCL_SEARCH_LIB} ${ROVERKIT_PCL_KDTREE_LIB} ${ROVERKIT_FLANN_CPP_LIB})
+  if(ROVERKIT_LZ4_LIB)
+    target_link_libraries(bench_registration PRIVATE ${ROVERKIT_LZ4_LIB})
+  endif()
+  target_compile_definitions(bench_registration PRIVATE
+    ROVERKIT_SHARED_DATA_DIR="${ROVERKIT_SHARED_DATA_DIR}")
+  roverkit_warnings(bench_registration)
+  # GCC 12 flags Eigen's packet loads inlined into PCL's TransformationEstimationSVD
+  # (-Warray-bounds, a false positive the SYSTEM include cannot hide: it comes after inlining).
+  target_compile_options(bench_registration PRIVATE -Wno-array-bounds)
+endif()

@@ -1,0 +1,376 @@
+// Registration benchmark of issue 5 (methods.md 2.6, "PCL protocol"): bun045 (moving) onto
+// bun000 (fixed), roverkit's register_paper beside PCL's anchors in the same process, single
+// thread, from the same start: PCL IterativeClosestPoint (point-to-point),
+// IterativeClosestPointWithNormals (point-to-plane, normals from NormalEstimation with 10
+// nearest neighbours, in the time) and GeneralizedIterativeClosestPoint. A plain program that
+// prints tables; it never asserts on time.
+//   bench_registration [full]   (full: add the full-resolution rows, 3 seeds; PCL takes 7-20 s
+//                                each there. Other arguments, e.g. --benchmark_*, are ignored.)
+//
+// Start: the ground truth T_bun000_bun045 perturbed by 10 deg about a random axis through the
+// fixed cloud's centroid, then a translation of 1 cm (or 10 cm) in a random direction; seeded
+// std::mt19937_64 with portable draws (53-bit uniforms, no std:: distributions). Times include
+// set-up (trees, fans, normals, covariances), not the reading or the PCL cloud copies.
+// Errors: the angle of R_est R_gt^T [deg] and |t_est - t_gt| [mm] (bunny origin: within its
+// bounding box). Success per methods.md: < 1 deg and < 2 mm; the issue's target: <= 0.10 deg and
+// <= 0.1 mm.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <pcl/features/normal_3d.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/registration/gicp.h>
+#include <pcl/registration/icp.h>
+#include <pcl/search/kdtree.h>
+
+#include "roverkit/core/range_map.hpp"
+#include "roverkit/io/range_map_io.hpp"
+#include "roverkit/registration/icp.hpp"
+#include "roverkit/stereo/triangulation.hpp"
+
+namespace {
+
+using namespace roverkit;
+using Clock = std::chrono::steady_clock;
+
+const std::string kBunny = std::string(ROVERKIT_SHARED_DATA_DIR) + "/bunny/";
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+Eigen::Isometry3d read_transform(const std::string& path) {
+  std::ifstream in(path);
+  Eigen::Matrix4d m;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c)
+      if (!(in >> m(r, c))) throw std::runtime_error("cannot read 4x4 from " + path);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.matrix() = m;
+  return T;
+}
+
+/// Portable uniform in [0, 1): the top 53 bits of one draw.
+double uniform01(std::mt19937_64& rng) {
+  return static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0);
+}
+
+/// Uniform direction on the sphere (z uniform in [-1, 1], azimuth uniform).
+Eigen::Vector3d random_unit(std::mt19937_64& rng) {
+  const double z = 2.0 * uniform01(rng) - 1.0;
+  const double phi = 2.0 * M_PI * uniform01(rng);
+  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+  return {r * std::cos(phi), r * std::sin(phi), z};
+}
+
+struct Errors {
+  double rot_deg;
+  double trans_mm;
+};
+
+Errors errors(const Eigen::Isometry3d& est, const Eigen::Isometry3d& gt) {
+  const Eigen::AngleAxisd aa(est.linear() * gt.linear().transpose());
+  return {std::abs(aa.angle()) * 180.0 / M_PI, (est.translation() - gt.translation()).norm() * 1e3};
+}
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr to_pcl(const RangeMap& m) {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr c(new pcl::PointCloud<pcl::PointXYZ>);
+  c->resize(m.size());
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    const auto p = m.points.col(static_cast<Eigen::Index>(i));
+    (*c)[i] = pcl::PointXYZ(p.x(), p.y(), p.z());
+  }
+  c->width = static_cast<std::uint32_t>(m.size());
+  c->height = 1;
+  c->is_dense = true;
+  return c;
+}
+
+struct Pair {
+  RangeMap fixed, moving;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr fixed_pcl, moving_pcl;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr fixed_pcl_x10, moving_pcl_x10;  ///< Scaled by 10.
+};
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr scaled(const RangeMap& m, float s) {
+  RangeMap c = m;
+  c.points *= s;
+  return to_pcl(c);
+}
+
+Pair make_pair(const RangeMap& fixed, const RangeMap& moving) {
+  return {fixed, moving, to_pcl(fixed), to_pcl(moving), scaled(fixed, 10.0f), scaled(moving, 10.0f)};
+}
+
+struct Run {
+  double seconds;
+  Errors err;
+};
+
+// kPclGicpX10: GICP on both clouds scaled by 10 (gate too; the translation scaled back), since
+// its BFGS tolerances are absolute and tuned for metre-scale scenes, not the bunny's millimetres.
+enum class Method { kRoverkit, kPclPoint, kPclPlane, kPclGicp, kPclGicpX10 };
+const char* method_name(Method m) {
+  switch (m) {
+    case Method::kRoverkit: return "roverkit paper";
+    case Method::kPclPoint: return "PCL point-to-point";
+    case Method::kPclPlane: return "PCL point-to-plane";
+    case Method::kPclGicp: return "PCL GICP";
+    case Method::kPclGicpX10: return "PCL GICP (x10)";
+  }
+  return "?";
+}
+
+template <typename Reg>
+void pcl_common(Reg& reg, double gate_m) {
+  reg.setMaxCorrespondenceDistance(gate_m);
+  reg.setMaximumIterations(100);
+  reg.setTransformationEpsilon(1e-10);
+  reg.setEuclideanFitnessEpsilon(1e-12);
+}
+
+Eigen::Isometry3d to_iso(const Eigen::Matrix4f& m) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.matrix() = m.cast<double>();
+  return T;
+}
+
+pcl::PointCloud<pcl::PointNormal>::Ptr with_normals(
+    const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud) {
+  pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+  ne.setInputCloud(cloud);
+  ne.setSearchMethod(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new pcl::search::KdTree<pcl::PointXYZ>));
+  ne.setKSearch(10);
+  pcl::PointCloud<pcl::Normal> normals;
+  ne.compute(normals);
+  pcl::PointCloud<pcl::PointNormal>::Ptr out(new pcl::PointCloud<pcl::PointNormal>);
+  pcl::concatenateFields(*cloud, normals, *out);
+  // Points whose normal could not be estimated would poison the LLS; drop them.
+  pcl::PointCloud<pcl::PointNormal>::Ptr clean(new pcl::PointCloud<pcl::PointNormal>);
+  clean->reserve(out->size());
+  for (const auto& p : *out)
+    if (std::isfinite(p.normal_x) && std::isfinite(p.normal_y) && std::isfinite(p.normal_z))
+      clean->push_back(p);
+  return clean;
+}
+
+Run run_one(Method method, const Pair& pair, const Eigen::Isometry3d& T_init,
+            const Eigen::Isometry3d& T_gt, double gate_m) {
+  const Eigen::Matrix4f guess = T_init.matrix().cast<float>();
+  Eigen::Isometry3d est = Eigen::Isometry3d::Identity();
+  const auto t0 = Clock::now();
+  switch (method) {
+    case Method::kRoverkit: {
+      registration::RegistrationOptions o;
+      o.gate_m = gate_m;
+      o.stop_rotation_deg = 0.001;
+      o.stop_translation_m = 1e-6;
+      o.max_iterations = 100;
+      est = registration::register_paper(pair.fixed, pair.moving, T_init, o).T_fixed_moving;
+      break;
+    }
+    case Method::kPclPoint: {
+      pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
+      pcl_common(icp, gate_m);
+      icp.setInputSource(pair.moving_pcl);
+      icp.setInputTarget(pair.fixed_pcl);
+      pcl::PointCloud<pcl::PointXYZ> out;
+      icp.align(out, guess);
+      est = to_iso(icp.getFinalTransformation());
+      break;
+    }
+    case Method::kPclPlane: {
+      const auto src = with_normals(pair.moving_pcl);
+      const auto tgt = with_normals(pair.fixed_pcl);
+      pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> icp;
+      pcl_common(icp, gate_m);
+      icp.setInputSource(src);
+      icp.setInputTarget(tgt);
+      pcl::PointCloud<pcl::PointNormal> out;
+      icp.align(out, guess);
+      est = to_iso(icp.getFinalTransformation());
+      break;
+    }
+    case Method::kPclGicp: {
+      pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> gicp;
+      pcl_common(gicp, gate_m);
+      gicp.setInputSource(pair.moving_pcl);
+      gicp.setInputTarget(pair.fixed_pcl);
+      pcl::PointCloud<pcl::PointXYZ> out;
+      gicp.align(out, guess);
+      est = to_iso(gicp.getFinalTransformation());
+      break;
+    }
+    case Method::kPclGicpX10: {
+      Eigen::Matrix4f g10 = guess;
+      g10.block<3, 1>(0, 3) *= 10.0f;
+      pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> gicp;
+      pcl_common(gicp, 10.0 * gate_m);
+      gicp.setInputSource(pair.moving_pcl_x10);
+      gicp.setInputTarget(pair.fixed_pcl_x10);
+      pcl::PointCloud<pcl::PointXYZ> out;
+      gicp.align(out, g10);
+      est = to_iso(gicp.getFinalTransformation());
+      est.translation() /= 10.0;
+      break;
+    }
+  }
+  return {seconds_since(t0), errors(est, T_gt)};
+}
+
+/// The start of seed s: T_gt perturbed by angle_deg about a random axis through `pivot` (the
+/// fixed cloud's centroid), then by trans_m in a random direction.
+Eigen::Isometry3d perturbed_start(const Eigen::Isometry3d& T_gt, const Eigen::Vector3d& pivot,
+                                  double angle_deg, double trans_m, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  const Eigen::Vector3d axis = random_unit(rng);
+  const Eigen::Vector3d dir = random_unit(rng);
+  Eigen::Isometry3d D = Eigen::Isometry3d::Identity();
+  D.linear() = Eigen::AngleAxisd(angle_deg * M_PI / 180.0, axis).toRotationMatrix();
+  D.translation() = pivot - D.linear() * pivot + trans_m * dir;
+  return D * T_gt;
+}
+
+Eigen::Vector3d centroid(const RangeMap& m) {
+  return m.points.cast<double>().rowwise().mean();
+}
+
+struct Summary {
+  double t_med_s = NAN;
+};
+
+/// One block of rows: every method over `seeds` seeds from the same starts.
+void table(const char* title, const Pair& pair, const Eigen::Isometry3d& T_gt, double angle_deg,
+           double trans_m, double gate_m, int seeds) {
+  std::printf("\n== %s: fixed %zu / moving %zu points, start %.0f deg + %.0f mm, gate %.0f mm, "
+              "%d seeds\n",
+              title, pair.fixed.size(), pair.moving.size(), angle_deg, trans_m * 1e3, gate_m * 1e3,
+              seeds);
+  std::printf("%-20s %12s %10s %10s %10s %10s %12s\n", "method", "median ms", "rot deg",
+              "trans mm", "max rot", "ok <1/2", "ok .1/.1");
+  const Eigen::Vector3d pivot = centroid(pair.fixed);
+  std::vector<Eigen::Isometry3d> starts;
+  for (int s = 0; s < seeds; ++s)
+    starts.push_back(perturbed_start(T_gt, pivot, angle_deg, trans_m, static_cast<unsigned>(s + 1)));
+  double t_rk = NAN, t_plane = NAN;
+  for (Method m : {Method::kRoverkit, Method::kPclPoint, Method::kPclPlane, Method::kPclGicp,
+                   Method::kPclGicpX10}) {
+    std::vector<double> ts, rs, tr;
+    int ok = 0, ok_target = 0;
+    for (const auto& T_init : starts) {
+      const Run r = run_one(m, pair, T_init, T_gt, gate_m);
+      ts.push_back(r.seconds);
+      rs.push_back(r.err.rot_deg);
+      tr.push_back(r.err.trans_mm);
+      if (r.err.rot_deg < 1.0 && r.err.trans_mm < 2.0) ++ok;
+      if (r.err.rot_deg <= 0.10 && r.err.trans_mm <= 0.1) ++ok_target;
+    }
+    const double t_med = median(ts);
+    if (m == Method::kRoverkit) t_rk = t_med;
+    if (m == Method::kPclPlane) t_plane = t_med;
+    std::printf("%-20s %12.1f %10.3f %10.3f %10.3f %7d/%-2d %9d/%-2d\n", method_name(m),
+                t_med * 1e3, median(rs), median(tr), *std::max_element(rs.begin(), rs.end()), ok,
+                seeds, ok_target, seeds);
+    std::fflush(stdout);
+  }
+  std::printf("time ratio PCL point-to-plane / roverkit: %.1fx\n", t_plane / t_rk);
+}
+
+/// The voxel size whose downsampled `m` has about `target` points (bisection on a log scale).
+double voxel_for(const RangeMap& m, std::size_t target) {
+  double lo = 1e-4, hi = 0.05;  // [m]: many points at lo, few at hi
+  for (int i = 0; i < 20; ++i) {
+    const double mid = std::sqrt(lo * hi);
+    if (stereo::voxel_downsample(m, mid).size() > target) lo = mid; else hi = mid;
+  }
+  return std::sqrt(lo * hi);
+}
+
+void scaling(const RangeMap& fixed, const RangeMap& moving, const Eigen::Isometry3d& T_gt,
+             int seeds) {
+  std::printf("\n== roverkit scaling (10 deg + 10 mm, gate 5 mm, %d seeds; voxel on both clouds)\n",
+              seeds);
+  std::printf("%10s %10s %10s %12s %10s %10s %16s\n", "voxel mm", "N fixed", "N moving",
+              "median ms", "rot deg", "trans mm", "t/(NlogN) norm");
+  double ref = NAN;
+  for (std::size_t target : {1000u, 4000u, 16000u, 0u}) {
+    double voxel = 0.0;
+    Pair pair;
+    if (target == 0) {
+      pair = make_pair(fixed, moving);
+    } else {
+      voxel = voxel_for(moving, target);
+      pair = make_pair(stereo::voxel_downsample(fixed, voxel), stereo::voxel_downsample(moving, voxel));
+    }
+    const Eigen::Vector3d pivot = centroid(pair.fixed);
+    std::vector<double> ts, rs, tr;
+    for (int s = 0; s < seeds; ++s) {
+      const auto T_init = perturbed_start(T_gt, pivot, 10.0, 0.01, static_cast<unsigned>(s + 1));
+      const Run r = run_one(Method::kRoverkit, pair, T_init, T_gt, 0.005);
+      ts.push_back(r.seconds);
+      rs.push_back(r.err.rot_deg);
+      tr.push_back(r.err.trans_mm);
+    }
+    const double n = 0.5 * static_cast<double>(pair.fixed.size() + pair.moving.size());
+    const double t = median(ts);
+    const double norm = t / (n * std::log(n));
+    if (std::isnan(ref)) ref = norm;
+    std::printf("%10.3f %10zu %10zu %12.1f %10.3f %10.3f %16.2f\n", voxel * 1e3, pair.fixed.size(),
+                pair.moving.size(), t * 1e3, median(rs), median(tr), norm / ref);
+    std::fflush(stdout);
+  }
+  std::printf("(voxel 0: full resolution; N = mean of the two counts; normalised to the first row)\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool full = false;
+  for (int i = 1; i < argc; ++i)
+    if (std::strcmp(argv[i], "full") == 0) full = true;
+  try {
+    const RangeMap fixed = io::read_range_map(kBunny + "bun000.ply");
+    const RangeMap moving = io::read_range_map(kBunny + "bun045.ply");
+    const Eigen::Isometry3d T_gt = read_transform(kBunny + "T_bun000_bun045.txt");
+    std::printf("bench_registration: bun045 (%zu) -> bun000 (%zu), GT T_bun000_bun045; one thread; "
+                "times include set-up\n",
+                moving.size(), fixed.size());
+    std::printf("ok <1/2: < 1 deg and < 2 mm (methods.md 2.6); ok .1/.1: <= 0.10 deg and <= 0.1 mm "
+                "(issue 5 target)\n");
+
+    const double voxel = 0.003;
+    const Pair vox = make_pair(stereo::voxel_downsample(fixed, voxel),
+                               stereo::voxel_downsample(moving, voxel));
+    table("3 mm voxel (roverkit voxel_downsample)", vox, T_gt, 10.0, 0.01, 0.005, 10);
+    // methods.md 2.6 runs the 10 cm starts with a 20 mm gate (a 5 mm gate cannot see 10 cm).
+    table("3 mm voxel, far start", vox, T_gt, 10.0, 0.10, 0.020, 10);
+    scaling(fixed, moving, T_gt, 3);
+    if (full) {
+      table("full resolution", make_pair(fixed, moving), T_gt, 10.0, 0.01, 0.005, 3);
+    } else {
+      std::printf("\n(full-resolution rows skipped: run `bench_registration full`)\n");
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_registration: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -22,3 +22,12 @@ function(roverkit_add_unit_test name)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES LABELS unit)
 endfunction()
+
+# One unit test binary from every test_<prefix>_*.cpp in the current source directory (modules
+# that grow a test file per concept: sim, camera, devices, fusion, stereo, registration).
+function(roverkit_add_unit_test_glob name prefix)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${prefix}_*.cpp)
+  if(sources)
+    roverkit_add_unit_test(${name} ${sources})
+  endif()
+endfunction()

@@ -8,35 +8,13 @@ roverkit_add_unit_test(test_io_dataset test_io_dataset.cpp)        # CRC-32, SHA
 roverkit_add_unit_test(test_evaluation test_evaluation.cpp)
 roverkit_add_unit_test(test_cli test_cli.cpp)
 
-# The simulated world: one binary from every test_sim_*.cpp.
-file(GLOB ROVERKIT_SIM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_sim_*.cpp)
-if(ROVERKIT_SIM_TESTS)
-  roverkit_add_unit_test(test_sim ${ROVERKIT_SIM_TESTS})
-endif()
-
-# Camera models and rigs; devices and their sim backends: likewise, one binary each.
-file(GLOB ROVERKIT_CAMERA_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_camera_*.cpp)
-if(ROVERKIT_CAMERA_TESTS)
-  roverkit_add_unit_test(test_camera ${ROVERKIT_CAMERA_TESTS})
+# Modules with a test file per concept: one binary each from every test_<module>_*.cpp.
+roverkit_add_unit_test_glob(test_sim test_sim)                    # terrain, rover, world, meshes, rendering
+roverkit_add_unit_test_glob(test_camera test_camera)              # pinhole, CAHV, CAHVOR, PDS labels, rigs
+if(TARGET test_camera)
   target_link_libraries(test_camera PRIVATE opencv_calib3d)
 endif()
-file(GLOB ROVERKIT_DEVICES_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_devices_*.cpp)
-if(ROVERKIT_DEVICES_TESTS)
-  roverkit_add_unit_test(test_devices ${ROVERKIT_DEVICES_TESTS})
-endif()
-file(GLOB ROVERKIT_FUSION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_fusion_*.cpp)
-if(ROVERKIT_FUSION_TESTS)
-  roverkit_add_unit_test(test_fusion ${ROVERKIT_FUSION_TESTS})
-endif()
-
-# Stereo matching and disparity scoring: one binary from every test_stereo_*.cpp.
-file(GLOB ROVERKIT_STEREO_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_stereo_*.cpp)
-if(ROVERKIT_STEREO_TESTS)
-  roverkit_add_unit_test(test_stereo ${ROVERKIT_STEREO_TESTS})
-endif()
-
-# Registration (methods.md 2.1-2.2): one binary from every test_registration_*.cpp.
-file(GLOB ROVERKIT_REGISTRATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_registration_*.cpp)
-if(ROVERKIT_REGISTRATION_TESTS)
-  roverkit_add_unit_test(test_registration ${ROVERKIT_REGISTRATION_TESTS})
-endif()
+roverkit_add_unit_test_glob(test_devices test_devices)            # the sim backends
+roverkit_add_unit_test_glob(test_fusion test_fusion)              # wheel odometry
+roverkit_add_unit_test_glob(test_stereo test_stereo)              # rectification, matching, scoring, sigma
+roverkit_add_unit_test_glob(test_registration test_registration)  # Walker, point-to-triangle, fans, ICP

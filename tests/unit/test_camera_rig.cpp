@@ -304,6 +304,18 @@ struct BadCase {
   const char* message_part;
 };
 
+/// The rig text with one case's edit applied: a line replaced, deleted or appended.
+std::string edited(std::vector<std::string> lines, const BadCase& c) {
+  if (c.line_index < 0) {
+    lines.emplace_back(c.replacement);
+  } else if (c.replacement == nullptr) {
+    lines.erase(lines.begin() + c.line_index);
+  } else {
+    lines[static_cast<std::size_t>(c.line_index)] = c.replacement;
+  }
+  return join(lines);
+}
+
 TEST(StereoRigYaml, BadInputsNameTheFileAndLine) {
   const BadCase cases[] = {
       {"unknown key", -1, "  focal_length: 260", 16, "unknown key 'right.focal_length'"},
@@ -341,15 +353,8 @@ TEST(StereoRigYaml, BadInputsNameTheFileAndLine) {
   };
   for (const BadCase& c : cases) {
     SCOPED_TRACE(c.what);
-    std::vector<std::string> lines = valid_lines();
-    if (c.line_index < 0) {
-      lines.emplace_back(c.replacement);
-    } else if (c.replacement == nullptr) {
-      lines.erase(lines.begin() + c.line_index);
-    } else {
-      lines[static_cast<std::size_t>(c.line_index)] = c.replacement;
-    }
-    const InputError e = expect_input_error([&] { parse_stereo_rig(join(lines), "bad-rig.yaml"); });
+    const std::string text = edited(valid_lines(), c);
+    const InputError e = expect_input_error([&] { parse_stereo_rig(text, "bad-rig.yaml"); });
     EXPECT_EQ(e.file(), "bad-rig.yaml");
     if (c.expected_line > 0) {
       EXPECT_EQ(e.line(), c.expected_line) << e.describe();
@@ -543,15 +548,8 @@ TEST(CahvRig, BadInputsNameTheFileAndLine) {
   };
   for (const BadCase& c : cases) {
     SCOPED_TRACE(c.what);
-    std::vector<std::string> lines = cahv_lines();
-    if (c.line_index < 0) {
-      lines.emplace_back(c.replacement);
-    } else if (c.replacement == nullptr) {
-      lines.erase(lines.begin() + c.line_index);
-    } else {
-      lines[static_cast<std::size_t>(c.line_index)] = c.replacement;
-    }
-    const InputError e = expect_input_error([&] { parse_stereo_rig(join(lines), "bad-rig.yaml"); });
+    const std::string text = edited(cahv_lines(), c);
+    const InputError e = expect_input_error([&] { parse_stereo_rig(text, "bad-rig.yaml"); });
     EXPECT_EQ(e.file(), "bad-rig.yaml");
     EXPECT_EQ(e.line(), c.expected_line) << e.describe();
     EXPECT_NE(e.message().find(c.message_part), std::string::npos) << e.describe();

@@ -1,0 +1,73 @@
+#pragma once
+/// @file Covariance and degeneracy of a point-to-surface registration (methods.md 2.4): the
+/// Censi-style sandwich H^-1 (sum w^2 sigma^2 J^T J) H^-1 over the perturbation
+/// xi = (dt, omega) about the matched-target centroid, its form over (x y z roll pitch yaw) of
+/// T_fixed_moving, and the eigenvalue test that says which directions the surface leaves free.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "roverkit/core/pose.hpp"
+
+namespace roverkit::registration {
+
+/// One matched pair at the final estimate, in the fixed frame.
+struct PairTerm {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();  ///< Moving point mapped by T_fixed_moving [m].
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();  ///< Its closest point on the fixed surface [m].
+  Eigen::Vector3d n = Eigen::Vector3d::UnitZ(); ///< Unit surface normal at c.
+  /// Robust weight rho(e_i) (methods.md 2.3 item 2), without the 1/sigma^2 factor; 1 when none.
+  double rho = 1.0;
+  /// sigma_e,i^2 = n^T (Sigma_p + Sigma_c) n [m^2]; NaN when the clouds carry no sigma (then
+  /// the residual variance with n - 6 degrees of freedom is used for every pair).
+  double sigma2 = std::numeric_limits<double>::quiet_NaN();
+};
+
+struct CovarianceOptions {
+  /// Multiplies the covariance (methods.md 2.4 "Optimism": calibrated so that the simulated
+  /// per-pair planar NEES averages 3). 1 = Censi's estimate as is.
+  double covariance_scale = 1.0;
+  /// degenerate when lambda_1 / lambda_6 of the normalised Hessian is under this.
+  double degeneracy_ratio = 1e-3;
+  double max_planar_sigma_m = 0.05;   ///< ... or when the x or y 1-sigma exceeds this [m].
+  double max_planar_sigma_deg = 1.0;  ///< ... or when the yaw 1-sigma exceeds this [deg].
+  /// Throws InputError naming the key for a bad value.
+  void check() const;
+};
+
+struct RegistrationCovariance {
+  /// Over xi = (dt, omega) about `centroid`: p' = c_bar + exp(omega)(p - c_bar) + dt [m, rad].
+  Matrix6d xi = Matrix6d::Zero();
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< c_bar, the matched-target centroid [m].
+  /// G xi G^T over (x, y, z, roll, pitch, yaw) of T_fixed_moving (R = Rz Ry Rx), G by central
+  /// differences [m, rad]. This is what the transform YAML and registration.csv carry.
+  Matrix6d xyzrpy = Matrix6d::Zero();
+  /// Ascending eigenvalues of H~ = D H D / sum w, D = diag(1, 1, 1, 1/L, 1/L, 1/L), L = r_rms.
+  Vector6d eigenvalues = Vector6d::Zero();
+  /// Unit eigenvectors of H~, column k for eigenvalues[k] (order dt, L*omega).
+  Matrix6d eigenvectors = Matrix6d::Identity();
+  double eigen_ratio = 0.0;  ///< lambda_1 / lambda_6 (0 when H is singular).
+  double r_rms_m = 0.0;      ///< L: RMS distance of the matched targets from the centroid [m].
+  /// The eigen-ratio test or the planar sigma limits failed.
+  bool degenerate = false;
+  /// The weak directions in words, for logs and YAML ("x y yaw", "" when none): every
+  /// eigenvector whose eigenvalue is under degeneracy_ratio * lambda_6, named by its dominant
+  /// components among x y z roll pitch yaw.
+  std::string weak_directions;
+  /// Residual variance used when PairTerm::sigma2 was NaN [m^2]; NaN otherwise.
+  double residual_variance_m2 = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// Censi-style covariance and the degeneracy test of methods.md 2.4 from the final pairs.
+/// J_i = [n_i^T, ((p_i - c_bar) x n_i)^T], w_i = rho_i / sigma_i^2, H = sum w J^T J,
+/// Sigma_xi = scale * H^-1 (sum w_i^2 sigma_i^2 J^T J) H^-1 (a pseudo-inverse along directions
+/// the eigen-ratio test calls weak, which then carry a large variance, 1e6 m^2 / rad^2).
+/// @throws InputError for fewer than 7 pairs or non-finite input.
+RegistrationCovariance registration_covariance(const std::vector<PairTerm>& pairs,
+                                               const Eigen::Isometry3d& T_fixed_moving,
+                                               const CovarianceOptions& options = {});
+
+}  // namespace roverkit::registration

@@ -30,6 +30,7 @@ std::vector<RegistrationRow> read_registration_csv(std::istream& in, const std::
   rows.reserve(t.rows());
   for (std::size_t r = 0; r < t.rows(); ++r) {
     RegistrationRow row;
+    row.line = t.line(r);
     row.from = t.integer(r, 0);
     row.to = t.integer(r, 1);
     if (row.from == row.to) throw InputError("'from' equals 'to'", file, t.line(r));

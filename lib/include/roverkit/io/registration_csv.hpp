@@ -23,6 +23,7 @@ struct RegistrationRow {
   bool converged = false;
   bool degenerate = false;
   std::optional<Matrix6d> covariance;  ///< absent when the columns are empty
+  int line = 0;  ///< 1-based line in the file it was read from (0: not read from a file)
 
   Eigen::Isometry3d T_from_to() const { return pose_from_xyzrpy(delta); }
 };

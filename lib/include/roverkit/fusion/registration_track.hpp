@@ -1,0 +1,45 @@
+#pragma once
+/// @file The registration-only track (the paper's Figure 4): the planar motions measured by
+/// registering successive range maps (registration.csv), chained from the first odometry step
+/// in step order. A step that registration did not measure (no row, not converged, or
+/// degenerate) is bridged with the wheel-odometry arc between its encoder readings (§3.2).
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "roverkit/core/trajectory.hpp"
+#include "roverkit/fusion/wheel_odometry.hpp"
+#include "roverkit/io/odometry_csv.hpp"
+#include "roverkit/io/registration_csv.hpp"
+
+namespace roverkit::fusion {
+
+struct RegistrationTrackOptions {
+  double max_substep_rad = 0.5;  ///< bridging arcs: largest alpha sub-step (methods.md §3.2) [rad]
+};
+
+struct RegistrationTrack {
+  Trajectory trajectory;            ///< T_world_rover at each odometry step, stamped with time_s
+  std::size_t registered = 0;       ///< step intervals measured by a registration row
+  std::size_t bridged = 0;          ///< step intervals bridged with wheel odometry
+  std::vector<long long> bridged_steps;  ///< the `to` step of each bridged interval
+  std::size_t unused_rows = 0;      ///< usable rows the chain did not take (e.g. loop closures)
+};
+
+/// Chains the planar deltas (methods.md §2.5: dX = t_x, dY = t_y, dphi = atan2(R_10, R_00) of
+/// T_from_to) from the first odometry row (world frame = that pose). At step s_i the chain takes
+/// the usable row (converged, not degenerate) from s_i to the nearest later step s_k; a row from
+/// s_k to s_i (k > i) counts too, inverted. The steps between are bridged with odometry, and
+/// s_k's pose comes from s_i's pose and the row. No usable row from s_i: the interval to
+/// s_{i+1} is bridged. Output is planar (z, roll, pitch 0), like dead_reckoning.
+///
+/// Throws InputError naming `registration_file` and the row's line when a row's from or to is
+/// not an odometry step, or when two rows measure the same step pair.
+RegistrationTrack registration_track(const std::vector<io::OdometryRow>& odometry,
+                                     const std::vector<io::RegistrationRow>& registrations,
+                                     const WheelGeometry& geometry,
+                                     const std::string& registration_file,
+                                     const RegistrationTrackOptions& options = {});
+
+}  // namespace roverkit::fusion

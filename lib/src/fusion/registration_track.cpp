@@ -1,0 +1,94 @@
+#include "roverkit/fusion/registration_track.hpp"
+
+#include <map>
+#include <unordered_map>
+#include <utility>
+
+#include "roverkit/core/error.hpp"
+#include "roverkit/core/pose.hpp"
+
+namespace roverkit::fusion {
+namespace {
+
+PlanarState to_state(const Pose2& p) { return PlanarState{p.x, p.y, p.phi}; }
+Pose2 to_pose2(const PlanarState& s) { return Pose2{s.x_m, s.y_m, s.phi_rad}; }
+
+}  // namespace
+
+RegistrationTrack registration_track(const std::vector<io::OdometryRow>& odometry,
+                                     const std::vector<io::RegistrationRow>& registrations,
+                                     const WheelGeometry& geometry,
+                                     const std::string& registration_file,
+                                     const RegistrationTrackOptions& options) {
+  RegistrationTrack out;
+  if (odometry.empty()) return out;
+
+  // Step -> index into odometry (steps strictly increase, io::read_odometry_csv).
+  std::unordered_map<long long, std::size_t> index;
+  for (std::size_t i = 0; i < odometry.size(); ++i) index.emplace(odometry[i].step, i);
+
+  // Usable rows by (earlier index, later index), as the planar T_earlier_later (§2.5).
+  std::map<std::pair<std::size_t, std::size_t>, Pose2> usable;
+  std::map<std::pair<std::size_t, std::size_t>, int> seen;  // pair -> line of its first row
+  for (const io::RegistrationRow& r : registrations) {
+    const auto from = index.find(r.from), to = index.find(r.to);
+    if (from == index.end() || to == index.end()) {
+      const long long bad = from == index.end() ? r.from : r.to;
+      throw InputError("registration row " + std::to_string(r.from) + " -> " + std::to_string(r.to) +
+                           ": step " + std::to_string(bad) + " is not an odometry step",
+                       registration_file, r.line);
+    }
+    const bool forward = from->second < to->second;
+    const std::pair<std::size_t, std::size_t> key =
+        forward ? std::make_pair(from->second, to->second) : std::make_pair(to->second, from->second);
+    const auto [it, fresh] = seen.emplace(key, r.line);
+    if (!fresh) {
+      throw InputError("registration row " + std::to_string(r.from) + " -> " + std::to_string(r.to) +
+                           ": the step pair is already measured on line " + std::to_string(it->second),
+                       registration_file, r.line);
+    }
+    if (!r.converged || r.degenerate) continue;
+    const Pose2 d = planar_from_pose(r.T_from_to());  // T_from_to, planar
+    usable.emplace(key, forward ? d : inverse(d));
+  }
+
+  Pose2 pose;  // T_world_rover at step index i; the world frame is the first step's pose
+  out.trajectory.push_back(odometry.front().time_s, pose_from_planar(pose));
+  // Bridges index j -> j + 1 along the wheel-odometry arc (§3.2).
+  auto bridge = [&](std::size_t j, const Pose2& from) {
+    const PlanarState s = propagate_arc(to_state(from), odometry[j + 1].left_rad - odometry[j].left_rad,
+                                        odometry[j + 1].right_rad - odometry[j].right_rad, geometry,
+                                        options.max_substep_rad);
+    ++out.bridged;
+    out.bridged_steps.push_back(odometry[j + 1].step);
+    return to_pose2(s);
+  };
+
+  std::size_t used = 0;
+  std::size_t i = 0;
+  while (i + 1 < odometry.size()) {
+    const auto next = usable.lower_bound({i, i + 1});
+    if (next == usable.end() || next->first.first != i) {
+      pose = bridge(i, pose);
+      ++i;
+      out.trajectory.push_back(odometry[i].time_s, pose_from_planar(pose));
+      continue;
+    }
+    // The nearest later step k that a row from i reaches; the steps between by odometry.
+    const std::size_t k = next->first.second;
+    Pose2 between = pose;
+    for (std::size_t j = i; j + 1 < k; ++j) {
+      between = bridge(j, between);
+      out.trajectory.push_back(odometry[j + 1].time_s, pose_from_planar(between));
+    }
+    pose = compose(pose, next->second);  // T_world_k = T_world_i * T_i_k
+    ++out.registered;
+    ++used;
+    i = k;
+    out.trajectory.push_back(odometry[i].time_s, pose_from_planar(pose));
+  }
+  out.unused_rows = usable.size() - used;
+  return out;
+}
+
+}  // namespace roverkit::fusion

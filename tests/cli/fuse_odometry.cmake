@@ -1,0 +1,37 @@
+# fuse-odometry: dead reckoning and the registration-only track (a hand-written registration.csv
+# over example-4's odometry: two rows registered, one not converged and one missing, bridged),
+# through --odometry and through --dataset, and each bad input (exit 2, one line, nothing written).
+set(FO fuse-odometry)
+set(FOD ${CLI_DATA}/fuse_odometry)
+set(EX4DS ${PROJECT_SOURCE_DIR}/data/datasets/example-4)
+set(FO_IN --odometry ${EX4DS}/odometry.csv --rover ${PROJECT_SOURCE_DIR}/data/rovers/srr-sim.yaml)
+
+roverkit_add_cli_test(fo_help EXIT 0 STDOUT "usage: fuse-odometry.*registration.*--registration.*Example:"
+                      COMMAND ${FO} --help)
+roverkit_add_cli_test(fo_dead_reckoning EXIT 0 STDOUT "# timestamp tx ty tz qx qy qz qw\n0 0 0 0 0 0 0 1\n5.1166666670000005 0.1"
+                      COMMAND ${FO} -q ${FO_IN} --mode dead-reckoning -o -)
+# Step 2: 0.138 m, then a 0.16 rad turn (qz = sin 0.08); step 3 onwards from the wheel arcs.
+roverkit_add_cli_test(fo_registration EXIT 0
+                      STDOUT "\n7.733333334 0.138 0 0 0 0 0.07991[0-9]+ 0.9968[0-9]+\n14.1"
+                      STDERR "2 intervals registered, 2 bridged with wheel odometry"
+                      COMMAND ${FO} -v ${FO_IN} --mode registration --registration ${FOD}/example4_registration.csv -o -)
+roverkit_add_cli_test(fo_registration_dataset EXIT 0
+                      PRESENT "@W@/ds/trajectory.tum" "@W@/ds/trajectory.tum.config.yaml"
+                      STDOUT "mode: .registration.\n"
+                      COMMAND sh -c "cp -r ${EX4DS} ds && cp ${FOD}/example4_registration.csv ds/registration.csv && @BIN@/${FO} -q --dataset ds --rover ${PROJECT_SOURCE_DIR}/data/rovers/srr-sim.yaml --mode registration && grep -c . ds/trajectory.tum && cat ds/trajectory.tum.config.yaml")
+roverkit_add_cli_test(fo_registration_bad_step EXIT 2
+                      STDERR "registration row 1 -> 9: step 9 is not an odometry step, in .*bad_step.csv:4"
+                      ABSENT "@W@/t.tum*"
+                      COMMAND ${FO} ${FO_IN} --mode registration --registration ${FOD}/bad_step.csv -o @W@/t.tum)
+roverkit_add_cli_test(fo_registration_missing EXIT 2 STDERR "no such file, in .*ds/registration.csv"
+                      ABSENT "@W@/ds/trajectory.tum*"
+                      SETUP "cp -r ${EX4DS} ds"
+                      COMMAND ${FO} --dataset ds --rover ${PROJECT_SOURCE_DIR}/data/rovers/srr-sim.yaml --mode registration)
+roverkit_add_cli_test(fo_registration_needs_file EXIT 2 STDERR "--registration is required with --odometry"
+                      ABSENT "@W@/t.tum*"
+                      COMMAND ${FO} ${FO_IN} --mode registration -o @W@/t.tum)
+roverkit_add_cli_test(fo_registration_only_in_its_mode EXIT 2 STDERR "--registration is read only by --mode registration"
+                      ABSENT "@W@/t.tum*"
+                      COMMAND ${FO} ${FO_IN} --mode dead-reckoning --registration ${FOD}/example4_registration.csv -o @W@/t.tum)
+roverkit_add_cli_test(fo_bad_mode EXIT 2 STDERR "mode" ABSENT "@W@/t.tum*"
+                      COMMAND ${FO} ${FO_IN} --mode ekf -o @W@/t.tum)

@@ -1,0 +1,30 @@
+#!/bin/sh
+# register on a flat, featureless patch (methods.md §2.4, "Flat terrain"): drive-rover on
+# data/rovers/srr-flat.yaml with data/plans/flat-3.yaml into a temp dir, stereo2range and
+# register --dataset, then every row of registration.csv must be flagged degenerate (x, y and
+# yaw are free on a plane). Needs register's default mode with the degeneracy test (issue 5).
+#   register_flat.sh BIN SOURCE_DIR [DIR]      (DIR: keep the dataset there)
+set -u
+bin=$1 src=$2
+if [ $# -ge 3 ]; then
+  d=$3
+else
+  d=$(mktemp -d "${TMPDIR:-/tmp}/register_flat.XXXXXX") || exit 10
+  trap 'rm -rf "$d"' EXIT
+fi
+"$bin/drive-rover" -q --rover "$src/data/rovers/srr-flat.yaml" --plan "$src/data/plans/flat-3.yaml" \
+  --out "$d/ds" --force || exit 11
+"$bin/stereo2range" -q --dataset "$d/ds" || exit 12
+# Exit 1 (some pairs did not converge) still writes every row; the flag is what is tested.
+"$bin/register" -q --dataset "$d/ds"
+rc=$?
+[ "$rc" -le 1 ] || exit 13
+csv=$d/ds/registration.csv
+[ -s "$csv" ] || { echo "register_flat: no registration.csv" >&2; exit 14; }
+# Column 13 is degenerate (design.md); '#' lines and the header skipped.
+awk -F, '
+  /^#/ { next }
+  !header { header = 1; if ($13 != "degenerate") { print "column 13 is " $13; bad = 1 }; next }
+  { rows++; if ($13 != 1) { print "row " $1 " -> " $2 ": degenerate " $13; bad = 1 } }
+  END { if (rows == 0) { print "no rows"; bad = 1 }; exit bad }' "$csv" >&2 || exit 15
+echo "register_flat: every row of $(($(grep -vc '^#' "$csv") - 1)) degenerate"

@@ -589,6 +589,7 @@ TEST(RegistrationCsv, RoundTripWithAndWithoutCovariance) {
       EXPECT_EQ(*back[i].covariance, *rows[i].covariance) << "row " << i;
     }
     EXPECT_THAT(back[i].T_from_to(), PoseNear(pose_from_xyzrpy(rows[i].delta), kTight));
+    EXPECT_EQ(back[i].line, static_cast<int>(i) + 2) << "row " << i;  // after the header line
   }
 }
 

@@ -18,11 +18,15 @@ namespace roverkit::registration {
 struct PairTerm {
   Eigen::Vector3d p = Eigen::Vector3d::Zero();  ///< Moving point mapped by T_fixed_moving [m].
   Eigen::Vector3d c = Eigen::Vector3d::Zero();  ///< Its closest point on the fixed surface [m].
-  Eigen::Vector3d n = Eigen::Vector3d::UnitZ(); ///< Unit surface normal at c.
+  /// Surface normal at c, fixed frame. Either orientation (J and e_i both flip, the covariance
+  /// does not); normalised here, so only a zero or non-finite normal is rejected.
+  Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
   /// Robust weight rho(e_i) (methods.md 2.3 item 2), without the 1/sigma^2 factor; 1 when none.
+  /// Finite and >= 0; pairs with rho = 0 (rejected, trimmed) add nothing.
   double rho = 1.0;
-  /// sigma_e,i^2 = n^T (Sigma_p + Sigma_c) n [m^2]; NaN when the clouds carry no sigma (then
-  /// the residual variance with n - 6 degrees of freedom is used for every pair).
+  /// sigma_e,i^2 = n^T (Sigma_p + Sigma_c) n [m^2], finite and > 0; NaN when the clouds carry no
+  /// sigma (then the residual variance with n - 6 degrees of freedom is used for every pair).
+  /// All pairs NaN or all finite: a mix is an InputError.
   double sigma2 = std::numeric_limits<double>::quiet_NaN();
 };
 
@@ -34,6 +38,11 @@ struct CovarianceOptions {
   double degeneracy_ratio = 1e-3;
   double max_planar_sigma_m = 0.05;   ///< ... or when the x or y 1-sigma exceeds this [m].
   double max_planar_sigma_deg = 1.0;  ///< ... or when the yaw 1-sigma exceeds this [deg].
+  /// Variance given to each weak direction, in the normalised units of H~ (dt [m], L*omega [m]),
+  /// so [m^2] along dt and [rad^2] * L^2 along omega. Large enough to read as "unknown" (100 m
+  /// 1-sigma), small enough that a covariance with 1e-10 m^2 on its observable directions still
+  /// has a positive smallest eigenvalue in double precision (registration.csv's SPD check).
+  double weak_direction_variance = 1e4;
   /// Throws InputError naming the key for a bad value.
   void check() const;
 };
@@ -64,8 +73,13 @@ struct RegistrationCovariance {
 /// Censi-style covariance and the degeneracy test of methods.md 2.4 from the final pairs.
 /// J_i = [n_i^T, ((p_i - c_bar) x n_i)^T], w_i = rho_i / sigma_i^2, H = sum w J^T J,
 /// Sigma_xi = scale * H^-1 (sum w_i^2 sigma_i^2 J^T J) H^-1 (a pseudo-inverse along directions
-/// the eigen-ratio test calls weak, which then carry a large variance, 1e6 m^2 / rad^2).
-/// @throws InputError for fewer than 7 pairs or non-finite input.
+/// the eigen-ratio test calls weak, which then carry options.weak_direction_variance), so both
+/// covariances are symmetric positive definite (away from pitch = +-90 deg, where rpy is singular).
+/// With sigma2 NaN, sigma^2 = s^2 = sum rho_i e_i^2 / (sum rho_i * (n - 6) / n), e_i = n_i^T (p_i -
+/// c_i), n = pairs with rho > 0 (Sigma e^2 / (n - 6) when all rho = 1); an exact fit gives s^2 = 0.
+/// @param T_fixed_moving  the final estimate, the pose the pairs' p were mapped with (used for G)
+/// @throws InputError for fewer than 7 pairs with rho > 0, non-finite input, a zero normal, mixed
+///         NaN / finite sigma2, coincident targets (L = 0), or bad options.
 RegistrationCovariance registration_covariance(const std::vector<PairTerm>& pairs,
                                                const Eigen::Isometry3d& T_fixed_moving,
                                                const CovarianceOptions& options = {});

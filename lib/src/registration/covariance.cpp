@@ -1,8 +1,8 @@
 // Censi-style covariance and degeneracy test of a point-to-surface registration (methods.md 2.4).
 #include "roverkit/registration/covariance.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -13,7 +13,8 @@
 namespace roverkit::registration {
 namespace {
 
-constexpr std::size_t kMinPairs = 7;  // 6 parameters + 1 degree of freedom for the residual variance
+// 6 parameters + 1 degree of freedom for the residual variance.
+constexpr std::size_t kMinPairs = 7;
 
 // An axis of xyzrpy is named as weak when at least this fraction of its squared length lies in
 // the weak subspace (normalised units): for one weak direction, a component carrying >= 20 % of

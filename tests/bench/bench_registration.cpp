@@ -120,17 +120,22 @@ Pair make_pair(const RangeMap& fixed, const RangeMap& moving) {
   return {fixed, moving, to_pcl(fixed), to_pcl(moving), scaled(fixed, 10.0f), scaled(moving, 10.0f)};
 }
 
+int g_last_iterations = 0, g_last_levels = 0;
+
 struct Run {
   double seconds;
   Errors err;
+  int iterations = 0;  ///< roverkit default: steps over all levels
+  int levels = 0;
 };
 
 // kPclGicpX10: GICP on both clouds scaled by 10 (gate too; the translation scaled back), since
 // its BFGS tolerances are absolute and tuned for metre-scale scenes, not the bunny's millimetres.
-enum class Method { kRoverkit, kPclPoint, kPclPlane, kPclGicp, kPclGicpX10 };
+enum class Method { kRoverkit, kRoverkitPaper, kPclPoint, kPclPlane, kPclGicp, kPclGicpX10 };
 const char* method_name(Method m) {
   switch (m) {
-    case Method::kRoverkit: return "roverkit paper";
+    case Method::kRoverkit: return "roverkit default";
+    case Method::kRoverkitPaper: return "roverkit paper";
     case Method::kPclPoint: return "PCL point-to-point";
     case Method::kPclPlane: return "PCL point-to-plane";
     case Method::kPclGicp: return "PCL GICP";
@@ -179,7 +184,16 @@ Run run_one(Method method, const Pair& pair, const Eigen::Isometry3d& T_init,
   const auto t0 = Clock::now();
   switch (method) {
     case Method::kRoverkit: {
+      // The default mode as shipped: its gates come from the pyramid, not from gate_m.
+      const auto r = registration::register_maps(pair.fixed, pair.moving, T_init);
+      est = r.T_fixed_moving;
+      g_last_iterations = r.total_iterations;
+      g_last_levels = r.levels;
+      break;
+    }
+    case Method::kRoverkitPaper: {
       registration::RegistrationOptions o;
+      o.mode = "paper";
       o.gate_m = gate_m;
       o.stop_rotation_deg = 0.001;
       o.stop_translation_m = 1e-6;
@@ -233,7 +247,7 @@ Run run_one(Method method, const Pair& pair, const Eigen::Isometry3d& T_init,
       break;
     }
   }
-  return {seconds_since(t0), errors(est, T_gt)};
+  return {seconds_since(t0), errors(est, T_gt), g_last_iterations, g_last_levels};
 }
 
 /// The start of seed s: T_gt perturbed by angle_deg about a random axis through `pivot` (the
@@ -253,6 +267,8 @@ Eigen::Vector3d centroid(const RangeMap& m) {
   return m.points.cast<double>().rowwise().mean();
 }
 
+bool g_roverkit_only = false;  ///< `roverkit`: only roverkit's default mode (while tuning).
+
 struct Summary {
   double t_med_s = NAN;
 };
@@ -271,15 +287,20 @@ void table(const char* title, const Pair& pair, const Eigen::Isometry3d& T_gt, d
   for (int s = 0; s < seeds; ++s)
     starts.push_back(perturbed_start(T_gt, pivot, angle_deg, trans_m, static_cast<unsigned>(s + 1)));
   double t_rk = NAN, t_plane = NAN;
-  for (Method m : {Method::kRoverkit, Method::kPclPoint, Method::kPclPlane, Method::kPclGicp,
-                   Method::kPclGicpX10}) {
-    std::vector<double> ts, rs, tr;
-    int ok = 0, ok_target = 0;
+  std::vector<Method> methods = {Method::kRoverkit};
+  if (!g_roverkit_only)
+    methods.insert(methods.end(), {Method::kRoverkitPaper, Method::kPclPoint, Method::kPclPlane,
+                                   Method::kPclGicp, Method::kPclGicpX10});
+  for (Method m : methods) {
+    std::vector<double> ts, rs, tr, its;
+    int ok = 0, ok_target = 0, levels = 0;
     for (const auto& T_init : starts) {
       const Run r = run_one(m, pair, T_init, T_gt, gate_m);
       ts.push_back(r.seconds);
       rs.push_back(r.err.rot_deg);
       tr.push_back(r.err.trans_mm);
+      its.push_back(r.iterations);
+      levels = r.levels;
       if (r.err.rot_deg < 1.0 && r.err.trans_mm < 2.0) ++ok;
       if (r.err.rot_deg <= 0.10 && r.err.trans_mm <= 0.1) ++ok_target;
     }
@@ -289,9 +310,11 @@ void table(const char* title, const Pair& pair, const Eigen::Isometry3d& T_gt, d
     std::printf("%-20s %12.1f %10.3f %10.3f %10.3f %7d/%-2d %9d/%-2d\n", method_name(m),
                 t_med * 1e3, median(rs), median(tr), *std::max_element(rs.begin(), rs.end()), ok,
                 seeds, ok_target, seeds);
+    if (m == Method::kRoverkit)
+      std::printf("  (roverkit default: %d levels, median %.0f steps over all levels)\n", levels, median(its));
     std::fflush(stdout);
   }
-  std::printf("time ratio PCL point-to-plane / roverkit: %.1fx\n", t_plane / t_rk);
+  if (!g_roverkit_only) std::printf("time ratio PCL point-to-plane / roverkit: %.1fx\n", t_plane / t_rk);
 }
 
 /// The voxel size whose downsampled `m` has about `target` points (bisection on a log scale).
@@ -346,6 +369,7 @@ int main(int argc, char** argv) {
   bool full = false;
   for (int i = 1; i < argc; ++i)
     if (std::strcmp(argv[i], "full") == 0) full = true;
+    else if (std::strcmp(argv[i], "roverkit") == 0) g_roverkit_only = true;
   try {
     const RangeMap fixed = io::read_range_map(kBunny + "bun000.ply");
     const RangeMap moving = io::read_range_map(kBunny + "bun045.ply");

@@ -1,78 +1,404 @@
-// The paper's hybrid ICP/IPM loop (methods.md 2.1).
+// Range-map registration (methods.md 2.1-2.4): the paper's loop and the default mode.
 #include "roverkit/registration/icp.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
+#include <sstream>
+#include <thread>
 #include <vector>
 
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/pose.hpp"
 #include "roverkit/registration/dual_quaternion.hpp"
+#include "roverkit/registration/point_to_plane.hpp"
+#include "roverkit/registration/robust_kernel.hpp"
 #include "roverkit/registration/surface_fans.hpp"
+#include "roverkit/registration/voxel_pyramid.hpp"
 
 namespace roverkit::registration {
 namespace {
 
 constexpr std::size_t kMinPoints = 100;
+constexpr std::size_t kMinLevelPoints = 100;  // a coarser level with fewer points is not used
 
-// Finite points of a range map, in doubles.
-Eigen::Matrix3Xd finite_points(const RangeMap& map) {
-  Eigen::Matrix3Xd out(3, map.points.cols());
+using Clock = std::chrono::steady_clock;
+
+// The usable points of a range map in doubles: finite, and at least min_range from the sensor
+// origin (the map's frame origin). Sigma is kept when every kept point has a finite one.
+SigmaCloud usable_points(const RangeMap& map, double min_range_m) {
+  SigmaCloud out;
+  out.points.resize(3, map.points.cols());
+  const bool has_sigma = map.has_sigma();
   Eigen::Index n = 0;
   for (Eigen::Index i = 0; i < map.points.cols(); ++i) {
-    if (!map.points.col(i).allFinite()) continue;
-    out.col(n++) = map.points.col(i).cast<double>();
+    const Eigen::Vector3d p = map.points.col(i).cast<double>();
+    if (!p.allFinite() || !(p.norm() >= min_range_m)) continue;
+    out.points.col(n++) = p;
+    if (has_sigma) out.sigma.push_back(static_cast<double>(map.sigma[static_cast<std::size_t>(i)]));
   }
-  out.conservativeResize(3, n);
+  out.points.conservativeResize(3, n);
+  const bool sigma_ok = std::all_of(out.sigma.begin(), out.sigma.end(),
+                                    [](double s) { return std::isfinite(s) && s > 0.0; });
+  if (!sigma_ok) out.sigma.clear();
   return out;
+}
+
+void need_points(const SigmaCloud& c, const char* which) {
+  if (static_cast<std::size_t>(c.size()) < kMinPoints) {
+    throw InputError(std::string("register: ") + std::to_string(c.size()) + " usable points in the " +
+                     which + " map (finite, not at the sensor origin); at least 100 are needed");
+  }
+}
+
+int thread_count(int requested) {
+  if (requested > 0) return requested;
+  const unsigned hw = std::thread::hardware_concurrency();
+  return hw == 0 ? 1 : static_cast<int>(hw);
+}
+
+// One level of the pyramid: the fixed cloud's surface and the moving points at voxel v.
+struct Level {
+  double voxel_m = 0.0;
+  double gate_m = 0.0;
+  std::unique_ptr<SurfaceFans> fans;
+  std::vector<double> fixed_sigma;         // per fixed point, empty when none
+  Eigen::Matrix3Xd fixed_rays;             // unit viewing rays of the fixed points (sigma only)
+  SigmaCloud moving;                       // moving points (their own frame, uncentred)
+  std::vector<std::uint32_t> hint;         // per moving point: its last nearest fixed point
+};
+
+// The pairs of the moving points under T_c within the gate; order and content do not depend on
+// the thread count (each thread fills its own contiguous chunk, joined in order).
+void match_all(Level& level, const Eigen::Isometry3d& T_c, int threads, bool reject_boundary,
+               bool face_normals, bool warm, std::vector<PairTerm>& pairs) {
+  if (level.hint.size() != static_cast<std::size_t>(level.moving.size())) {
+    level.hint.assign(static_cast<std::size_t>(level.moving.size()), 0);
+    warm = false;
+  }
+  const Eigen::Index n = level.moving.size();
+  const bool sigma = !level.fixed_sigma.empty() && !level.moving.sigma.empty();
+  const auto work = [&](Eigen::Index begin, Eigen::Index end, std::vector<PairTerm>& out) {
+    out.clear();
+    for (Eigen::Index i = begin; i < end; ++i) {
+      const Eigen::Vector3d m = level.moving.points.col(i);
+      const Eigen::Vector3d p = T_c * m;
+      const std::size_t ii = static_cast<std::size_t>(i);
+      const SurfaceMatch c = warm ? level.fans->closest_from(p, level.hint[ii]) : level.fans->closest(p);
+      level.hint[ii] = static_cast<std::uint32_t>(c.nearest);
+      if (!(c.distance_m < level.gate_m)) continue;
+      if (reject_boundary && !c.interior) continue;
+      PairTerm t;
+      t.p = p;
+      t.c = c.point;
+      // The residual's direction: the PCA normal at p2 (smoother than the face's, and less
+      // biased on the bunny: docs/decisions.md) or the face normal at c.
+      t.n = face_normals ? c.normal : Eigen::Vector3d(level.fans->normals().col(static_cast<Eigen::Index>(c.nearest)));
+      if (sigma) {
+        // sigma_e^2 = n^T (Sigma_p + Sigma_c) n, each Sigma = sigma^2 d d^T along its viewing
+        // ray d (methods.md 2.4), the rays from the maps' origins.
+        const Eigen::Vector3d dp = T_c.linear() * m.normalized();
+        const double sp = level.moving.sigma[static_cast<std::size_t>(i)];
+        const double sc = level.fixed_sigma[c.nearest];
+        const double a = t.n.dot(dp), b = t.n.dot(level.fixed_rays.col(static_cast<Eigen::Index>(c.nearest)));
+        t.sigma2 = a * a * sp * sp + b * b * sc * sc;
+        // A ray grazing the surface still carries the lateral error of the surface sampling.
+        t.sigma2 = std::max(t.sigma2, 1e-4 * (sp * sp + sc * sc));
+      }
+      out.push_back(t);
+    }
+  };
+  const int nt = std::max(1, std::min<int>(threads, static_cast<int>(n / 256)));
+  if (nt == 1) {
+    work(0, n, pairs);
+    return;
+  }
+  std::vector<std::vector<PairTerm>> parts(static_cast<std::size_t>(nt));
+  std::vector<std::thread> pool;
+  for (int k = 0; k < nt; ++k) {
+    const Eigen::Index b = n * k / nt, e = n * (k + 1) / nt;
+    pool.emplace_back(work, b, e, std::ref(parts[static_cast<std::size_t>(k)]));
+  }
+  for (std::thread& t : pool) t.join();
+  pairs.clear();
+  for (const auto& part : parts) pairs.insert(pairs.end(), part.begin(), part.end());
+}
+
+double rms_radius(const Eigen::Matrix3Xd& pts) {
+  return pts.cols() == 0 ? 0.0 : std::sqrt(pts.colwise().squaredNorm().mean());
+}
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const auto mid = v.begin() + static_cast<long>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
 }
 
 }  // namespace
 
 void RegistrationOptions::check() const {
-  if (mode != "paper") throw InputError("mode must be \"paper\" (got \"" + mode + "\")");
-  if (!(gate_m > 0.0) || !std::isfinite(gate_m)) throw InputError("gate_m must be > 0 and finite");
-  if (!(max_iterations >= 1)) throw InputError("max_iterations must be >= 1");
-  if (!(stop_rotation_deg >= 0.0)) throw InputError("stop_rotation_deg must be >= 0");
-  if (!(stop_translation_m >= 0.0)) throw InputError("stop_translation_m must be >= 0");
+  const auto need = [](bool ok, const char* what) {
+    if (!ok) throw InputError(what);
+  };
+  need(mode == "default" || mode == "paper", "mode must be default or paper");
+  need(normals == "point" || normals == "face", "normals must be point or face");
+  need(solver == "point_to_plane" || solver == "dual_quaternion",
+       "solver must be point_to_plane or dual_quaternion");
+  need(coarse_solver == "point_to_plane" || coarse_solver == "dual_quaternion",
+       "coarse_solver must be point_to_plane or dual_quaternion");
+  (void)parse_robust_kernel(robust);
+  need(gate_m > 0.0 && std::isfinite(gate_m), "gate_m must be > 0 and finite");
+  need(max_iterations >= 1, "max_iterations must be >= 1");
+  need(stop_rotation_deg >= 0.0 && std::isfinite(stop_rotation_deg), "stop_rotation_deg must be >= 0");
+  need(stop_translation_m >= 0.0 && std::isfinite(stop_translation_m), "stop_translation_m must be >= 0");
+  need(initial_error_m >= 0.0 && std::isfinite(initial_error_m), "initial_error_m must be >= 0");
+  need(initial_error_deg >= 0.0 && initial_error_deg <= 180.0, "initial_error_deg must be in [0, 180]");
+  need(max_levels >= 0 && max_levels <= 16, "max_levels must be in [0, 16]");
+  need(gate_factor > 0.0 && std::isfinite(gate_factor), "gate_factor must be > 0");
+  need(stop_factor > 0.0 && stop_factor < 1.0, "stop_factor must be in (0, 1)");
+  need(voxel_m >= 0.0 && std::isfinite(voxel_m), "voxel_m must be >= 0");
+  need(min_range_m >= 0.0 && std::isfinite(min_range_m), "min_range_m must be >= 0");
+  need(noise_m >= 0.0 && std::isfinite(noise_m), "noise_m must be >= 0");
+  need(min_inlier_fraction >= 0.0 && min_inlier_fraction <= 1.0, "min_inlier_fraction must be in [0, 1]");
+  need(min_inliers >= 6, "min_inliers must be >= 6");
+  need(normal_neighbours >= 6 && normal_neighbours <= 64, "normal_neighbours must be in [6, 64]");
+  need(weak_step_ratio >= 0.0 && weak_step_ratio < 1.0, "weak_step_ratio must be in [0, 1)");
+  need(threads >= 0 && threads <= 256, "threads must be in [0, 256]");
+  covariance.check();
+}
+
+RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
+                                 const Eigen::Isometry3d& T_init, const RegistrationOptions& options) {
+  options.check();
+  if (options.mode == "paper") return register_paper(fixed, moving, T_init, options);
+  const auto start = Clock::now();
+  if (!T_init.matrix().allFinite()) throw InputError("register: non-finite initial transform");
+  const RobustKernel kernel = parse_robust_kernel(options.robust);
+  const int threads = thread_count(options.threads);
+
+  // 1. Usable points (2.3 item 4, the minimum-range filter), in doubles.
+  SigmaCloud fixed_all = usable_points(fixed, options.min_range_m);
+  const SigmaCloud moving_all = usable_points(moving, options.min_range_m);
+  need_points(fixed_all, "fixed");
+  need_points(moving_all, "moving");
+  RegistrationResult result;
+  result.fixed_points = static_cast<std::size_t>(fixed_all.size());
+  result.moving_points = static_cast<std::size_t>(moving_all.size());
+  // Viewing rays of the fixed points from their sensor origin, before centring.
+  const bool sigma = !fixed_all.sigma.empty() && !moving_all.sigma.empty();
+
+  // Work about the fixed centroid (pcl#2403): T_c = Tr(-centroid) * T.
+  const Eigen::Vector3d centroid = fixed_all.points.rowwise().mean();
+  const double r_rms = std::sqrt((fixed_all.points.colwise() - centroid).colwise().squaredNorm().mean());
+
+  // 2. The levels, finest first: level 0 the input (or voxel_m), level l voxel v_0 2^l, until
+  //    the gate covers the initial error or the level gets too sparse.
+  const auto make_level = [&](SigmaCloud f, SigmaCloud m, double voxel_m) {
+    Level level;
+    level.moving = std::move(m);
+    if (sigma) {
+      level.fixed_sigma = f.sigma;
+      level.fixed_rays = f.points.colwise().normalized();
+    }
+    f.points.colwise() -= centroid;
+    SurfaceFanOptions fo;
+    fo.normal_neighbours = options.normal_neighbours;
+    level.fans = std::make_unique<SurfaceFans>(f.points, fo);
+    level.voxel_m = voxel_m;
+    return level;
+  };
+  std::vector<Level> levels;
+  const bool raw0 = options.voxel_m == 0.0;
+  if (raw0) {
+    levels.push_back(make_level(fixed_all, moving_all, 0.0));
+  } else {
+    SigmaCloud f = voxel_centroids(fixed_all, options.voxel_m), m = voxel_centroids(moving_all, options.voxel_m);
+    need_points(f, "fixed (after the voxel filter)");
+    need_points(m, "moving (after the voxel filter)");
+    levels.push_back(make_level(std::move(f), std::move(m), options.voxel_m));
+  }
+  const double spacing0 = levels[0].fans->median_spacing_m();
+  const double v0 = raw0 ? spacing0 : std::max(options.voxel_m, spacing0);
+  levels[0].voxel_m = v0;
+  levels[0].gate_m = options.gate_factor * v0;
+  const double reach_m = options.initial_error_m + deg_to_rad(options.initial_error_deg) * r_rms;
+  // Each coarser level from the one below (centroids of centroids: the cost falls by about 4
+  // per level, instead of sorting every input point again).
+  SigmaCloud f_below, m_below;
+  for (int l = 1; l <= options.max_levels && levels.back().gate_m < reach_m; ++l) {
+    const double v = v0 * std::ldexp(1.0, l);
+    SigmaCloud f = voxel_centroids(l == 1 && raw0 ? fixed_all : f_below, v);
+    SigmaCloud m = voxel_centroids(l == 1 ? levels[0].moving : m_below, v);
+    if (l == 1 && !raw0) f = voxel_centroids(voxel_centroids(fixed_all, options.voxel_m), v);
+    f_below = f;
+    m_below = m;
+    if (static_cast<std::size_t>(f.size()) < kMinLevelPoints || static_cast<std::size_t>(m.size()) < kMinLevelPoints)
+      break;
+    levels.push_back(make_level(std::move(f), std::move(m), v));
+    levels.back().gate_m = options.gate_factor * v;
+  }
+  // The top level's gate reaches the whole initial error even where sparsity stopped the pyramid.
+  levels.back().gate_m = std::max(levels.back().gate_m, reach_m);
+  result.levels = static_cast<int>(levels.size());
+
+  // Noise floor of the robust scale.
+  double noise_floor = options.noise_m;
+
+  // 3. Coarse to fine.
+  Eigen::Isometry3d T_c = Eigen::Translation3d(-centroid) * T_init;
+  std::vector<PairTerm> pairs;
+  std::vector<double> residuals, rho, w;
+  bool started = false;
+  for (int l = static_cast<int>(levels.size()) - 1; l >= 0; --l) {
+    Level& level = levels[static_cast<std::size_t>(l)];
+    bool warm = false;  // the last step moved every point by well under the spacing
+    const double f = l == 0 ? options.stop_factor : 10.0 * options.stop_factor;
+    const double stop_m = f * level.voxel_m;
+    bool level_done = false;
+    int it = 0;
+    for (; it < options.max_iterations; ++it) {
+      match_all(level, T_c, threads, options.reject_boundary, options.normals == "face", warm, pairs);
+      if (!started) {
+        const std::size_t need = 6;
+        if (pairs.size() < need) {
+          throw InputError("register: too few points in overlap: " + std::to_string(pairs.size()) +
+                           " moving points lie within " + std::to_string(level.gate_m) +
+                           " m of the fixed surface at the initial guess (at least " +
+                           std::to_string(need) + " needed)");
+        }
+        started = true;
+      }
+      if (pairs.size() < 6) break;
+      residuals.resize(pairs.size());
+      for (std::size_t i = 0; i < pairs.size(); ++i) residuals[i] = pairs[i].n.dot(pairs[i].p - pairs[i].c);
+      if (noise_floor == 0.0) {
+        if (sigma) {
+          std::vector<double> s(pairs.size());
+          for (std::size_t i = 0; i < pairs.size(); ++i) s[i] = std::sqrt(pairs[i].sigma2);
+          noise_floor = median_of(s);
+        } else {
+          noise_floor = 0.05 * spacing0;
+        }
+      }
+      const double scale = robust_scale(residuals, noise_floor);
+      robust_weights(kernel, residuals, scale, rho);
+      w.resize(pairs.size());
+      for (std::size_t i = 0; i < pairs.size(); ++i) {
+        pairs[i].rho = rho[i];
+        w[i] = std::isfinite(pairs[i].sigma2) ? rho[i] / pairs[i].sigma2 : rho[i];
+      }
+      Eigen::Isometry3d dT = Eigen::Isometry3d::Identity();
+      const std::string& solver = l == 0 ? options.solver : options.coarse_solver;
+      if (solver == "point_to_plane") {
+        Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+        for (const PairTerm& q : pairs) centre += q.c;
+        centre /= static_cast<double>(pairs.size());
+        double l2 = 0.0;
+        for (const PairTerm& q : pairs) l2 += (q.c - centre).squaredNorm();
+        const double length = std::sqrt(l2 / static_cast<double>(pairs.size()));
+        const PlaneStep step = point_to_plane_step(pairs, w, centre, length, options.weak_step_ratio);
+        if (!step.ok) break;
+        dT = step.T;
+      } else {
+        Eigen::Matrix3Xd x(3, static_cast<Eigen::Index>(pairs.size())), y = x;
+        Eigen::VectorXd wv(static_cast<Eigen::Index>(pairs.size()));
+        Eigen::Index k = 0;
+        for (std::size_t i = 0; i < pairs.size(); ++i) {
+          if (!(w[i] > 0.0)) continue;
+          x.col(k) = pairs[i].p;
+          y.col(k) = pairs[i].c;
+          wv[k++] = w[i];
+        }
+        const RigidSolution step = walker_dual_quaternion(x.leftCols(k), y.leftCols(k), wv.head(k));
+        if (!step.ok) break;
+        dT = step.T;
+      }
+      T_c = dT * T_c;
+      for (PairTerm& q : pairs) q.p = dT * q.p;  // the last pairs at the new estimate
+      ++result.total_iterations;
+      const double dtheta = rotation_angle(dT.linear());
+      warm = dT.translation().norm() + 2.0 * dtheta * r_rms < 0.5 * level.voxel_m;
+      if (dT.translation().norm() < stop_m && dtheta * r_rms < stop_m) {
+        level_done = true;
+        ++it;
+        break;
+      }
+    }
+    if (l == 0) {
+      result.iterations = it;
+      result.converged = level_done;
+      if (!level_done) {
+        result.failure = pairs.size() < 6 ? "fewer than 6 pairs"
+                                          : "no convergence in " + std::to_string(options.max_iterations) +
+                                                " iterations at the finest level";
+      }
+    }
+  }
+
+  // 4. Diagnostics at the final estimate from the last pairs.
+  result.T_fixed_moving = Eigen::Translation3d(centroid) * T_c;
+  result.inliers = pairs.size();
+  double e2 = 0.0;
+  for (const PairTerm& q : pairs) e2 += std::pow(q.n.dot(q.p - q.c), 2);
+  result.rmse_m = pairs.empty() ? std::numeric_limits<double>::quiet_NaN()
+                                : std::sqrt(e2 / static_cast<double>(pairs.size()));
+  const double floor_inliers = std::max(static_cast<double>(options.min_inliers),
+                                        options.min_inlier_fraction * static_cast<double>(levels[0].moving.size()));
+  if (result.converged && static_cast<double>(result.inliers) < floor_inliers) {
+    result.converged = false;
+    std::ostringstream why;
+    why << "only " << result.inliers << " inliers (at least " << static_cast<long long>(std::ceil(floor_inliers))
+        << " needed)";
+    result.failure = why.str();
+  }
+  if (pairs.size() >= 7) {
+    // Back into the fixed frame for the covariance: p, c + centroid.
+    std::vector<PairTerm> fixed_frame = pairs;
+    for (PairTerm& q : fixed_frame) {
+      q.p += centroid;
+      q.c += centroid;
+    }
+    result.covariance = registration_covariance(fixed_frame, result.T_fixed_moving, options.covariance);
+    result.has_covariance = true;
+    result.degenerate = result.covariance.degenerate;
+  }
+  result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return result;
 }
 
 RegistrationResult register_paper(const RangeMap& fixed, const RangeMap& moving,
-                                  const Eigen::Isometry3d& T_init,
-                                  const RegistrationOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
+                                  const Eigen::Isometry3d& T_init, const RegistrationOptions& options) {
+  const auto start = Clock::now();
   options.check();
   if (!T_init.matrix().allFinite()) throw InputError("register: non-finite initial transform");
 
-  // 1. Finite points, doubles, about the fixed centroid.
-  Eigen::Matrix3Xd fixed_pts = finite_points(fixed);
-  const Eigen::Matrix3Xd moving_pts = finite_points(moving);
-  if (static_cast<std::size_t>(fixed_pts.cols()) < kMinPoints)
-    throw InputError("register: fewer than 100 finite points in the fixed map");
-  if (static_cast<std::size_t>(moving_pts.cols()) < kMinPoints)
-    throw InputError("register: fewer than 100 finite points in the moving map");
-  const Eigen::Vector3d centroid = fixed_pts.rowwise().mean();
-  fixed_pts.colwise() -= centroid;
-  const double r_rms = std::sqrt(fixed_pts.colwise().squaredNorm().mean());
+  // 1. Usable points, doubles, about the fixed centroid.
+  SigmaCloud fixed_pts = usable_points(fixed, options.min_range_m);
+  const SigmaCloud moving_pts = usable_points(moving, options.min_range_m);
+  need_points(fixed_pts, "fixed");
+  need_points(moving_pts, "moving");
+  const Eigen::Vector3d centroid = fixed_pts.points.rowwise().mean();
+  fixed_pts.points.colwise() -= centroid;
+  const double r_rms = rms_radius(fixed_pts.points);
 
   // 2. The fixed surface, once.
-  const SurfaceFans fans(fixed_pts);
+  const SurfaceFans fans(fixed_pts.points);
   const double spacing = fans.median_spacing_m();
   const double eps_rot_rad = deg_to_rad(options.stop_rotation_deg);
 
-  // T_c = Tr(-centroid) * T: moving frame -> centred fixed frame.
-  Eigen::Translation3d to_centred(-centroid);
-  Eigen::Isometry3d T_c = to_centred * T_init;
-
+  Eigen::Isometry3d T_c = Eigen::Translation3d(-centroid) * T_init;
   RegistrationResult result;
-  const Eigen::Index nm = moving_pts.cols();
+  result.fixed_points = static_cast<std::size_t>(fixed_pts.size());
+  result.moving_points = static_cast<std::size_t>(moving_pts.size());
+  const Eigen::Index nm = moving_pts.size();
   Eigen::Matrix3Xd x(3, nm), y(3, nm);
   for (int it = 0; it < options.max_iterations; ++it) {
     // 3. Pairs: each transformed moving point with its closest point on the fans, gated.
     Eigen::Index np = 0;
     for (Eigen::Index i = 0; i < nm; ++i) {
-      const Eigen::Vector3d p1 = T_c * moving_pts.col(i);
+      const Eigen::Vector3d p1 = T_c * moving_pts.points.col(i);
       const SurfaceMatch c = fans.closest(p1);
       if (!(c.distance_m < options.gate_m)) continue;
       x.col(np) = p1;
@@ -80,11 +406,17 @@ RegistrationResult register_paper(const RangeMap& fixed, const RangeMap& moving,
       ++np;
     }
     result.inliers = static_cast<std::size_t>(np);
-    if (np < 3) break;  // converged stays false
+    if (np < 3) {
+      result.failure = "fewer than 3 pairs under the gate";
+      break;
+    }
 
     // 4. Walker's step on the pairs; accumulate.
     const RigidSolution step = walker_dual_quaternion(x.leftCols(np), y.leftCols(np));
-    if (!step.ok) break;
+    if (!step.ok) {
+      result.failure = "degenerate dual-quaternion step (eigen-gap)";
+      break;
+    }
     T_c = step.T * T_c;
     result.iterations = it + 1;
     result.rmse_m = std::sqrt(std::max(0.0, step.residual) / static_cast<double>(np));
@@ -100,9 +432,11 @@ RegistrationResult register_paper(const RangeMap& fixed, const RangeMap& moving,
       break;
     }
   }
+  if (!result.converged && result.failure.empty())
+    result.failure = "no convergence in " + std::to_string(options.max_iterations) + " iterations";
+  result.total_iterations = result.iterations;
   result.T_fixed_moving = Eigen::Translation3d(centroid) * T_c;
-  result.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return result;
 }
 

@@ -16,7 +16,13 @@
 namespace roverkit::registration {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+// A monotonic stand-in for atan2(y, x) on [0, 4): sorts directions by angle without atan2.
+double pseudo_angle(double x, double y) {
+  const double s = std::abs(x) + std::abs(y);
+  if (!(s > 0.0)) return 0.0;
+  const double r = x / s;  // in [-1, 1]
+  return y >= 0.0 ? 1.0 - r : 3.0 + r;
+}
 
 // nanoflann dataset adaptor over a 3xN column-major matrix.
 struct CloudAdaptor {
@@ -44,13 +50,20 @@ struct SurfaceFans::Impl {
   // Fans: faces of point i are faces[offsets[i] .. offsets[i + 1]).
   std::vector<std::uint32_t> offsets;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> faces;
+  // Neighbours of point i: neighbours[i * k .. i * k + neighbour_count[i]).
+  std::vector<std::uint32_t> neighbours;
+  std::vector<std::uint8_t> neighbour_count;
+  std::size_t k = 0;
   double median_spacing = 0.0;
+  SurfaceMatch match_at(const Eigen::Vector3d& q, std::uint32_t i, double d2) const;
 };
 
 SurfaceFans::SurfaceFans(const Eigen::Matrix3Xd& points, const SurfaceFanOptions& options)
     : impl_(std::make_unique<Impl>()) {
   if (!(options.neighbours >= 2 && options.neighbours <= 64))
     throw InputError("surface fans: neighbours must be in [2, 64]");
+  if (!(options.normal_neighbours >= options.neighbours && options.normal_neighbours <= 64))
+    throw InputError("surface fans: normal_neighbours must be in [neighbours, 64]");
   if (!(options.max_edge_factor > 0.0)) throw InputError("surface fans: max_edge_factor must be > 0");
   if (!(options.min_area_factor >= 0.0)) throw InputError("surface fans: min_area_factor must be >= 0");
   const std::size_t n = static_cast<std::size_t>(points.cols());
@@ -63,46 +76,62 @@ SurfaceFans::SurfaceFans(const Eigen::Matrix3Xd& points, const SurfaceFanOptions
   m.points = points;
   m.normals.resize(3, points.cols());
   m.adaptor.pts = &m.points;
-  m.tree = std::make_unique<KdTree>(3, m.adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  m.tree = std::make_unique<KdTree>(3, m.adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
   m.offsets.assign(n + 1, 0);
   m.faces.reserve(n * k);
 
+  m.k = k;
+  m.neighbours.assign(n * k, 0);
+  m.neighbour_count.assign(n, 0);
   std::vector<double> nn_dist(n, 0.0);
-  std::vector<std::uint32_t> idx(k + 1);
-  std::vector<double> d2(k + 1);
+  const std::size_t kn = std::max(k, static_cast<std::size_t>(options.normal_neighbours));
+  std::vector<std::uint32_t> idx(kn + 1);
+  std::vector<double> d2(kn + 1);
+  std::vector<std::uint32_t> pca;
+  pca.reserve(kn);
   std::vector<std::uint32_t> nb;
-  std::vector<double> nb_dist;
+  std::vector<double> nb_dist, sorted;
+  nb.reserve(k);
+  nb_dist.reserve(k);
+  sorted.reserve(k);
   std::vector<std::pair<double, std::uint32_t>> by_angle;
+  by_angle.reserve(k);
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d p = m.points.col(static_cast<Eigen::Index>(i));
-    const std::size_t found = m.tree->knnSearch(p.data(), k + 1, idx.data(), d2.data());
+    const std::size_t found = m.tree->knnSearch(p.data(), kn + 1, idx.data(), d2.data());
     nb.clear();
     nb_dist.clear();
+    pca.clear();
     for (std::size_t j = 0; j < found; ++j) {
       if (idx[j] == i) continue;  // the point itself (duplicates stay as neighbours)
-      if (nb.size() == k) break;
+      if (pca.size() == kn) break;
+      pca.push_back(idx[j]);
+      if (nb.size() == k) continue;
       nb.push_back(idx[j]);
       nb_dist.push_back(std::sqrt(d2[j]));
     }
     nn_dist[i] = nb_dist.empty() ? 0.0 : nb_dist.front();
+    std::copy(nb.begin(), nb.end(), m.neighbours.begin() + static_cast<long>(i * k));
+    m.neighbour_count[i] = static_cast<std::uint8_t>(nb.size());
 
-    // PCA normal of p and its neighbours.
+    // PCA normal of p and its normal_neighbours.
     Eigen::Vector3d mean = p;
-    for (std::uint32_t j : nb) mean += m.points.col(j);
-    mean /= static_cast<double>(nb.size() + 1);
+    for (std::uint32_t j : pca) mean += m.points.col(j);
+    mean /= static_cast<double>(pca.size() + 1);
     Eigen::Matrix3d cov = (p - mean) * (p - mean).transpose();
-    for (std::uint32_t j : nb) {
+    for (std::uint32_t j : pca) {
       const Eigen::Vector3d d = m.points.col(j) - mean;
       cov += d * d.transpose();
     }
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+    eig.computeDirect(cov);  // closed form: the iterative solver dominated the build
     const Eigen::Vector3d normal = eig.eigenvectors().col(0);
     m.normals.col(static_cast<Eigen::Index>(i)) = normal;
     const Eigen::Vector3d e1 = eig.eigenvectors().col(2);
     const Eigen::Vector3d e2 = normal.cross(e1);
 
     // Local spacing: the median distance to the neighbours.
-    std::vector<double> sorted = nb_dist;
+    sorted.assign(nb_dist.begin(), nb_dist.end());
     std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2),
                      sorted.end());
     const double spacing = sorted.empty() ? 0.0 : sorted[sorted.size() / 2];
@@ -113,16 +142,17 @@ SurfaceFans::SurfaceFans(const Eigen::Matrix3Xd& points, const SurfaceFanOptions
     by_angle.clear();
     for (std::uint32_t j : nb) {
       const Eigen::Vector3d d = m.points.col(j) - p;
-      by_angle.emplace_back(std::atan2(d.dot(e2), d.dot(e1)), j);
+      by_angle.emplace_back(pseudo_angle(d.dot(e1), d.dot(e2)), j);
     }
     std::sort(by_angle.begin(), by_angle.end());
     const std::size_t nf = by_angle.size();
     for (std::size_t f = 0; nf >= 2 && f < nf; ++f) {
-      const auto& [ang_a, a] = by_angle[f];
-      const auto& [ang_b0, b] = by_angle[(f + 1) % nf];
-      double gap = ang_b0 - ang_a;
-      if (f + 1 == nf) gap += 2.0 * kPi;
-      if (!(gap < kPi)) continue;  // the pair does not wrap around p: no face
+      const std::uint32_t a = by_angle[f].second;
+      const std::uint32_t b = by_angle[(f + 1) % nf].second;
+      // The pair spans less than half a turn about p (counter-clockwise from a to b about the
+      // normal), else it does not wrap around p: no face.
+      const Eigen::Vector3d da = m.points.col(a) - p, db = m.points.col(b) - p;
+      if (!(da.cross(db).dot(normal) > 0.0)) continue;
       const Eigen::Vector3d pa = m.points.col(a), pb = m.points.col(b);
       if ((pa - p).norm() > max_edge || (pb - p).norm() > max_edge || (pb - pa).norm() > max_edge)
         continue;  // occlusion edge
@@ -132,7 +162,7 @@ SurfaceFans::SurfaceFans(const Eigen::Matrix3Xd& points, const SurfaceFanOptions
     }
     m.offsets[i + 1] = static_cast<std::uint32_t>(m.faces.size());
   }
-  std::vector<double> sorted = nn_dist;
+  sorted = nn_dist;
   std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(n / 2), sorted.end());
   m.median_spacing = sorted[n / 2];
 }
@@ -141,31 +171,57 @@ SurfaceFans::~SurfaceFans() = default;
 SurfaceFans::SurfaceFans(SurfaceFans&&) noexcept = default;
 SurfaceFans& SurfaceFans::operator=(SurfaceFans&&) noexcept = default;
 
-SurfaceMatch SurfaceFans::closest(const Eigen::Vector3d& q) const {
-  const Impl& m = *impl_;
-  std::uint32_t i = 0;
-  double d2 = 0.0;
-  m.tree->knnSearch(q.data(), 1, &i, &d2);
+SurfaceMatch SurfaceFans::Impl::match_at(const Eigen::Vector3d& q, std::uint32_t i, double d2) const {
   SurfaceMatch out;
   out.nearest = i;
-  const Eigen::Vector3d p = m.points.col(i);
+  const Eigen::Vector3d p = points.col(i);
   out.point = p;
-  out.normal = m.normals.col(i);
+  out.normal = normals.col(i);
   out.distance_m = std::sqrt(d2);
   double best = std::numeric_limits<double>::infinity();
-  for (std::uint32_t f = m.offsets[i]; f < m.offsets[i + 1]; ++f) {
-    const auto [a, b] = m.faces[f];
-    const TriangleClosestPoint c = closest_point_on_triangle(q, p, m.points.col(a), m.points.col(b));
+  for (std::uint32_t f = offsets[i]; f < offsets[i + 1]; ++f) {
+    const auto [a, b] = faces[f];
+    const TriangleClosestPoint c = closest_point_on_triangle(q, p, points.col(a), points.col(b));
     const double e = (c.point - q).squaredNorm();
     if (e < best) {
       best = e;
       out.point = c.point;
       out.normal = c.normal;
       out.on_face = true;
+      out.interior = c.region == TriangleRegion::kFace || c.region == TriangleRegion::kEdgeAB ||
+                     c.region == TriangleRegion::kEdgeCA;
     }
   }
   if (out.on_face) out.distance_m = std::sqrt(best);
   return out;
+}
+
+SurfaceMatch SurfaceFans::closest(const Eigen::Vector3d& q) const {
+  std::uint32_t i = 0;
+  double d2 = 0.0;
+  impl_->tree->knnSearch(q.data(), 1, &i, &d2);
+  return impl_->match_at(q, i, d2);
+}
+
+SurfaceMatch SurfaceFans::closest_from(const Eigen::Vector3d& q, std::size_t hint) const {
+  const Impl& m = *impl_;
+  ROVERKIT_ASSERT(hint < size(), "hint out of range");
+  std::uint32_t i = static_cast<std::uint32_t>(hint);
+  double d2 = (m.points.col(i) - q).squaredNorm();
+  for (int move = 0; move < 32; ++move) {
+    std::uint32_t best = i;
+    const std::uint32_t* nb = m.neighbours.data() + static_cast<std::size_t>(i) * m.k;
+    for (std::uint8_t j = 0; j < m.neighbour_count[i]; ++j) {
+      const double e = (m.points.col(nb[j]) - q).squaredNorm();
+      if (e < d2) {
+        d2 = e;
+        best = nb[j];
+      }
+    }
+    if (best == i) return m.match_at(q, i, d2);
+    i = best;
+  }
+  return closest(q);
 }
 
 std::size_t SurfaceFans::size() const { return static_cast<std::size_t>(impl_->points.cols()); }

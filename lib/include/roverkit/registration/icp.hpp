@@ -1,28 +1,84 @@
 #pragma once
-/// @file The paper's hybrid ICP/IPM registration (methods.md 2.1): closest points on the fixed
-/// cloud's surface fans, Walker's dual-quaternion step (2.2), increments accumulated until
-/// they fall under the stop thresholds.
+/// @file Range-map registration (methods.md 2): the paper's hybrid ICP/IPM (`paper` mode, 2.1:
+/// closest points on the fixed cloud's surface fans, Walker's dual-quaternion step, 2.2) and the
+/// default mode built on the same core (2.3-2.4): a coarse-to-fine voxel pyramid with a
+/// shrinking gate, robust weights, scale-relative stopping, a minimum-range filter, a
+/// Gauss-Newton point-to-plane step (or Walker's), the covariance of the estimate and a
+/// degeneracy test.
 
 #include <Eigen/Geometry>
 #include <cstddef>
 #include <limits>
 #include <string>
 
+#include "roverkit/core/pose.hpp"
 #include "roverkit/core/range_map.hpp"
+#include "roverkit/registration/covariance.hpp"
 
 namespace roverkit::registration {
 
-/// Options of register_paper. Defaults follow methods.md 2.1 / 2.3.
+/// Options of register_maps. The one source of the defaults (register --help shows them).
 struct RegistrationOptions {
-  std::string mode = "paper";        ///< Only "paper" (methods.md 2.1) is implemented here.
-  double gate_m = 0.05;              ///< d_max: pairs |p1 - c| at or over this are dropped [m].
-  int max_iterations = 50;           ///< Iterations before giving up (converged false).
-  double stop_rotation_deg = 0.01;   ///< eps_theta: stop when |rotvec(dR)| is under this [deg].
-  double stop_translation_m = 1e-4;  ///< eps_t: ... and |dt| is under this [m].
-  /// Scale-relative stop instead (methods.md 2.3 item 3): with s the fixed cloud's median
-  /// spacing, |dt| < 0.01 s and |rotvec(dR)| * r_rms < 0.01 s (r_rms: RMS distance of the fixed
-  /// points from their centroid). Off for the paper mode.
+  /// "default" (methods.md 2.3-2.4) or "paper" (2.1 exactly: one level, absolute gate and
+  /// thresholds, unit weights, Walker's step, no covariance).
+  std::string mode = "default";
+  /// Default mode's step at the finest level: "point_to_plane" (Gauss-Newton on n^T (p - c),
+  /// 2.3 item 5) or "dual_quaternion" (Walker's closed form on the pairs, as the paper).
+  std::string solver = "point_to_plane";
+  /// The step above the finest level. Walker's closed form there: Gauss-Newton on a few hundred
+  /// voxel centroids under a wide gate can leap to a wrong basin (bunny from 10 deg + 10 cm:
+  /// 8/10 with dual_quaternion against 5/10 with point_to_plane).
+  std::string coarse_solver = "dual_quaternion";
+  /// Default mode's residual direction: "point" (the PCA normal of the nearest fixed point, from
+  /// its 6 neighbours) or "face" (the normal of the fan face the closest point lies on).
+  std::string normals = "point";
+  /// Neighbours of a fixed point whose PCA gives its normal (the fans use 6; more smooths the
+  /// normals of a noisy scan: bunny 3 mm 0.098 -> 0.096 deg from 6 to 10).
+  int normal_neighbours = 10;
+  /// Default mode's weights (2.3 item 2): none, huber, cauchy, tukey, geman_mcclure, trimmed.
+  std::string robust = "geman_mcclure";
+
+  // --- the paper mode's absolute parameters (2.1) ---
+  double gate_m = 0.05;              ///< paper: pairs |p1 - c| at or over this are dropped [m].
+  double stop_rotation_deg = 0.01;   ///< paper: stop when |rotvec(dR)| is under this [deg] ...
+  double stop_translation_m = 1e-4;  ///< ... and |dt| is under this [m].
+  /// paper: the default mode's scale-relative stop (with the fixed cloud's median spacing s:
+  /// |dt| < 0.01 s and |rotvec(dR)| r_rms < 0.01 s) instead of the two thresholds above.
   bool relative_stop = false;
+  int max_iterations = 50;  ///< Iterations before giving up (default mode: per level).
+
+  // --- the default mode (2.3) ---
+  /// The largest initial error to recover from [m] and [deg]: the top level's gate covers
+  /// initial_error_m + initial_error_deg * r_rms (a 10 cm / 10 deg rover step, 2.3 item 1).
+  double initial_error_m = 0.1;
+  double initial_error_deg = 10.0;
+  int max_levels = 8;          ///< Coarse levels above the finest at most.
+  double gate_factor = 3.0;    ///< Gate of level l: gate_factor * v_l (v_l its voxel size).
+  /// Stop a level when |dt| < f v_l and |rotvec(dR)| r_rms < f v_l, f = stop_factor at the
+  /// finest level and 10 stop_factor above it (2.3 item 3; v_0: the finest spacing).
+  double stop_factor = 0.003;
+  /// Voxel size of the finest level [m]; 0: the input points themselves.
+  double voxel_m = 0.0;
+  /// Points closer than this to their sensor origin are invalid returns and dropped, the
+  /// (0, 0, 0) points of many real files in particular [m]. Raise it for a blind zone.
+  double min_range_m = 1e-6;
+  /// Floor of the robust scale [m]; 0: the median pair sigma where the maps carry sigma, else
+  /// 0.05 of the finest spacing.
+  double noise_m = 0.0;
+  /// Converged needs at least max(min_inliers, min_inlier_fraction * moving points) inliers
+  /// at the finest level (2.3 item 8).
+  double min_inlier_fraction = 0.1;
+  int min_inliers = 50;
+  /// Directions of the step whose normalised eigenvalue is under this times the largest are
+  /// not moved along (2.4 "Handling").
+  double weak_step_ratio = 1e-6;
+  /// Drop pairs whose closest point is not inside the fixed point's fan (on its rim, or the
+  /// point itself): moving points beyond the fixed scan's boundary (Turk & Levoy 1994).
+  bool reject_boundary = true;
+  /// Threads for the correspondence search (0: all cores); the result does not depend on it.
+  int threads = 1;
+  CovarianceOptions covariance;  ///< Covariance scale and the degeneracy test (2.4).
+
   /// Throws InputError naming the key for a bad value (NaN fails every check).
   void check() const;
 };
@@ -31,19 +87,35 @@ struct RegistrationOptions {
 struct RegistrationResult {
   /// Maps moving points into the fixed frame: p_fixed = T_fixed_moving * p_moving [m].
   Eigen::Isometry3d T_fixed_moving = Eigen::Isometry3d::Identity();
-  /// RMS of the last iteration's pair residuals after its step, sqrt(E_min / n) [m].
+  /// RMS of the last iteration's point-to-surface residuals (paper: sqrt(E_min / n)) [m].
   double rmse_m = std::numeric_limits<double>::quiet_NaN();
   std::size_t inliers = 0;  ///< Pairs under the gate in the last iteration.
-  int iterations = 0;       ///< Walker steps taken (1 when the first step is already small).
-  bool converged = false;   ///< The stop rule held (false: max_iterations, < 3 pairs, degenerate).
-  double seconds = 0.0;     ///< Wall time, fans included [s].
+  int iterations = 0;       ///< Steps at the finest level (1 when the first is already small).
+  int total_iterations = 0; ///< Steps over all levels.
+  int levels = 1;           ///< Pyramid levels used (the paper mode: 1).
+  bool converged = false;   ///< The stop rule held with enough inliers (see `failure`).
+  std::string failure;      ///< Why converged is false, in words; empty when converged.
+  /// Covariance over (x y z roll pitch yaw) of T_fixed_moving and the degeneracy test; the
+  /// default mode only (has_covariance false for paper).
+  bool has_covariance = false;
+  RegistrationCovariance covariance;
+  bool degenerate = false;  ///< covariance.degenerate (false when not tested).
+  std::size_t fixed_points = 0;   ///< Usable points after the NaN and minimum-range filters.
+  std::size_t moving_points = 0;
+  double seconds = 0.0;     ///< Wall time, trees and fans included [s].
 };
 
-/// The paper's loop (methods.md 2.1) from T_init (the guess of T_fixed_moving). Non-finite
-/// points are dropped; the work is done in doubles about the fixed centroid.
-/// @throws InputError for fewer than 100 finite points in either cloud or bad options.
-/// @note Fewer than 3 pairs, or a degenerate Walker step, end the loop with converged false and
-///       the last good estimate.
+/// Registers `moving` onto `fixed` from T_init (the guess of T_fixed_moving) by options.mode.
+/// Non-finite points and points under min_range_m are dropped; the work is done in doubles
+/// about the fixed centroid.
+/// @throws InputError for fewer than 100 usable points in either cloud, fewer than
+///         max(min_inliers, 6) pairs within the top gate at the start ("too few points in
+///         overlap"), a non-finite T_init or bad options.
+RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
+                                 const Eigen::Isometry3d& T_init,
+                                 const RegistrationOptions& options = {});
+
+/// The paper's loop (methods.md 2.1) regardless of options.mode.
 RegistrationResult register_paper(const RangeMap& fixed, const RangeMap& moving,
                                   const Eigen::Isometry3d& T_init,
                                   const RegistrationOptions& options = {});

@@ -14,6 +14,9 @@ namespace roverkit::registration {
 
 struct SurfaceFanOptions {
   int neighbours = 6;               ///< Neighbours per point that form its fan (paper: 6).
+  /// Neighbours whose PCA gives the point's normal (at least `neighbours`; more smooths the
+  /// normal of a noisy scan).
+  int normal_neighbours = 6;
   double max_edge_factor = 3.0;     ///< Faces with an edge over this x the local spacing go.
   /// Faces with area under this x (local spacing)^2 go (slivers).
   double min_area_factor = 0.01;
@@ -26,6 +29,9 @@ struct SurfaceMatch {
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();
   std::size_t nearest = 0;      ///< Index of the nearest fixed point p2.
   bool on_face = false;         ///< False: c = p2 (p2 has no face: the IPM case).
+  /// c lies inside p2's fan: on a face or on an edge through p2, not on the fan's rim or at
+  /// p2 itself. False marks a query beyond the surface's boundary (or in a hole).
+  bool interior = false;
   double distance_m = 0.0;      ///< |query - c| [m].
 };
 
@@ -42,6 +48,11 @@ class SurfaceFans {
 
   /// Nearest fixed point p2 to q, then the closest point on p2's faces (or p2 itself).
   SurfaceMatch closest(const Eigen::Vector3d& q) const;
+  /// The same from a hint: p2 by greedy descent over the neighbour graph from fixed point
+  /// `hint` (the last iteration's p2), falling back to the tree after 32 moves. Exact when q
+  /// moved little since the hint was found (a fraction of the spacing); used by the ICP loop
+  /// once its steps are small.
+  SurfaceMatch closest_from(const Eigen::Vector3d& q, std::size_t hint) const;
 
   std::size_t size() const;                ///< Number of fixed points.
   const Eigen::Matrix3Xd& points() const;  ///< The fixed points [m].

@@ -1,0 +1,22 @@
+#pragma once
+/// @file Voxel-centroid downsampling of a cloud with its per-point sigma, the levels of the
+/// coarse-to-fine pyramid of the default registration mode (methods.md 2.3 item 1).
+
+#include <Eigen/Core>
+#include <vector>
+
+namespace roverkit::registration {
+
+/// Points with an optional per-point 1-sigma range uncertainty (empty: none), in doubles.
+struct SigmaCloud {
+  Eigen::Matrix3Xd points;   ///< One point per column [m].
+  std::vector<double> sigma; ///< Per-point range sigma [m]; empty when the input had none.
+  Eigen::Index size() const { return points.cols(); }
+};
+
+/// Centroid of the points in each cubic voxel of edge `voxel_m` (> 0), in a deterministic order
+/// (sorted by voxel index). Sigma is the voxel's mean sigma, not sigma / sqrt(n): neighbouring
+/// stereo errors are correlated (docs/decisions.md).
+SigmaCloud voxel_centroids(const SigmaCloud& cloud, double voxel_m);
+
+}  // namespace roverkit::registration

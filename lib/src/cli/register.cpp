@@ -18,6 +18,7 @@
 #include "roverkit/io/text_format.hpp"
 #include "roverkit/io/transform_yaml.hpp"
 #include "roverkit/registration/icp.hpp"
+#include "roverkit/registration/robust_kernel.hpp"
 #include "roverkit/sim/rover_config.hpp"
 
 namespace roverkit::cli {
@@ -42,17 +43,29 @@ Eigen::Isometry3d parse_xyzrpy(const std::string& text) {
   return pose_from_xyzrpy(x);
 }
 
-io::TransformRecord to_record(const registration::RegistrationResult& r) {
+io::TransformRecord to_record(const registration::RegistrationResult& r, const std::string& mode) {
   io::TransformRecord rec;
   rec.to_frame = "fixed";
   rec.from_frame = "moving";
   rec.T = r.T_fixed_moving;
-  rec.diagnostics = {{"mode", "paper"},
+  if (r.has_covariance) rec.covariance = r.covariance.xyzrpy;
+  rec.diagnostics = {{"mode", mode},
                      {"rmse_m", io::format_double(r.rmse_m)},
                      {"inliers", std::to_string(r.inliers)},
                      {"iterations", std::to_string(r.iterations)},
-                     {"converged", r.converged ? "true" : "false"},
-                     {"time_s", io::format_double(r.seconds)}};
+                     {"total_iterations", std::to_string(r.total_iterations)},
+                     {"levels", std::to_string(r.levels)},
+                     {"converged", r.converged ? "true" : "false"}};
+  if (!r.failure.empty()) rec.diagnostics.emplace_back("failure", r.failure);
+  if (r.has_covariance) {
+    rec.diagnostics.emplace_back("degenerate", r.degenerate ? "true" : "false");
+    rec.diagnostics.emplace_back("eigen_ratio", io::format_double(r.covariance.eigen_ratio));
+    rec.diagnostics.emplace_back(
+        "weak_directions", r.covariance.weak_directions.empty() ? "none" : r.covariance.weak_directions);
+  }
+  rec.diagnostics.emplace_back("fixed_points", std::to_string(r.fixed_points));
+  rec.diagnostics.emplace_back("moving_points", std::to_string(r.moving_points));
+  rec.diagnostics.emplace_back("time_s", io::format_double(r.seconds));
   return rec;
 }
 
@@ -73,7 +86,7 @@ int run_dataset(const RegisterOptions& o, const registration::RegistrationOption
   };
   std::vector<io::RegistrationRow> rows;
   ProgressBar progress("pairs", steps.size() - 1);
-  std::size_t failed = 0;
+  std::size_t failed = 0, degenerate = 0;
   RangeMap fixed = io::read_range_map(d.map_path(steps.front()).string());
   for (std::size_t i = 1; i < steps.size(); ++i) {
     const RangeMap moving = io::read_range_map(d.map_path(steps[i]).string());
@@ -82,7 +95,7 @@ int run_dataset(const RegisterOptions& o, const registration::RegistrationOption
     const fusion::PlanarState delta =
         fusion::propagate_arc({}, b.left_rad - a.left_rad, b.right_rad - a.right_rad, geometry);
     const registration::RegistrationResult r =
-        registration::register_paper(fixed, moving, fusion::planar_to_pose(delta), ro);
+        registration::register_maps(fixed, moving, fusion::planar_to_pose(delta), ro);
     io::RegistrationRow row;
     row.from = steps[i - 1];
     row.to = steps[i];
@@ -91,13 +104,18 @@ int run_dataset(const RegisterOptions& o, const registration::RegistrationOption
     row.inliers = static_cast<long long>(r.inliers);
     row.iterations = r.iterations;
     row.converged = r.converged;
-    row.degenerate = false;  // the paper mode has no degeneracy test (methods.md §2.4 comes later)
+    row.degenerate = r.degenerate;  // the paper mode has no test: 0 there
+    if (r.has_covariance) row.covariance = r.covariance.xyzrpy;
     rows.push_back(row);
     failed += r.converged ? 0 : 1;
+    degenerate += r.degenerate ? 1 : 0;
+    if (!r.converged) log_warning("pair ", row.from, " -> ", row.to, ": not converged (", r.failure, ")");
     progress.tick(io::step_stem(steps[i]));
     fixed = moving;
   }
   progress.finish();
+  if (degenerate > 0)
+    log_info(degenerate, " of ", rows.size(), " pairs degenerate (flagged; the fusion uses odometry there)");
   const std::string out = o.output.empty() ? d.registration_path().string() : o.output;
   io::write_registration_csv(rows, out);
   opts.write_resolved_config(out);
@@ -113,9 +131,11 @@ int run(int argc, char** argv) {
   RegisterOptions o;
   registration::RegistrationOptions& ro = o.registration;
   OptionSet opts(kTool,
-                 "Registers a moving range map onto a fixed one with the paper's ICP/IPM hybrid "
-                 "(methods.md §2.1:\npoint-to-triangle matching, Walker's dual-quaternion step) "
-                 "and writes T_fixed_moving; or each map of a dataset onto the previous one.");
+                 "Registers a moving range map onto a fixed one and writes T_fixed_moving with its "
+                 "covariance (methods.md §2),\nor each map of a dataset onto the previous one "
+                 "(registration.csv). Modes: default (pyramid, robust\nweights, point-to-plane, "
+                 "covariance, degeneracy test; §2.3-2.4) and paper (the paper's ICP/IPM hybrid, "
+                 "§2.1).");
   opts.add("fixed", &o.fixed, "fixed range map (PCD or PLY)");
   opts.add("moving", &o.moving, "moving range map (PCD or PLY)");
   opts.add("init", &o.init, "initial T_fixed_moving (transform YAML)");
@@ -124,11 +144,31 @@ int run(int argc, char** argv) {
   opts.alias("o", "output");
   opts.add("dataset", &o.dataset, "dataset directory: maps/ pairwise to registration.csv");
   opts.add("rover", &o.rover, "--dataset: rover YAML for the odometry guess (default: dataset.yaml's)");
-  opts.add("gate", &ro.gate_m, "pairs farther apart than this are dropped (d_max) [m]");
-  opts.add("max-iterations", &ro.max_iterations, "iterations before giving up");
-  opts.add("stop-rotation-deg", &ro.stop_rotation_deg, "stop when the increment's rotation is under this [deg]");
-  opts.add("stop-translation-m", &ro.stop_translation_m, "... and its translation under this [m]");
-  opts.add("relative-stop", &ro.relative_stop, "stop thresholds relative to the point spacing (methods.md §2.3)");
+  opts.add_choice("mode", &ro.mode, {"default", "paper"}, "default (methods.md §2.3) or the paper's algorithm (§2.1)");
+  opts.add_choice("solver", &ro.solver, {"point_to_plane", "dual_quaternion"}, "step at the finest level");
+  opts.add_choice("coarse-solver", &ro.coarse_solver, {"point_to_plane", "dual_quaternion"}, "step above the finest level");
+  opts.add_choice("robust", &ro.robust, registration::robust_kernel_names(), "robust weights (methods.md §2.3 item 2)");
+  opts.add_choice("normals", &ro.normals, {"point", "face"}, "residual direction: PCA normal of the nearest fixed point, or the face's");
+  opts.add("normal-neighbours", &ro.normal_neighbours, "neighbours whose PCA gives a fixed point's normal");
+  opts.add("initial-error-m", &ro.initial_error_m, "largest initial translation error to recover from [m]");
+  opts.add("initial-error-deg", &ro.initial_error_deg, "largest initial rotation error to recover from [deg]");
+  opts.add("max-levels", &ro.max_levels, "coarse pyramid levels above the finest at most");
+  opts.add("gate-factor", &ro.gate_factor, "gate of each level as a multiple of its voxel size");
+  opts.add("stop-factor", &ro.stop_factor, "stop when the increment moves points by less than this x the spacing");
+  opts.add("voxel", &ro.voxel_m, "voxel size of the finest level, 0 for the input points [m]");
+  opts.add("min-range", &ro.min_range_m, "drop points closer than this to the sensor origin, e.g. (0,0,0) returns [m]");
+  opts.add("noise", &ro.noise_m, "floor of the robust scale, 0 for automatic [m]");
+  opts.add("min-inlier-fraction", &ro.min_inlier_fraction, "converged needs this fraction of the moving points as inliers");
+  opts.add("min-inliers", &ro.min_inliers, "... and at least this many");
+  opts.add("reject-boundary", &ro.reject_boundary, "drop pairs beyond the fixed scan's boundary");
+  opts.add("threads", &ro.threads, "threads for the matching, 0 for all cores (same result)");
+  opts.add("covariance-scale", &ro.covariance.covariance_scale, "multiplies the covariance (methods.md §2.4)");
+  opts.add("degeneracy-ratio", &ro.covariance.degeneracy_ratio, "degenerate below this eigenvalue ratio");
+  opts.add("gate", &ro.gate_m, "paper mode: pairs farther apart than this are dropped (d_max) [m]");
+  opts.add("max-iterations", &ro.max_iterations, "iterations before giving up (default mode: per level)");
+  opts.add("stop-rotation-deg", &ro.stop_rotation_deg, "paper mode: stop when the increment's rotation is under this [deg]");
+  opts.add("stop-translation-m", &ro.stop_translation_m, "paper mode: ... and its translation under this [m]");
+  opts.add("relative-stop", &ro.relative_stop, "paper mode: stop thresholds relative to the point spacing (methods.md §2.3)");
   opts.set_example("register --fixed maps/000000.pcd --moving maps/000001.pcd -o T.yaml");
   if (!opts.parse(argc, argv)) return kExitOk;
   ro.check();
@@ -149,13 +189,15 @@ int run(int argc, char** argv) {
   const RangeMap moving = io::read_range_map(o.moving);
   if (fixed.empty()) throw InputError("no finite points", o.fixed);
   if (moving.empty()) throw InputError("no finite points", o.moving);
-  const registration::RegistrationResult r = registration::register_paper(fixed, moving, T_init, ro);
-  io::write_transform_yaml(to_record(r), o.output);
+  const registration::RegistrationResult r = registration::register_maps(fixed, moving, T_init, ro);
+  io::write_transform_yaml(to_record(r, ro.mode), o.output);
   opts.write_resolved_config(o.output);
-  log_info("rmse ", r.rmse_m, " m, ", r.inliers, " inliers, ", r.iterations, " iterations, ",
-           r.converged ? "converged" : "NOT converged", ", ", r.seconds, " s");
+  log_info("rmse ", r.rmse_m, " m, ", r.inliers, " inliers, ", r.iterations, " iterations (",
+           r.total_iterations, " over ", r.levels, " levels), ", r.converged ? "converged" : "NOT converged",
+           r.degenerate ? ", DEGENERATE along " + r.covariance.weak_directions : std::string(), ", ", r.seconds, " s");
   if (!r.converged) {
-    throw ComputationError("registration did not converge (diagnostics written, converged: false)", o.output);
+    throw ComputationError("registration did not converge: " + r.failure + " (diagnostics written, converged: false)",
+                           o.output);
   }
   return kExitOk;
 }

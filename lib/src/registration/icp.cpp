@@ -164,7 +164,6 @@ void RegistrationOptions::check() const {
   need(min_inlier_fraction >= 0.0 && min_inlier_fraction <= 1.0, "min_inlier_fraction must be in [0, 1]");
   need(min_inliers >= 6, "min_inliers must be >= 6");
   need(normal_neighbours >= 6 && normal_neighbours <= 64, "normal_neighbours must be in [6, 64]");
-  need(weak_step_ratio >= 0.0 && weak_step_ratio < 1.0, "weak_step_ratio must be in [0, 1)");
   need(threads >= 0 && threads <= 256, "threads must be in [0, 256]");
   covariance.check();
 }
@@ -298,7 +297,7 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
         double l2 = 0.0;
         for (const PairTerm& q : pairs) l2 += (q.c - centre).squaredNorm();
         const double length = std::sqrt(l2 / static_cast<double>(pairs.size()));
-        const PlaneStep step = point_to_plane_step(pairs, w, centre, length, options.weak_step_ratio);
+        const PlaneStep step = point_to_plane_step(pairs, w, centre, length, options.covariance.degeneracy_ratio);
         if (!step.ok) break;
         dT = step.T;
       } else {

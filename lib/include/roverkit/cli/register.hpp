@@ -1,7 +1,6 @@
 #pragma once
-/// @file register: range-map registration (design.md "Tools", methods.md §2). This build has the
-/// paper's mode (§2.1); the default mode's pyramid, robust weights, covariance and degeneracy
-/// test come with the rest of issue 5.
+/// @file register: range-map registration (design.md "Tools", methods.md §2): the default mode
+/// (§2.3-2.4) and the paper's (§2.1), one pair or a whole dataset.
 
 #include <string>
 

@@ -69,15 +69,15 @@ struct RegistrationOptions {
   /// at the finest level (2.3 item 8).
   double min_inlier_fraction = 0.1;
   int min_inliers = 50;
-  /// Directions of the step whose normalised eigenvalue is under this times the largest are
-  /// not moved along (2.4 "Handling").
-  double weak_step_ratio = 1e-6;
   /// Drop pairs whose closest point is not inside the fixed point's fan (on its rim, or the
   /// point itself): moving points beyond the fixed scan's boundary (Turk & Levoy 1994).
   bool reject_boundary = true;
   /// Threads for the correspondence search (0: all cores); the result does not depend on it.
   int threads = 1;
-  CovarianceOptions covariance;  ///< Covariance scale and the degeneracy test (2.4).
+  /// Covariance scale and the degeneracy test (2.4). Its degeneracy_ratio also freezes the
+  /// point-to-plane step along the directions it calls weak (2.4 "Handling"), so that a flat
+  /// patch keeps the initial guess there instead of wandering.
+  CovarianceOptions covariance;
 
   /// Throws InputError naming the key for a bad value (NaN fails every check).
   void check() const;

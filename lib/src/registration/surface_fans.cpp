@@ -188,8 +188,10 @@ SurfaceMatch SurfaceFans::Impl::match_at(const Eigen::Vector3d& q, std::uint32_t
       out.point = c.point;
       out.normal = c.normal;
       out.on_face = true;
+      // At p2 itself (vertex A) the query is inside when p2's fan closes around it.
       out.interior = c.region == TriangleRegion::kFace || c.region == TriangleRegion::kEdgeAB ||
-                     c.region == TriangleRegion::kEdgeCA;
+                     c.region == TriangleRegion::kEdgeCA ||
+                     (c.region == TriangleRegion::kVertexA && offsets[i + 1] - offsets[i] == neighbour_count[i]);
     }
   }
   if (out.on_face) out.distance_m = std::sqrt(best);

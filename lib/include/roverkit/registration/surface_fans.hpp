@@ -29,8 +29,9 @@ struct SurfaceMatch {
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();
   std::size_t nearest = 0;      ///< Index of the nearest fixed point p2.
   bool on_face = false;         ///< False: c = p2 (p2 has no face: the IPM case).
-  /// c lies inside p2's fan: on a face or on an edge through p2, not on the fan's rim or at
-  /// p2 itself. False marks a query beyond the surface's boundary (or in a hole).
+  /// c lies inside p2's fan: on a face, on an edge through p2, or at p2 when its fan closes
+  /// (a face between every two angularly consecutive neighbours); not on the fan's rim. False
+  /// marks a query beyond the surface's boundary (or in a hole).
   bool interior = false;
   double distance_m = 0.0;      ///< |query - c| [m].
 };

@@ -1,0 +1,2 @@
+gate_factor: 3
+robustt: huber

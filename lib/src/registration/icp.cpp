@@ -21,7 +21,9 @@ namespace roverkit::registration {
 namespace {
 
 constexpr std::size_t kMinPoints = 100;
-constexpr std::size_t kMinLevelPoints = 100;  // a coarser level with fewer points is not used
+constexpr std::size_t kMinLevelPoints = 300;  // a coarser voxel leaving fewer points is not used (bunny far starts: 7/10 at 100, 8/10 at 300, 9/10 at 600 but 2x slower)
+constexpr std::size_t kStallWindow = 5;       // steps a limit cycle is watched over
+constexpr double kStallFactor = 10.0;         // ... and its bound, x the level's stop threshold
 
 using Clock = std::chrono::steady_clock;
 
@@ -62,7 +64,7 @@ int thread_count(int requested) {
 struct Level {
   double voxel_m = 0.0;
   double gate_m = 0.0;
-  std::unique_ptr<SurfaceFans> fans;
+  std::shared_ptr<const SurfaceFans> fans;  // shared by levels that differ only in the gate
   std::vector<double> fixed_sigma;         // per fixed point, empty when none
   Eigen::Matrix3Xd fixed_rays;             // unit viewing rays of the fixed points (sigma only)
   SigmaCloud moving;                       // moving points (their own frame, uncentred)
@@ -204,7 +206,7 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
     f.points.colwise() -= centroid;
     SurfaceFanOptions fo;
     fo.normal_neighbours = options.normal_neighbours;
-    level.fans = std::make_unique<SurfaceFans>(f.points, fo);
+    level.fans = std::make_shared<const SurfaceFans>(f.points, fo);
     level.voxel_m = voxel_m;
     return level;
   };
@@ -224,19 +226,30 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
   levels[0].gate_m = options.gate_factor * v0;
   const double reach_m = options.initial_error_m + deg_to_rad(options.initial_error_deg) * r_rms;
   // Each coarser level from the one below (centroids of centroids: the cost falls by about 4
-  // per level, instead of sorting every input point again).
-  SigmaCloud f_below, m_below;
+  // per level, instead of sorting every input point again). Once a coarser voxel would leave
+  // too few points, the levels above keep the sparsest clouds and only double the gate, so that
+  // the gate still shrinks by halves from the initial error down (bunny from 10 deg + 10 cm).
+  SigmaCloud f_below = raw0 ? fixed_all : voxel_centroids(fixed_all, options.voxel_m);
+  SigmaCloud m_below = levels[0].moving;
+  bool sparse = false;
   for (int l = 1; l <= options.max_levels && levels.back().gate_m < reach_m; ++l) {
-    const double v = v0 * std::ldexp(1.0, l);
-    SigmaCloud f = voxel_centroids(l == 1 && raw0 ? fixed_all : f_below, v);
-    SigmaCloud m = voxel_centroids(l == 1 ? levels[0].moving : m_below, v);
-    if (l == 1 && !raw0) f = voxel_centroids(voxel_centroids(fixed_all, options.voxel_m), v);
-    f_below = f;
-    m_below = m;
-    if (static_cast<std::size_t>(f.size()) < kMinLevelPoints || static_cast<std::size_t>(m.size()) < kMinLevelPoints)
-      break;
-    levels.push_back(make_level(std::move(f), std::move(m), v));
-    levels.back().gate_m = options.gate_factor * v;
+    if (!sparse) {
+      const double v = v0 * std::ldexp(1.0, l);
+      SigmaCloud f = voxel_centroids(f_below, v), m = voxel_centroids(m_below, v);
+      sparse = static_cast<std::size_t>(f.size()) < kMinLevelPoints ||
+               static_cast<std::size_t>(m.size()) < kMinLevelPoints;
+      if (!sparse) {
+        f_below = f;
+        m_below = m;
+        levels.push_back(make_level(std::move(f), std::move(m), v));
+        levels.back().gate_m = options.gate_factor * v;
+        continue;
+      }
+    }
+    Level wider = levels.back();  // the same clouds and fans, twice the gate
+    wider.hint.clear();
+    wider.gate_m *= 2.0;
+    levels.push_back(std::move(wider));
   }
   // The top level's gate reaches the whole initial error even where sparsity stopped the pyramid.
   levels.back().gate_m = std::max(levels.back().gate_m, reach_m);
@@ -253,6 +266,7 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
   for (int l = static_cast<int>(levels.size()) - 1; l >= 0; --l) {
     Level& level = levels[static_cast<std::size_t>(l)];
     bool warm = false;  // the last step moved every point by well under the spacing
+    std::vector<double> recent;  // the last steps' largest point motion [m]
     const double f = l == 0 ? options.stop_factor : 10.0 * options.stop_factor;
     const double stop_m = f * level.voxel_m;
     bool level_done = false;
@@ -320,6 +334,17 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
       const double dtheta = rotation_angle(dT.linear());
       warm = dT.translation().norm() + 2.0 * dtheta * r_rms < 0.5 * level.voxel_m;
       if (dT.translation().norm() < stop_m && dtheta * r_rms < stop_m) {
+        level_done = true;
+        ++it;
+        break;
+      }
+      // Noisy maps (stereo) end in a limit cycle: the pairs flip and the estimate wanders by
+      // a fraction of the spacing without settling. Converged when the last kStallWindow steps
+      // all stayed under kStallFactor x the stop threshold.
+      recent.push_back(std::max(dT.translation().norm(), dtheta * r_rms));
+      if (recent.size() > kStallWindow) recent.erase(recent.begin());
+      if (recent.size() == kStallWindow &&
+          *std::max_element(recent.begin(), recent.end()) < kStallFactor * stop_m) {
         level_done = true;
         ++it;
         break;

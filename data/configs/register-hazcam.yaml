@@ -1,0 +1,18 @@
+# register settings for maps from the simulated hazcam rig (stereo2range with
+# data/configs/stereo-hazcam.yaml), as a --config file:
+#   register --config data/configs/register-hazcam.yaml --dataset DIR
+# Keys are register's option names with '_'; flags override them; unknown keys are errors.
+# Values not listed are the tool's defaults (register --help).
+
+mode: default
+# The raw maps (about 190k points, dense near the rover, noisy far out) at 1 cm voxels: the raw
+# near-field spacing makes the stop rule chase stereo noise (5 s a pair), and their noise
+# fools the degeneracy test on a flat patch (eigen ratio 3.8e-4 raw, 4e-6..7e-6 at 1 cm).
+voxel: 0.01                # m
+# Rover steps from the wheel-odometry guess: 10 cm / 10 deg is the tool's default reach.
+initial_error_m: 0.1
+initial_error_deg: 10.0
+# The Censi covariance of 1 cm hazcam maps is optimistic: correlated stereo errors. Calibrated
+# (methods.md 2.4) so that the per-pair planar NEES averages 3: paper-35 (seed 1), 32 converged,
+# non-degenerate pairs gave a mean NEES of 31335 at scale 1 (median 12871): 31335 / 3 ~ 1e4.
+covariance_scale: 1.0e4

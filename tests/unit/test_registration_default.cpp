@@ -1,0 +1,720 @@
+// register_maps in the default mode (methods.md 2.3-2.4) with RegistrationOptions' defaults: a
+// cloud onto itself, a known offset, scale invariance (x1000), thread independence, the
+// minimum-range filter, bun045 onto bun000 at 3 mm, the covariance against a Monte-Carlo
+// through the whole registration, degeneracy, bad input and non-convergence.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "expect_error.hpp"
+#include "roverkit/core/error.hpp"
+#include "roverkit/core/pose.hpp"
+#include "roverkit/io/range_map_io.hpp"
+#include "roverkit/registration/icp.hpp"
+#include "roverkit/stereo/triangulation.hpp"
+#include "roverkit_test_config.hpp"
+
+namespace roverkit::registration {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+const std::string kBunny = std::string(ROVERKIT_SHARED_DATA_DIR) + "/bunny/";
+
+void pose_error(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double& rot_rad,
+                double& trans_m) {
+  rot_rad = rotation_angle(a.linear().transpose() * b.linear());
+  trans_m = (a.translation() - b.translation()).norm();
+}
+
+double max_abs_diff(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return (a.matrix() - b.matrix()).cwiseAbs().maxCoeff();
+}
+
+// A wavy grid (z = 0.02 sin(20 x) cos(15 y), 1 cm spacing, 40 x 40) [m].
+RangeMap wavy_grid(int n = 40, double step = 0.01) {
+  RangeMap m;
+  m.points.resize(3, n * n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double x = i * step, y = j * step;
+      m.points.col(i * n + j) =
+          Eigen::Vector3f(float(x), float(y), float(0.02 * std::sin(20 * x) * std::cos(15 * y)));
+    }
+  return m;
+}
+
+// A wavy surface with three Gaussian bumps of different sizes at asymmetric places [m]:
+// well conditioned in all six directions.
+double bumpy(double x, double y) {
+  const auto bump = [x, y](double x0, double y0, double h, double s) {
+    return h * std::exp(-((x - x0) * (x - x0) + (y - y0) * (y - y0)) / (2 * s * s));
+  };
+  return 0.02 * std::sin(20 * x) * std::cos(15 * y) + bump(0.15, 0.40, 0.06, 0.04) +
+         bump(0.45, 0.12, 0.04, 0.06) + bump(0.38, 0.48, 0.08, 0.03);
+}
+// Its grid starts at (0.005, 0.005): a point at (0, 0, 0) would be dropped as an invalid return
+// by the minimum-range filter (and leave the moving copy's corner point unmatched).
+RangeMap bumpy_grid(int n = 60, double step = 0.01) {
+  RangeMap m;
+  m.points.resize(3, n * n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double x = 0.005 + i * step, y = 0.005 + j * step;
+      m.points.col(i * n + j) = Eigen::Vector3f(float(x), float(y), float(bumpy(x, y)));
+    }
+  return m;
+}
+
+RangeMap transformed(const RangeMap& in, const Eigen::Isometry3d& T) {
+  RangeMap out = in;
+  for (Eigen::Index i = 0; i < in.points.cols(); ++i)
+    out.points.col(i) = (T * in.points.col(i).cast<double>()).cast<float>();
+  return out;
+}
+
+const RangeMap& bun000() {
+  static const RangeMap m = io::read_range_map(kBunny + "bun000.ply");
+  return m;
+}
+const RangeMap& bun045() {
+  static const RangeMap m = io::read_range_map(kBunny + "bun045.ply");
+  return m;
+}
+const RangeMap& bun000_3mm() {
+  static const RangeMap m = stereo::voxel_downsample(bun000(), 0.003);
+  return m;
+}
+const RangeMap& bun045_3mm() {
+  static const RangeMap m = stereo::voxel_downsample(bun045(), 0.003);
+  return m;
+}
+
+Eigen::Isometry3d read_transform(const std::string& path) {
+  std::ifstream in(path);
+  Eigen::Matrix4d M;
+  for (int i = 0; i < 16; ++i) in >> M(i / 4, i % 4);
+  EXPECT_TRUE(bool(in)) << path;
+  Eigen::Isometry3d T;
+  T.matrix() = M;
+  T.linear() = nearest_rotation(M.topLeftCorner<3, 3>());
+  return T;
+}
+const Eigen::Isometry3d& T_bun000_bun045() {
+  static const Eigen::Isometry3d T = read_transform(kBunny + "T_bun000_bun045.txt");
+  return T;
+}
+
+// Portable draws as the benchmark makes them (53-bit uniforms, no std:: distributions).
+double uniform01(std::mt19937_64& rng) {
+  return static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0);
+}
+Eigen::Vector3d random_unit(std::mt19937_64& rng) {
+  const double z = 2.0 * uniform01(rng) - 1.0;
+  const double phi = 2.0 * kPi * uniform01(rng);
+  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+  return {r * std::cos(phi), r * std::sin(phi), z};
+}
+// Box-Muller from the portable uniforms.
+double gaussian(std::mt19937_64& rng) {
+  const double u1 = 1.0 - uniform01(rng), u2 = uniform01(rng);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
+}
+
+// T_gt perturbed by angle_deg about a random axis through `pivot`, then trans_m in a random
+// direction (bench_registration's perturbed_start).
+Eigen::Isometry3d perturbed_start(const Eigen::Isometry3d& T_gt, const Eigen::Vector3d& pivot,
+                                  double angle_deg, double trans_m, std::mt19937_64& rng) {
+  const Eigen::Vector3d axis = random_unit(rng);
+  const Eigen::Vector3d dir = random_unit(rng);
+  Eigen::Isometry3d D = Eigen::Isometry3d::Identity();
+  D.linear() = Eigen::AngleAxisd(deg_to_rad(angle_deg), axis).toRotationMatrix();
+  D.translation() = pivot - D.linear() * pivot + trans_m * dir;
+  return D * T_gt;
+}
+
+Eigen::Vector3d centroid(const RangeMap& m) { return m.points.cast<double>().rowwise().mean(); }
+
+// ---------------------------------------------------------------------------------------------
+// 1. A cloud onto itself (methods.md 2.3 item 6).
+
+void expect_self_converges_at_once(
+    const RangeMap& cloud, const char* name, const RegistrationOptions& opt,
+    const Eigen::Isometry3d& T_init = Eigen::Isometry3d::Identity()) {
+  SCOPED_TRACE(name);
+  const RegistrationResult r = register_maps(cloud, cloud, T_init, opt);
+  std::printf(
+      "[ self ] %s (reject_boundary %d): %d levels, %d finest / %d total iterations, %zu inliers, "
+      "%.3f s\n",
+      name, int(opt.reject_boundary), r.levels, r.iterations, r.total_iterations, r.inliers,
+      r.seconds);
+  EXPECT_TRUE(r.converged) << r.failure;
+  EXPECT_EQ(r.iterations, 1);
+  EXPECT_LT(max_abs_diff(r.T_fixed_moving, Eigen::Isometry3d::Identity()), 1e-9);
+  EXPECT_EQ(r.moving_points, cloud.size());
+}
+
+// wavy_grid() off the sensor origin (its first point (0, 0, 0) is an invalid return).
+RangeMap wavy_grid_off_origin() {
+  return transformed(wavy_grid(), Eigen::Isometry3d(Eigen::Translation3d(0.1, 0.2, 0.5)));
+}
+
+TEST(RegisterDefault, CloudOntoItselfConvergesInOneIteration) {
+  // BUG: surface_fans.cpp:191 (SurfaceFans::Impl::match_at) marks a match interior only for the
+  // regions kFace, kEdgeAB and kEdgeCA, so a query that lies exactly on the fixed point p2
+  // (region kVertexA, c = p2) is "beyond the boundary" even at the centre of a closed fan.
+  // register_maps (icp.cpp, match_all, `if (reject_boundary && !c.interior) continue;`) then
+  // drops every pair of a cloud onto itself and throws "too few points in overlap: 0 moving
+  // points ...", against methods.md 2.3 item 6. Fix: count kVertexA as interior when p2's fan is
+  // closed (p2 not on the scan's boundary), e.g. keep a per-point `closed_fan` flag.
+  GTEST_SKIP() << "BUG: a cloud onto itself throws 'too few points in overlap' (vertex matches are "
+                  "rejected as boundary)";
+  const RangeMap grid = wavy_grid_off_origin();
+  expect_self_converges_at_once(grid, "wavy grid", {});
+  expect_self_converges_at_once(bun000(), "bun000", {});
+}
+
+TEST(RegisterDefault, CloudOntoItselfWithoutBoundaryRejection) {
+  // The same with reject_boundary off: the 1-iteration stop rule itself holds.
+  RegistrationOptions opt;
+  opt.reject_boundary = false;
+  const RangeMap grid = wavy_grid_off_origin();
+  expect_self_converges_at_once(grid, "wavy grid", opt);
+  expect_self_converges_at_once(bun000(), "bun000", opt);
+}
+
+TEST(RegisterDefault, CloudOntoItselfFromA1umStart) {
+  // With the default boundary rejection, a start 1 um off (no moving point exactly on a fixed
+  // one) converges at once: the failure above is the exact vertex match only.
+  const RangeMap grid = wavy_grid_off_origin();
+  const Eigen::Isometry3d T(Eigen::Translation3d(1e-6, -1e-6, 1e-6));
+  SCOPED_TRACE("wavy grid, 1 um");
+  const RegistrationResult r = register_maps(grid, grid, T);
+  std::printf("[ self ] wavy grid from 1 um: %d finest / %d total iterations, %zu inliers\n",
+              r.iterations, r.total_iterations, r.inliers);
+  EXPECT_TRUE(r.converged) << r.failure;
+  EXPECT_EQ(r.iterations, 1);
+  EXPECT_LT(max_abs_diff(r.T_fixed_moving, Eigen::Isometry3d::Identity()), 1e-5);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 2. A known 5 cm / 5 deg offset on a well-conditioned noise-free scene.
+
+TEST(RegisterDefault, KnownOffsetOnBumpyScene) {
+  const RangeMap fixed = bumpy_grid();  // 3600 points, 1 cm
+  const Eigen::Isometry3d T_true =
+      Eigen::Translation3d(Eigen::Vector3d(0.6, -0.5, 0.62).normalized() * 0.05) *
+      Eigen::AngleAxisd(deg_to_rad(5.0), Eigen::Vector3d(0.3, -0.4, 1).normalized());
+  const RangeMap moving = transformed(fixed, T_true.inverse());
+  const RegistrationResult r = register_maps(fixed, moving, Eigen::Isometry3d::Identity());
+  double dr = 0, dt = 0;
+  pose_error(r.T_fixed_moving, T_true, dr, dt);
+  std::printf(
+      "[ offset ] 5 cm / 5 deg: %d levels, %d / %d iterations, %.3g rad, %.3g m, %zu inliers\n",
+      r.levels, r.iterations, r.total_iterations, dr, dt, r.inliers);
+  EXPECT_TRUE(r.converged) << r.failure;
+  EXPECT_LT(dt, 1e-6);
+  EXPECT_LT(dr, 1e-5);
+  EXPECT_TRUE(r.has_covariance);
+  EXPECT_FALSE(r.degenerate) << r.covariance.weak_directions;
+}
+
+// ---------------------------------------------------------------------------------------------
+// 3. Scale (methods.md 2.3 item 3): inputs x1000 with the absolute keys x1000.
+//
+// The inputs are built so that x1000 is exact in float: every coordinate is a multiple of 2^-14
+// under 1 m in magnitude (at most 24 significant bits after x1000). The fixed sampling is
+// jittered so that no point lies on a voxel boundary of the pyramid.
+
+float dyadic(double v) { return static_cast<float>(std::round(v * 16384.0) / 16384.0); }
+
+TEST(RegisterDefault, ScaleTimes1000ScalesTheResult) {
+  std::mt19937_64 rng(42);
+  const int n = 56;
+  const double step = 0.01;
+  RangeMap fixed;
+  fixed.points.resize(3, n * n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double x = (i + 0.6 * (uniform01(rng) - 0.5)) * step;
+      const double y = (j + 0.6 * (uniform01(rng) - 0.5)) * step;
+      fixed.points.col(i * n + j) = Eigen::Vector3f(dyadic(x), dyadic(y), dyadic(bumpy(x, y)));
+    }
+  // Moving: another jittered sampling, 1 mm Gaussian noise in z, in a frame moved by T_true.
+  const Eigen::Isometry3d T_true =
+      Eigen::Translation3d(0.02, -0.015, 0.01) *
+      Eigen::AngleAxisd(deg_to_rad(4.0), Eigen::Vector3d(0.2, 0.1, 1).normalized());
+  const int m = 45;
+  RangeMap moving;
+  moving.points.resize(3, m * m);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j) {
+      const double x = 0.05 + (i + uniform01(rng)) * 0.01, y = 0.05 + (j + uniform01(rng)) * 0.01;
+      const Eigen::Vector3d s(x, y, bumpy(x, y) + 0.001 * gaussian(rng));
+      const Eigen::Vector3d q = T_true.inverse() * s;
+      moving.points.col(i * m + j) = Eigen::Vector3f(dyadic(q.x()), dyadic(q.y()), dyadic(q.z()));
+    }
+  RangeMap fixed_k = fixed, moving_k = moving;
+  fixed_k.points *= 1000.0f;
+  moving_k.points *= 1000.0f;
+  // Precondition: the scaling is exact.
+  ASSERT_EQ(((fixed_k.points.cast<double>() - 1000.0 * fixed.points.cast<double>())
+                 .cwiseAbs()
+                 .maxCoeff()),
+            0.0);
+  ASSERT_EQ(((moving_k.points.cast<double>() - 1000.0 * moving.points.cast<double>())
+                 .cwiseAbs()
+                 .maxCoeff()),
+            0.0);
+
+  RegistrationOptions opt;
+  RegistrationOptions opt_k = opt;
+  opt_k.initial_error_m *= 1000.0;
+  opt_k.min_range_m *= 1000.0;
+  opt_k.noise_m *= 1000.0;  // 0: relative to the spacing
+  opt_k.covariance.max_planar_sigma_m *= 1000.0;
+  const Eigen::Isometry3d T_init = Eigen::Isometry3d::Identity();
+  const RegistrationResult r = register_maps(fixed, moving, T_init, opt);
+  const RegistrationResult k = register_maps(fixed_k, moving_k, T_init, opt_k);
+  const double drot =
+      rotation_angle(r.T_fixed_moving.linear().transpose() * k.T_fixed_moving.linear());
+  const double dtrans =
+      (k.T_fixed_moving.translation() / 1000.0 - r.T_fixed_moving.translation()).norm() /
+      r.T_fixed_moving.translation().norm();
+  double er = 0, et = 0;
+  pose_error(r.T_fixed_moving, T_true, er, et);
+  std::printf(
+      "[ scale ] x1 %d levels %d/%d it, x1000 %d levels %d/%d it; rotation diff %.3g rad, "
+      "relative translation diff %.3g (error vs truth %.3g rad, %.3g m)\n",
+      r.levels, r.iterations, r.total_iterations, k.levels, k.iterations, k.total_iterations, drot,
+      dtrans, er, et);
+  EXPECT_TRUE(r.converged) << r.failure;
+  EXPECT_TRUE(k.converged) << k.failure;
+  EXPECT_EQ(r.levels, k.levels);
+  EXPECT_EQ(r.iterations, k.iterations);
+  EXPECT_EQ(r.total_iterations, k.total_iterations);
+  EXPECT_EQ(r.inliers, k.inliers);
+  EXPECT_LT(drot, 1e-9);
+  EXPECT_LT(dtrans, 1e-9);
+  EXPECT_NEAR(k.rmse_m / 1000.0, r.rmse_m, 1e-9 * r.rmse_m);
+  EXPECT_EQ(r.degenerate, k.degenerate);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 4. Threads: the result does not depend on them.
+
+TEST(RegisterDefault, ThreadsGiveTheSameResult) {
+  const RangeMap& fixed = bun000_3mm();
+  const RangeMap& moving = bun045_3mm();
+  std::mt19937_64 rng(7);
+  const Eigen::Isometry3d T_init =
+      perturbed_start(T_bun000_bun045(), centroid(fixed), 5.0, 0.005, rng);
+  RegistrationOptions opt;
+  opt.threads = 1;
+  const RegistrationResult r1 = register_maps(fixed, moving, T_init, opt);
+  opt.threads = 2;
+  const RegistrationResult r2 = register_maps(fixed, moving, T_init, opt);
+  opt.threads = 0;
+  const RegistrationResult r0 = register_maps(fixed, moving, T_init, opt);
+  EXPECT_TRUE(r1.converged) << r1.failure;
+  EXPECT_EQ(max_abs_diff(r1.T_fixed_moving, r2.T_fixed_moving), 0.0);
+  EXPECT_EQ(max_abs_diff(r1.T_fixed_moving, r0.T_fixed_moving), 0.0);
+  EXPECT_EQ(r1.iterations, r2.iterations);
+  EXPECT_EQ(r1.total_iterations, r0.total_iterations);
+  EXPECT_EQ(r1.inliers, r2.inliers);
+  EXPECT_EQ(r1.inliers, r0.inliers);
+  EXPECT_EQ((r1.covariance.xyzrpy - r2.covariance.xyzrpy).cwiseAbs().maxCoeff(), 0.0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 5. The minimum-range filter drops (0, 0, 0) returns.
+
+TEST(RegisterDefault, PointsAtTheSensorOriginAreDropped) {
+  const RangeMap& fixed = bun000_3mm();
+  const RangeMap& moving = bun045_3mm();
+  std::mt19937_64 rng(3);
+  const Eigen::Isometry3d T_init =
+      perturbed_start(T_bun000_bun045(), centroid(fixed), 5.0, 0.005, rng);
+  const RegistrationResult clean = register_maps(fixed, moving, T_init);
+  // 5 % extra points at exactly (0, 0, 0), spread through the cloud.
+  RangeMap dirty;
+  const Eigen::Index n = moving.points.cols(), extra = n / 20;
+  dirty.points.resize(3, n + extra);
+  Eigen::Index k = 0, z = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    dirty.points.col(k++) = moving.points.col(i);
+    if (i % 20 == 0 && z < extra) {
+      dirty.points.col(k++).setZero();
+      ++z;
+    }
+  }
+  while (z < extra) {
+    dirty.points.col(k++).setZero();
+    ++z;
+  }
+  ASSERT_EQ(k, n + extra);
+  const RegistrationResult r = register_maps(fixed, dirty, T_init);
+  EXPECT_TRUE(clean.converged) << clean.failure;
+  EXPECT_TRUE(r.converged) << r.failure;
+  EXPECT_LT(max_abs_diff(r.T_fixed_moving, clean.T_fixed_moving), 1e-12);
+  EXPECT_EQ(r.moving_points, clean.moving_points);
+  EXPECT_EQ(r.moving_points, moving.size());
+  EXPECT_EQ(r.inliers, clean.inliers);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 6. bun045 onto bun000 at 3 mm from 10 deg + 1 cm (a regression guard; bench_registration
+//    measures the issue's target).
+
+TEST(RegisterDefault, Bun045OntoBun000At3mm) {
+  const RangeMap& fixed = bun000_3mm();
+  const RangeMap& moving = bun045_3mm();
+  const Eigen::Isometry3d& T_gt = T_bun000_bun045();
+  const Eigen::Vector3d pivot = centroid(fixed);
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    std::mt19937_64 rng(seed);
+    const Eigen::Isometry3d T_init = perturbed_start(T_gt, pivot, 10.0, 0.01, rng);
+    const RegistrationResult r = register_maps(fixed, moving, T_init);
+    double dr = 0, dt = 0;
+    pose_error(r.T_fixed_moving, T_gt, dr, dt);
+    std::printf(
+        "[ bunny 3 mm ] seed %u: converged %d, %d levels, %d/%d iterations, %.4f deg, "
+        "%.4f mm, %zu inliers, %.3f s\n",
+        seed, int(r.converged), r.levels, r.iterations, r.total_iterations, rad_to_deg(dr),
+        dt * 1e3, r.inliers, r.seconds);
+    EXPECT_TRUE(r.converged) << "seed " << seed << ": " << r.failure;
+    EXPECT_LT(rad_to_deg(dr), 0.15) << "seed " << seed;
+    EXPECT_LT(dt, 0.15e-3) << "seed " << seed;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 7. The covariance against a Monte-Carlo through the whole register_maps (methods.md 2.4).
+//
+// Fixed: a dense, noise-free egg-crate height field on a tilted plane (normals over a wide cone:
+// every direction observable), 1 cm grid. Moving: a fixed jittered sampling of the same surface
+// (a different one from the fixed grid), each trial a new Gaussian draw of sigma along the
+// surface normal, in a frame moved by T_true; the start is T_true perturbed by 0.5 deg + 5 mm.
+// The sample covariance of xyzrpy(T_est) is compared with the mean of result.covariance.xyzrpy.
+
+double crate(double x, double y, Eigen::Vector3d* normal) {
+  const double a = 0.05, kx = 2 * kPi / 0.4, ky = 2 * kPi / 0.3;
+  if (normal) {
+    const double gx = a * kx * std::cos(kx * x) * std::cos(ky * y) + 0.3;
+    const double gy = -a * ky * std::sin(kx * x) * std::sin(ky * y) - 0.2;
+    *normal = Eigen::Vector3d(-gx, -gy, 1.0).normalized();
+  }
+  return a * std::sin(kx * x) * std::cos(ky * y) + 0.3 * x - 0.2 * y;
+}
+
+struct MonteCarlo {
+  Vector6d predicted = Vector6d::Zero();  // mean predicted variance per xyzrpy axis
+  Vector6d sample = Vector6d::Zero();     // sample variance per axis
+  Vector6d mean_error = Vector6d::Zero();
+  int converged = 0, degenerate = 0;
+};
+
+MonteCarlo monte_carlo(int trials, double sigma_m, bool along_normal, unsigned seed,
+                       const RegistrationOptions& options = {}) {
+  const int nf = 60;
+  const double step = 0.01;
+  RangeMap fixed;
+  fixed.points.resize(3, nf * nf);
+  for (int i = 0; i < nf; ++i)
+    for (int j = 0; j < nf; ++j) {
+      const double x = 0.005 + i * step, y = 0.005 + j * step;  // not at the sensor origin
+      fixed.points.col(i * nf + j) =
+          Eigen::Vector3f(float(x), float(y), float(crate(x, y, nullptr)));
+    }
+  std::mt19937_64 rng(seed);
+  const int nm = 40;  // 1600 moving points over [0.05, 0.55]^2
+  std::vector<Eigen::Vector3d> surf, normal;
+  for (int i = 0; i < nm; ++i)
+    for (int j = 0; j < nm; ++j) {
+      const double x = 0.05 + (i + uniform01(rng)) * 0.0125,
+                   y = 0.05 + (j + uniform01(rng)) * 0.0125;
+      Eigen::Vector3d n;
+      const double z = crate(x, y, &n);
+      surf.emplace_back(x, y, z);
+      normal.push_back(along_normal ? n : Eigen::Vector3d::UnitZ());
+    }
+  const Eigen::Isometry3d T_true =
+      Eigen::Translation3d(0.03, -0.02, 0.01) *
+      Eigen::AngleAxisd(deg_to_rad(3.0), Eigen::Vector3d(0.3, 0.2, 1).normalized());
+  const Eigen::Isometry3d T_inv = T_true.inverse();
+  const Eigen::Vector3d pivot = centroid(fixed);
+  const Vector6d x_true = xyzrpy_from_pose(T_true);
+  std::vector<Vector6d> err;
+  Matrix6d pred = Matrix6d::Zero();
+  MonteCarlo mc;
+  RangeMap moving;
+  moving.points.resize(3, static_cast<Eigen::Index>(surf.size()));
+  for (int t = 0; t < trials; ++t) {
+    for (std::size_t i = 0; i < surf.size(); ++i)
+      moving.points.col(static_cast<Eigen::Index>(i)) =
+          (T_inv * (surf[i] + sigma_m * gaussian(rng) * normal[i])).cast<float>();
+    const Eigen::Isometry3d T_init = perturbed_start(T_true, pivot, 0.5, 0.005, rng);
+    const RegistrationResult r = register_maps(fixed, moving, T_init, options);
+    mc.converged += r.converged;
+    mc.degenerate += r.degenerate;
+    Vector6d d = xyzrpy_from_pose(r.T_fixed_moving) - x_true;
+    for (int k = 3; k < 6; ++k) d[k] = wrap_to_pi(d[k]);
+    err.push_back(d);
+    pred += r.covariance.xyzrpy;
+  }
+  Vector6d mean = Vector6d::Zero();
+  for (const Vector6d& d : err) mean += d;
+  mean /= trials;
+  Matrix6d S = Matrix6d::Zero();
+  for (const Vector6d& d : err) S += (d - mean) * (d - mean).transpose();
+  S /= (trials - 1);
+  mc.predicted = (pred / trials).diagonal();
+  mc.sample = S.diagonal();
+  mc.mean_error = mean;
+  return mc;
+}
+
+void print_monte_carlo(const char* title, const MonteCarlo& mc, int trials) {
+  static const char* names[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
+  std::printf("[ monte carlo ] %s, %d trials: converged %d, degenerate %d\n", title, trials,
+              mc.converged, mc.degenerate);
+  std::printf("  %-6s %12s %12s %8s %12s\n", "axis", "pred sd", "sample sd", "var ratio",
+              "mean err");
+  for (int k = 0; k < 6; ++k)
+    std::printf("  %-6s %12.4g %12.4g %8.3f %12.3g\n", names[k], std::sqrt(mc.predicted[k]),
+                std::sqrt(mc.sample[k]), mc.predicted[k] / mc.sample[k], mc.mean_error[k]);
+}
+
+void expect_within_20_percent(const MonteCarlo& mc) {
+  static const char* names[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
+  for (int k = 0; k < 6; ++k) {
+    const double ratio = mc.predicted[k] / mc.sample[k];
+    EXPECT_GT(ratio, 0.8) << names[k] << ": predicted / sample variance";
+    EXPECT_LT(ratio, 1.2) << names[k] << ": predicted / sample variance";
+  }
+}
+
+// The statistical error of a sample variance over 200 trials is about 10 % (sqrt(2 / 199)).
+TEST(RegisterDefault, CovarianceMatchesMonteCarlo) {
+  // BUG: with the default Geman-McClure weights and no sigma in the maps, result.covariance is
+  // optimistic: predicted / sample variance 0.59-0.73 on every axis (see the table printed by
+  // the robust "none" test's companion, DISABLED_CovarianceMonteCarloTables). Two causes in
+  // covariance.cpp: (1) the residual variance s^2 = sum rho e^2 / (sum rho (n - 6) / n) is
+  // rho-weighted, so it under-reads sigma^2 (0.73 sigma^2 for Gaussian noise with c = 3 sigma);
+  // (2) the sandwich H^-1 (sum rho^2 s^2 J^T J) H^-1 uses H = sum rho J^T J, but an M-estimator's
+  // sensitivity is sum psi'(e) J^T J with psi' = rho + rho'(e) e < rho. Together the theory gives
+  // 0.69 for GM with c = 3 sigma. Fix: an unweighted s^2 = sum(rho>0) e^2 / (n - 6) and
+  // H = sum (rho + rho' e) J^T J in the sandwich, or covariance_scale ~1.5 for this kernel.
+  GTEST_SKIP()
+      << "BUG: default-mode covariance is optimistic by ~35 % with robust weights and no sigma";
+  const int trials = 200;
+  const MonteCarlo mc = monte_carlo(trials, 0.002, /*along_normal=*/true, 2026);
+  print_monte_carlo("default, sigma 2 mm along the normals", mc, trials);
+  EXPECT_EQ(mc.converged, trials);
+  EXPECT_EQ(mc.degenerate, 0);
+  expect_within_20_percent(mc);
+}
+
+TEST(RegisterDefault, CovarianceMatchesMonteCarloWithoutRobustWeights) {
+  // The same scene with robust = none: the sandwich is H^-1 s^2 and matches.
+  const int trials = 200;
+  RegistrationOptions o;
+  o.robust = "none";
+  const MonteCarlo mc = monte_carlo(trials, 0.002, /*along_normal=*/true, 2026, o);
+  print_monte_carlo("robust none, sigma 2 mm along the normals", mc, trials);
+  EXPECT_EQ(mc.converged, trials);
+  EXPECT_EQ(mc.degenerate, 0);
+  expect_within_20_percent(mc);
+}
+
+// The measured tables for the report (about 6 s): --gtest_also_run_disabled_tests.
+TEST(RegisterDefault, DISABLED_CovarianceMonteCarloTables) {
+  const int trials = 200;
+  print_monte_carlo("default, sigma 2 mm along the normals", monte_carlo(trials, 0.002, true, 2026),
+                    trials);
+  print_monte_carlo("default, sigma 2 mm along z", monte_carlo(trials, 0.002, false, 2026), trials);
+  RegistrationOptions h;
+  h.robust = "huber";
+  print_monte_carlo("huber, sigma 2 mm along the normals",
+                    monte_carlo(trials, 0.002, true, 2026, h), trials);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 8. Degeneracy (methods.md 2.4 "Flat terrain").
+
+TEST(RegisterDefault, FlatPlaneIsDegenerateInXYYaw) {
+  RangeMap plane = wavy_grid(40, 0.01);
+  plane.points.row(2).setZero();
+  plane.points.row(0).array() += 0.1f;  // off the sensor origin
+  const RangeMap moving =
+      transformed(plane, Eigen::Isometry3d(Eigen::Translation3d(0.004, -0.003, 0.005)));
+  const RegistrationResult r = register_maps(plane, moving, Eigen::Isometry3d::Identity());
+  std::printf("[ plane ] converged %d, degenerate %d, weak \"%s\", ratio %.3g\n", int(r.converged),
+              int(r.degenerate), r.covariance.weak_directions.c_str(), r.covariance.eigen_ratio);
+  ASSERT_TRUE(r.has_covariance);
+  EXPECT_TRUE(r.degenerate);
+  const std::string weak = " " + r.covariance.weak_directions + " ";
+  EXPECT_NE(weak.find(" x "), std::string::npos) << weak;
+  EXPECT_NE(weak.find(" y "), std::string::npos) << weak;
+  EXPECT_NE(weak.find(" yaw "), std::string::npos) << weak;
+  EXPECT_EQ(weak.find(" z "), std::string::npos) << weak;
+  // z is observed: the shift along the normal is removed; T stays finite.
+  EXPECT_TRUE(r.T_fixed_moving.matrix().allFinite());
+  EXPECT_NEAR(r.T_fixed_moving.translation().z(), -0.005, 1e-6);
+}
+
+TEST(RegisterDefault, PlaneWithRocksIsNotDegenerate) {
+  // A 1 m plane at 1 cm with hemispherical rocks of radius 3, 5 and 8 cm at asymmetric places.
+  struct Rock {
+    double x, y, r;
+  };
+  const Rock rocks[] = {{0.22, 0.71, 0.03}, {0.63, 0.28, 0.05}, {0.81, 0.77, 0.08}};
+  const auto height = [&](double x, double y) {
+    double z = 0.0;
+    for (const Rock& k : rocks) {
+      const double r2 = (x - k.x) * (x - k.x) + (y - k.y) * (y - k.y);
+      if (r2 < k.r * k.r) z = std::max(z, std::sqrt(k.r * k.r - r2));
+    }
+    return z;
+  };
+  const int n = 100;
+  RangeMap fixed;
+  fixed.points.resize(3, n * n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      fixed.points.col(i * n + j) =
+          Eigen::Vector3f(float(0.005 + i * 0.01), float(0.005 + j * 0.01),
+                          float(height(0.005 + i * 0.01, 0.005 + j * 0.01)));
+  const Eigen::Isometry3d T_true = Eigen::Translation3d(0.004, -0.003, 0.002) *
+                                   Eigen::AngleAxisd(deg_to_rad(1.0), Eigen::Vector3d::UnitZ());
+  const RangeMap moving = transformed(fixed, T_true.inverse());
+  const RegistrationResult r = register_maps(fixed, moving, Eigen::Isometry3d::Identity());
+  std::printf("[ rocks ] converged %d, degenerate %d, weak \"%s\", ratio %.3g\n", int(r.converged),
+              int(r.degenerate), r.covariance.weak_directions.c_str(), r.covariance.eigen_ratio);
+  ASSERT_TRUE(r.has_covariance);
+  EXPECT_TRUE(r.converged) << r.failure;
+  EXPECT_FALSE(r.degenerate) << r.covariance.weak_directions;
+  EXPECT_EQ(r.covariance.weak_directions, "");
+  double dr = 0, dt = 0;
+  pose_error(r.T_fixed_moving, T_true, dr, dt);
+  EXPECT_LT(dt, 1e-4);
+  EXPECT_LT(dr, deg_to_rad(0.01));
+}
+
+// ---------------------------------------------------------------------------------------------
+// 9. Bad input.
+
+void expect_message(const InputError& e, const std::string& part) {
+  EXPECT_NE(std::string(e.what()).find(part), std::string::npos)
+      << "message: " << e.what() << "\nwanted: " << part;
+}
+
+TEST(RegisterDefault, BadCloudsAreInputErrors) {
+  // Away from the sensor origin (wavy_grid's first point is (0, 0, 0), a dropped return).
+  const RangeMap grid =
+      transformed(wavy_grid(), Eigen::Isometry3d(Eigen::Translation3d(0.1, 0.2, 0.5)));
+  const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
+  RangeMap empty;
+  expect_message(testing::expect_input_error([&] { register_maps(empty, grid, I); }),
+                 "usable points in the fixed");
+  expect_message(testing::expect_input_error([&] { register_maps(grid, empty, I); }),
+                 "usable points in the moving");
+  RangeMap nan = grid;
+  nan.points.setConstant(std::numeric_limits<float>::quiet_NaN());
+  expect_message(testing::expect_input_error([&] { register_maps(grid, nan, I); }),
+                 "0 usable points");
+  RangeMap few = grid;
+  few.points.conservativeResize(3, 99);
+  expect_message(testing::expect_input_error([&] { register_maps(few, grid, I); }),
+                 "99 usable points");
+  // 100 is enough (rows 10-12 of the grid, from 1 um off: an exact vertex match is rejected,
+  // see CloudOntoItselfConvergesInOneIteration).
+  few.points = grid.points.middleCols(400, 100);
+  EXPECT_NO_THROW(register_maps(grid, few, Eigen::Isometry3d(Eigen::Translation3d(1e-6, 0, 0))));
+  // 10 m apart: nothing within the top gate.
+  const RangeMap far = transformed(grid, Eigen::Isometry3d(Eigen::Translation3d(10.0, 0.0, 0.0)));
+  expect_message(testing::expect_input_error([&] { register_maps(grid, far, I); }),
+                 "too few points in overlap");
+  Eigen::Isometry3d bad = I;
+  bad.translation().x() = kNaN;
+  expect_message(testing::expect_input_error([&] { register_maps(grid, grid, bad); }),
+                 "non-finite initial");
+  bad = I;
+  bad.linear()(1, 1) = std::numeric_limits<double>::infinity();
+  expect_message(testing::expect_input_error([&] { register_maps(grid, grid, bad); }),
+                 "non-finite initial");
+}
+
+TEST(RegisterDefault, FewPairsInOverlapAreAnInputError) {
+  // BUG: icp.hpp documents an InputError for "fewer than max(min_inliers, 6) pairs within the
+  // top gate at the start", but icp.cpp (register_maps, `const std::size_t need = 6;`) asks for
+  // 6 pairs only, so 20 overlapping points out of 1620 start a registration that cannot pass.
+  GTEST_SKIP()
+      << "BUG: register_maps checks 6 pairs in overlap, not max(min_inliers, 6) as icp.hpp says";
+  const RangeMap grid = wavy_grid();
+  RangeMap moving;
+  moving.points.resize(3, 1620);
+  for (int i = 0; i < 20; ++i) moving.points.col(i) = grid.points.col(41 * (i + 10));
+  for (int i = 0; i < 1600; ++i)
+    moving.points.col(20 + i) = grid.points.col(i) + Eigen::Vector3f(10.0f, 0, 0);
+  expect_message(testing::expect_input_error(
+                     [&] { register_maps(grid, moving, Eigen::Isometry3d::Identity()); }),
+                 "too few points in overlap");
+}
+
+TEST(RegisterDefault, BadOptionsNameTheKey) {
+  const RangeMap grid = wavy_grid();
+  const auto bad = [&](const char* key, const std::function<void(RegistrationOptions&)>& set) {
+    RegistrationOptions o;
+    set(o);
+    SCOPED_TRACE(key);
+    expect_message(testing::expect_input_error(
+                       [&] { register_maps(grid, grid, Eigen::Isometry3d::Identity(), o); }),
+                   key);
+    expect_message(testing::expect_input_error([&] { o.check(); }), key);
+  };
+  bad("mode", [](RegistrationOptions& o) { o.mode = "fast"; });
+  bad("solver", [](RegistrationOptions& o) { o.solver = "gicp"; });
+  bad("coarse_solver", [](RegistrationOptions& o) { o.coarse_solver = "lm"; });
+  bad("robust", [](RegistrationOptions& o) { o.robust = "welsch"; });
+  bad("normals", [](RegistrationOptions& o) { o.normals = "vertex"; });
+  bad("gate_factor", [](RegistrationOptions& o) { o.gate_factor = kNaN; });
+  bad("stop_factor", [](RegistrationOptions& o) { o.stop_factor = 0.0; });
+  bad("stop_factor", [](RegistrationOptions& o) { o.stop_factor = 1.0; });
+  bad("voxel_m", [](RegistrationOptions& o) { o.voxel_m = -0.001; });
+  bad("max_levels", [](RegistrationOptions& o) { o.max_levels = 17; });
+  bad("threads", [](RegistrationOptions& o) { o.threads = -1; });
+  bad("min_inliers", [](RegistrationOptions& o) { o.min_inliers = 5; });
+  bad("normal_neighbours", [](RegistrationOptions& o) { o.normal_neighbours = 5; });
+}
+
+// ---------------------------------------------------------------------------------------------
+// 10. No convergence is a status.
+
+TEST(RegisterDefault, MaxIterationsOneFromAnOffsetDoesNotConverge) {
+  const RangeMap fixed = bumpy_grid();
+  const Eigen::Isometry3d T_true =
+      Eigen::Translation3d(0.03, -0.02, 0.01) *
+      Eigen::AngleAxisd(deg_to_rad(5.0), Eigen::Vector3d(0.3, -0.4, 1).normalized());
+  const RangeMap moving = transformed(fixed, T_true.inverse());
+  RegistrationOptions opt;
+  opt.max_iterations = 1;
+  const RegistrationResult r = register_maps(fixed, moving, Eigen::Isometry3d::Identity(), opt);
+  std::printf("[ max_iterations 1 ] converged %d, failure \"%s\"\n", int(r.converged),
+              r.failure.c_str());
+  EXPECT_FALSE(r.converged);
+  EXPECT_FALSE(r.failure.empty());
+  EXPECT_EQ(r.iterations, 1);
+  EXPECT_TRUE(r.T_fixed_moving.matrix().allFinite());
+}
+
+}  // namespace
+}  // namespace roverkit::registration

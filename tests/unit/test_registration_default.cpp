@@ -505,8 +505,9 @@ void expect_within_20_percent(const MonteCarlo& mc) {
 // The statistical error of a sample variance over 200 trials is about 10 % (sqrt(2 / 199)).
 TEST(RegisterDefault, CovarianceMatchesMonteCarlo) {
   // BUG: with the default Geman-McClure weights and no sigma in the maps, result.covariance is
-  // optimistic: predicted / sample variance 0.59-0.73 on every axis (see the table printed by
-  // the robust "none" test's companion, DISABLED_CovarianceMonteCarloTables). Two causes in
+  // optimistic: predicted / sample variance 0.60-0.72 on every axis (the tables:
+  // --gtest_also_run_disabled_tests, DISABLED_CovarianceMonteCarloTables), while robust = none
+  // matches within 13 % (CovarianceMatchesMonteCarloWithoutRobustWeights). Two causes in
   // covariance.cpp: (1) the residual variance s^2 = sum rho e^2 / (sum rho (n - 6) / n) is
   // rho-weighted, so it under-reads sigma^2 (0.73 sigma^2 for Gaussian noise with c = 3 sigma);
   // (2) the sandwich H^-1 (sum rho^2 s^2 J^T J) H^-1 uses H = sum rho J^T J, but an M-estimator's
@@ -659,14 +660,16 @@ TEST(RegisterDefault, FewPairsInOverlapAreAnInputError) {
   // 6 pairs only, so 20 overlapping points out of 1620 start a registration that cannot pass.
   GTEST_SKIP()
       << "BUG: register_maps checks 6 pairs in overlap, not max(min_inliers, 6) as icp.hpp says";
-  const RangeMap grid = wavy_grid();
+  const RangeMap grid = wavy_grid_off_origin();
   RangeMap moving;
   moving.points.resize(3, 1620);
+  // 20 points on the grid's interior diagonal, the rest 10 m away; from a 1 um start (an exact
+  // vertex match is rejected, see CloudOntoItselfConvergesInOneIteration).
   for (int i = 0; i < 20; ++i) moving.points.col(i) = grid.points.col(41 * (i + 10));
   for (int i = 0; i < 1600; ++i)
     moving.points.col(20 + i) = grid.points.col(i) + Eigen::Vector3f(10.0f, 0, 0);
-  expect_message(testing::expect_input_error(
-                     [&] { register_maps(grid, moving, Eigen::Isometry3d::Identity()); }),
+  const Eigen::Isometry3d T(Eigen::Translation3d(1e-6, 0, 0));
+  expect_message(testing::expect_input_error([&] { register_maps(grid, moving, T); }),
                  "too few points in overlap");
 }
 

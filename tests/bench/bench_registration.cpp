@@ -4,8 +4,12 @@
 // IterativeClosestPointWithNormals (point-to-plane, normals from NormalEstimation with 10
 // nearest neighbours, in the time) and GeneralizedIterativeClosestPoint. A plain program that
 // prints tables; it never asserts on time.
-//   bench_registration [full]   (full: add the full-resolution rows, 3 seeds; PCL takes 7-20 s
-//                                each there. Other arguments, e.g. --benchmark_*, are ignored.)
+//   bench_registration [full] [roverkit] [synthetic]
+//     full: add the full-resolution rows, 3 seeds; PCL takes 7-20 s each there. roverkit: only
+//     roverkit's default mode in the bunny tables. synthetic: only the synthetic scaling rows.
+//     Other arguments, e.g. --benchmark_*, are ignored.
+// Scaling: roverkit default against N, on the bunny (voxelised, up to its 40k points) and on a
+// synthetic 1 m x 1 m terrain from 1k to 200k points per cloud (200k also at 2 threads).
 //
 // Start: the ground truth T_bun000_bun045 perturbed by 10 deg about a random axis through the
 // fixed cloud's centroid, then a translation of 1 cm (or 10 cm) in a random direction; seeded
@@ -18,6 +22,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -273,6 +278,29 @@ struct Summary {
   double t_med_s = NAN;
 };
 
+/// "better" / "equal" / "worse" for a median error of roverkit against PCL's: equal within 10 %
+/// of the larger (or both under 1e-3, deg or mm), since medians over a few seeds are noisy.
+const char* verdict(double rk, double pcl) {
+  if (std::max(rk, pcl) < 1e-3 || std::abs(rk - pcl) <= 0.1 * std::max(rk, pcl)) return "equal";
+  return rk < pcl ? "better" : "worse";
+}
+
+/// The "roverkit default vs PCL" lines at the end of a bunny table: PCL point-to-plane's median
+/// time over roverkit default's, and whether roverkit's median errors are equal or better.
+void summary_vs_pcl(double t_rk, double t_plane, double rot_rk, double rot_plane, double tr_rk,
+                    double tr_plane, int ok_rk, int ok_plane, int seeds) {
+  const char* vr = verdict(rot_rk, rot_plane);
+  const char* vt = verdict(tr_rk, tr_plane);
+  const bool equal_or_better = std::strcmp(vr, "worse") != 0 && std::strcmp(vt, "worse") != 0;
+  std::printf("-- roverkit default vs PCL point-to-plane: time ratio PCL / roverkit %.1fx "
+              "(%.1f / %.1f ms)\n",
+              t_plane / t_rk, t_plane * 1e3, t_rk * 1e3);
+  std::printf("   median rot %.3f vs %.3f deg (%s), trans %.3f vs %.3f mm (%s), ok .1/.1 %d vs "
+              "%d of %d: roverkit error %s\n",
+              rot_rk, rot_plane, vr, tr_rk, tr_plane, vt, ok_rk, ok_plane, seeds,
+              equal_or_better ? "equal or better" : "WORSE");
+}
+
 /// One block of rows: every method over `seeds` seeds from the same starts.
 void table(const char* title, const Pair& pair, const Eigen::Isometry3d& T_gt, double angle_deg,
            double trans_m, double gate_m, int seeds) {
@@ -286,7 +314,10 @@ void table(const char* title, const Pair& pair, const Eigen::Isometry3d& T_gt, d
   std::vector<Eigen::Isometry3d> starts;
   for (int s = 0; s < seeds; ++s)
     starts.push_back(perturbed_start(T_gt, pivot, angle_deg, trans_m, static_cast<unsigned>(s + 1)));
-  double t_rk = NAN, t_plane = NAN;
+  struct Stats {
+    double t_med = NAN, rot = NAN, trans = NAN, max_rot = NAN;
+    int ok = 0, ok_target = 0;
+  } rk, plane;
   std::vector<Method> methods = {Method::kRoverkit};
   if (!g_roverkit_only)
     methods.insert(methods.end(), {Method::kRoverkitPaper, Method::kPclPoint, Method::kPclPlane,
@@ -305,8 +336,10 @@ void table(const char* title, const Pair& pair, const Eigen::Isometry3d& T_gt, d
       if (r.err.rot_deg <= 0.10 && r.err.trans_mm <= 0.1) ++ok_target;
     }
     const double t_med = median(ts);
-    if (m == Method::kRoverkit) t_rk = t_med;
-    if (m == Method::kPclPlane) t_plane = t_med;
+    const Stats st{t_med, median(rs), median(tr), *std::max_element(rs.begin(), rs.end()), ok,
+                   ok_target};
+    if (m == Method::kRoverkit) rk = st;
+    if (m == Method::kPclPlane) plane = st;
     std::printf("%-20s %12.1f %10.3f %10.3f %10.3f %7d/%-2d %9d/%-2d\n", method_name(m),
                 t_med * 1e3, median(rs), median(tr), *std::max_element(rs.begin(), rs.end()), ok,
                 seeds, ok_target, seeds);
@@ -314,7 +347,8 @@ void table(const char* title, const Pair& pair, const Eigen::Isometry3d& T_gt, d
       std::printf("  (roverkit default: %d levels, median %.0f steps over all levels)\n", levels, median(its));
     std::fflush(stdout);
   }
-  if (!g_roverkit_only) std::printf("time ratio PCL point-to-plane / roverkit: %.1fx\n", t_plane / t_rk);
+  if (!g_roverkit_only) summary_vs_pcl(rk.t_med, plane.t_med, rk.rot, plane.rot, rk.trans,
+                                       plane.trans, rk.ok_target, plane.ok_target, seeds);
 }
 
 /// The voxel size whose downsampled `m` has about `target` points (bisection on a log scale).
@@ -363,14 +397,149 @@ void scaling(const RangeMap& fixed, const RangeMap& moving, const Eigen::Isometr
   std::printf("(voxel 0: full resolution; N = mean of the two counts; normalised to the first row)\n");
 }
 
+// --- synthetic scene for scaling beyond the bunny's 40k points -------------------------------
+
+/// A smooth terrain-like height field on [-0.5, 0.5]^2 m: three oblique sine waves (wavelengths
+/// 0.27-0.8 m, amplitudes 2-4 cm) and four Gaussian bumps (4-7 cm high, 5-10 cm wide), so the
+/// normals spread over all directions and no motion is degenerate.
+double terrain(double x, double y) {
+  const double k = 2.0 * M_PI;
+  double z = 0.04 * std::sin(k * (1.3 * x + 0.4 * y) + 0.3) +
+             0.03 * std::sin(k * (-0.5 * x + 1.7 * y) + 1.1) +
+             0.02 * std::sin(k * (2.9 * x + 2.3 * y) + 2.0);
+  struct Bump {
+    double x, y, h, s;
+  };
+  for (const Bump& b : {Bump{0.20, 0.10, 0.06, 0.08}, Bump{-0.25, 0.30, 0.05, 0.06},
+                        Bump{0.10, -0.30, -0.04, 0.10}, Bump{-0.30, -0.20, 0.07, 0.05}}) {
+    const double d2 = (x - b.x) * (x - b.x) + (y - b.y) * (y - b.y);
+    z += b.h * std::exp(-d2 / (2.0 * b.s * b.s));
+  }
+  return z;
+}
+
+/// Standard normal by Box-Muller on the portable uniforms (no std:: distributions).
+double gaussian(std::mt19937_64& rng) {
+  const double u1 = 1.0 - uniform01(rng);  // (0, 1]
+  const double u2 = uniform01(rng);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+/// N points uniform over the terrain in the world frame, plus isotropic Gaussian noise of
+/// sigma_m, expressed in a frame F with p_F = T_F_world * p_world.
+RangeMap sample_terrain(std::size_t n, const Eigen::Isometry3d& T_F_world, double sigma_m,
+                        std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  RangeMap m;
+  m.points.resize(3, static_cast<Eigen::Index>(n));
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = uniform01(rng) - 0.5, y = uniform01(rng) - 0.5;
+    Eigen::Vector3d p(x, y, terrain(x, y));
+    for (int c = 0; c < 3; ++c) p[c] += sigma_m * gaussian(rng);
+    m.points.col(static_cast<Eigen::Index>(i)) = (T_F_world * p).cast<float>();
+  }
+  return m;
+}
+
+/// One synthetic pair of seed s: fixed = the world frame; the moving frame is the fixed one
+/// moved by 5 cm in a random direction and 5 deg about a random axis (T_gt = T_fixed_moving);
+/// the two clouds are sampled independently (different seeds), 0.5 mm noise each.
+struct SyntheticPair {
+  RangeMap fixed, moving;
+  Eigen::Isometry3d T_gt;
+};
+
+SyntheticPair synthetic_pair(std::size_t n, unsigned s) {
+  std::mt19937_64 rng(7000 + s);
+  const Eigen::Vector3d axis = random_unit(rng);
+  const Eigen::Vector3d dir = random_unit(rng);
+  Eigen::Isometry3d T_gt = Eigen::Isometry3d::Identity();
+  T_gt.linear() = Eigen::AngleAxisd(5.0 * M_PI / 180.0, axis).toRotationMatrix();
+  T_gt.translation() = 0.05 * dir;
+  const double sigma = 0.0005;
+  return {sample_terrain(n, Eigen::Isometry3d::Identity(), sigma, 2 * s + 100),
+          sample_terrain(n, T_gt.inverse(), sigma, 2 * s + 101), T_gt};
+}
+
+double max_abs_diff(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return (a.matrix() - b.matrix()).cwiseAbs().maxCoeff();
+}
+
+/// register_maps (default options but `threads`) against N on the synthetic terrain: seed s
+/// gives the clouds, T_gt and the start (T_gt perturbed by 10 deg about a random axis through
+/// the fixed centroid + 1 cm). N = 200k is also run at 2 threads (identical result expected).
+void synthetic_scaling(int seeds) {
+  std::printf("\n== roverkit scaling, synthetic terrain 1 m x 1 m (3 sines + 4 bumps), N fixed = N "
+              "moving (independent samples), 0.5 mm noise, true motion 5 cm / 5 deg, start 10 deg + "
+              "10 mm off it, default options, %d seeds (scene and start per seed)\n",
+              seeds);
+  std::printf("%8s %8s %12s %10s %10s %10s %6s %8s %8s %16s %14s\n", "N", "threads", "median ms",
+              "rot deg", "trans mm", "max rot", "conv", "steps", "levels", "t/(NlogN) norm",
+              "per-step norm");
+  double ref = NAN, ref_step = NAN;
+  const std::vector<std::size_t> ns = {1000, 2000, 5000, 10000, 20000, 50000, 100000, 200000};
+  for (std::size_t n : ns) {
+    const bool last = n == ns.back();
+    std::vector<double> t1, t2, rs, tr, steps;
+    int conv = 0, levels = 0;
+    double max_dT = 0.0;
+    for (int s = 0; s < seeds; ++s) {
+      const SyntheticPair sp = synthetic_pair(n, static_cast<unsigned>(s + 1));
+      const Eigen::Isometry3d T_init = perturbed_start(sp.T_gt, centroid(sp.fixed), 10.0, 0.01,
+                                                       static_cast<unsigned>(s + 1));
+      registration::RegistrationOptions o;
+      o.threads = 1;
+      auto t0 = Clock::now();
+      const auto r = registration::register_maps(sp.fixed, sp.moving, T_init, o);
+      t1.push_back(seconds_since(t0));
+      const Errors e = errors(r.T_fixed_moving, sp.T_gt);
+      rs.push_back(e.rot_deg);
+      tr.push_back(e.trans_mm);
+      steps.push_back(r.total_iterations);
+      levels = r.levels;
+      if (r.converged) ++conv;
+      if (last) {
+        o.threads = 2;
+        t0 = Clock::now();
+        const auto r2 = registration::register_maps(sp.fixed, sp.moving, T_init, o);
+        t2.push_back(seconds_since(t0));
+        max_dT = std::max(max_dT, max_abs_diff(r.T_fixed_moving, r2.T_fixed_moving));
+      }
+    }
+    const double nd = static_cast<double>(n);
+    const double t = median(t1);
+    const double norm = t / (nd * std::log(nd));
+    const double norm_step = norm / median(steps);
+    if (std::isnan(ref)) ref = norm;
+    if (std::isnan(ref_step)) ref_step = norm_step;
+    std::printf("%8zu %8d %12.1f %10.4f %10.4f %10.4f %4d/%-1d %8.0f %8d %16.2f %14.2f\n", n, 1,
+                t * 1e3, median(rs), median(tr), *std::max_element(rs.begin(), rs.end()), conv,
+                seeds, median(steps), levels, norm / ref, norm_step / ref_step);
+    if (last)
+      std::printf("%8zu %8d %12.1f %43s speed-up %.2fx, max |dT| 1 vs 2 threads %.1e\n", n, 2,
+                  median(t2) * 1e3, "", t / median(t2), max_dT);
+    std::fflush(stdout);
+  }
+  std::printf("(errors against T_gt: angle of R_est R_gt^T, |t_est - t_gt| at the terrain centre; "
+              "conv: converged flag; steps: over all levels, median; t/(NlogN) with natural log, "
+              "normalised to the first row; per-step: t/(steps NlogN), normalised alike; times "
+              "include set-up)\n");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool full = false;
+  bool full = false, synthetic_only = false;
   for (int i = 1; i < argc; ++i)
     if (std::strcmp(argv[i], "full") == 0) full = true;
     else if (std::strcmp(argv[i], "roverkit") == 0) g_roverkit_only = true;
+    else if (std::strcmp(argv[i], "synthetic") == 0) synthetic_only = true;
   try {
+    if (synthetic_only) {
+      std::printf("bench_registration synthetic: one thread unless said; times include set-up\n");
+      synthetic_scaling(3);
+      return 0;
+    }
     const RangeMap fixed = io::read_range_map(kBunny + "bun000.ply");
     const RangeMap moving = io::read_range_map(kBunny + "bun045.ply");
     const Eigen::Isometry3d T_gt = read_transform(kBunny + "T_bun000_bun045.txt");
@@ -387,6 +556,7 @@ int main(int argc, char** argv) {
     // methods.md 2.6 runs the 10 cm starts with a 20 mm gate (a 5 mm gate cannot see 10 cm).
     table("3 mm voxel, far start", vox, T_gt, 10.0, 0.10, 0.020, 10);
     scaling(fixed, moving, T_gt, 3);
+    synthetic_scaling(3);
     if (full) {
       table("full resolution", make_pair(fixed, moving), T_gt, 10.0, 0.01, 0.005, 3);
     } else {

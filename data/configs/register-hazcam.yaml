@@ -13,6 +13,6 @@ voxel: 0.01                # m
 initial_error_m: 0.1
 initial_error_deg: 10.0
 # The Censi covariance of 1 cm hazcam maps is optimistic: correlated stereo errors. Calibrated
-# (methods.md 2.4) so that the per-pair planar NEES averages 3: paper-35 (seed 1), 32 converged,
-# non-degenerate pairs gave a mean NEES of 31335 at scale 1 (median 12871): 31335 / 3 ~ 1e4.
-covariance_scale: 1.0e4
+# (methods.md 2.4) so that the per-pair planar NEES averages 3: paper-35 (seed 1), 31 converged,
+# non-degenerate pairs gave a mean NEES of 22358 at scale 1 (median 8524): 22358 / 3 ~ 7.5e3.
+covariance_scale: 7.5e3

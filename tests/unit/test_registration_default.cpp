@@ -168,15 +168,8 @@ RangeMap wavy_grid_off_origin() {
 }
 
 TEST(RegisterDefault, CloudOntoItselfConvergesInOneIteration) {
-  // BUG: surface_fans.cpp:191 (SurfaceFans::Impl::match_at) marks a match interior only for the
-  // regions kFace, kEdgeAB and kEdgeCA, so a query that lies exactly on the fixed point p2
-  // (region kVertexA, c = p2) is "beyond the boundary" even at the centre of a closed fan.
-  // register_maps (icp.cpp, match_all, `if (reject_boundary && !c.interior) continue;`) then
-  // drops every pair of a cloud onto itself and throws "too few points in overlap: 0 moving
-  // points ...", against methods.md 2.3 item 6. Fix: count kVertexA as interior when p2's fan is
-  // closed (p2 not on the scan's boundary), e.g. keep a per-point `closed_fan` flag.
-  GTEST_SKIP() << "BUG: a cloud onto itself throws 'too few points in overlap' (vertex matches are "
-                  "rejected as boundary)";
+  // methods.md 2.3 item 6. A query exactly on a fixed point (vertex A of its fan) counts as
+  // inside when the fan closes, so the boundary rejection keeps these pairs.
   const RangeMap grid = wavy_grid_off_origin();
   expect_self_converges_at_once(grid, "wavy grid", {});
   expect_self_converges_at_once(bun000(), "bun000", {});
@@ -504,18 +497,10 @@ void expect_within_20_percent(const MonteCarlo& mc) {
 
 // The statistical error of a sample variance over 200 trials is about 10 % (sqrt(2 / 199)).
 TEST(RegisterDefault, CovarianceMatchesMonteCarlo) {
-  // BUG: with the default Geman-McClure weights and no sigma in the maps, result.covariance is
-  // optimistic: predicted / sample variance 0.60-0.72 on every axis (the tables:
-  // --gtest_also_run_disabled_tests, DISABLED_CovarianceMonteCarloTables), while robust = none
-  // matches within 13 % (CovarianceMatchesMonteCarloWithoutRobustWeights). Two causes in
-  // covariance.cpp: (1) the residual variance s^2 = sum rho e^2 / (sum rho (n - 6) / n) is
-  // rho-weighted, so it under-reads sigma^2 (0.73 sigma^2 for Gaussian noise with c = 3 sigma);
-  // (2) the sandwich H^-1 (sum rho^2 s^2 J^T J) H^-1 uses H = sum rho J^T J, but an M-estimator's
-  // sensitivity is sum psi'(e) J^T J with psi' = rho + rho'(e) e < rho. Together the theory gives
-  // 0.69 for GM with c = 3 sigma. Fix: an unweighted s^2 = sum(rho>0) e^2 / (n - 6) and
-  // H = sum (rho + rho' e) J^T J in the sandwich, or covariance_scale ~1.5 for this kernel.
-  GTEST_SKIP()
-      << "BUG: default-mode covariance is optimistic by ~35 % with robust weights and no sigma";
+  // The default kernel (Geman-McClure) without sigma: the covariance uses the M-estimator's
+  // bread sum (rho + e rho') J^T J and the empirical meat sum rho^2 e^2 J^T J n / (n - 6)
+  // (covariance.cpp), which a plain IRLS normal matrix with a rho-weighted s^2 under-read by
+  // ~35 % here.
   const int trials = 200;
   const MonteCarlo mc = monte_carlo(trials, 0.002, /*along_normal=*/true, 2026);
   print_monte_carlo("default, sigma 2 mm along the normals", mc, trials);
@@ -655,11 +640,8 @@ TEST(RegisterDefault, BadCloudsAreInputErrors) {
 }
 
 TEST(RegisterDefault, FewPairsInOverlapAreAnInputError) {
-  // BUG: icp.hpp documents an InputError for "fewer than max(min_inliers, 6) pairs within the
-  // top gate at the start", but icp.cpp (register_maps, `const std::size_t need = 6;`) asks for
-  // 6 pairs only, so 20 overlapping points out of 1620 start a registration that cannot pass.
-  GTEST_SKIP()
-      << "BUG: register_maps checks 6 pairs in overlap, not max(min_inliers, 6) as icp.hpp says";
+  // icp.hpp: fewer than max(6, min(min_inliers, a tenth of the top level's moving points))
+  // pairs within the top gate at the start are an InputError.
   const RangeMap grid = wavy_grid_off_origin();
   RangeMap moving;
   moving.points.resize(3, 1620);

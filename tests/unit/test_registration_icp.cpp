@@ -85,7 +85,8 @@ TEST(SurfaceFans, IsolatedPointsHaveNoFaces) {
 }
 
 TEST(RegisterPaper, CloudOntoItselfConvergesAtOnce) {
-  const RangeMap grid = wavy_grid();
+  // Off the origin: a point at exactly (0, 0, 0) is an invalid return to the minimum-range filter.
+  const RangeMap grid = transformed(wavy_grid(), Eigen::Isometry3d(Eigen::Translation3d(0.5, 0.5, 0.0)));
   const RegistrationResult r = register_paper(grid, grid, Eigen::Isometry3d::Identity());
   EXPECT_TRUE(r.converged);
   EXPECT_EQ(r.iterations, 1);

@@ -86,11 +86,7 @@ TEST(RegistrationPartsRobust, TrimmedKeepsTheSmallest75Percent) {
 }
 
 TEST(RegistrationPartsRobust, TrimmedKeepsExactly75Percent) {
-  // BUG: robust_kernel.cpp, robust_weights (kTrimmed): k = (n * 3) / 4 is the 0-based index of
-  // the first residual to drop, but the cut is a[k] and `|e| <= cut` keeps it too, so n = 100
-  // keeps 76 and n = 4 keeps all 4 (none trimmed). Fix: keep = max(1, 3n/4), nth_element at
-  // keep - 1, cut = a[keep - 1].
-  GTEST_SKIP() << "BUG: trimmed keeps floor(3n/4) + 1 residuals (76 of 100, 4 of 4)";
+  // floor(3n/4) kept, at least one.
   for (const int n : {4, 8, 100}) {
     std::vector<double> e(static_cast<std::size_t>(n));
     std::iota(e.begin(), e.end(), 1.0);

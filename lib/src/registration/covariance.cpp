@@ -154,8 +154,12 @@ RegistrationCovariance registration_covariance(const std::vector<PairTerm>& pair
 
   // 4. H = sum w J^T J and M = sum w^2 sigma^2 J^T J, J_i = [n^T, ((p - c_bar) x n)^T],
   //    w_i = rho_i / sigma_i^2 (methods.md 2.4).
-  Matrix6d H = Matrix6d::Zero(), M = Matrix6d::Zero();
+  //    The sandwich's bread B = sum max(rho + e rho', 0) / sigma^2 J^T J: a redescending kernel
+  //    responds to the data less than its IRLS normal matrix H says (Huber's M-estimator
+  //    covariance). Without sigma, the meat is the empirical sum rho^2 e^2 J^T J n / (n - 6).
+  Matrix6d H = Matrix6d::Zero(), M = Matrix6d::Zero(), B = Matrix6d::Zero();
   double sum_w = 0.0;
+  const double dof = static_cast<double>(active) / (static_cast<double>(active) - 6.0);
   for (const PairTerm& pt : pairs) {
     if (pt.rho == 0.0) continue;
     const Eigen::Vector3d n = pt.n.normalized();
@@ -165,7 +169,13 @@ RegistrationCovariance registration_covariance(const std::vector<PairTerm>& pair
     const double sigma2 = known_sigma ? pt.sigma2 : sigma2_common;
     const double w = pt.rho / sigma2;
     H.noalias() += w * J * J.transpose();
-    M.noalias() += (w * w * sigma2) * J * J.transpose();
+    B.noalias() += (std::max(pt.rho + pt.rho_slope, 0.0) / sigma2) * J * J.transpose();
+    if (known_sigma) {
+      M.noalias() += (w * w * sigma2) * J * J.transpose();
+    } else {
+      const double e = n.dot(pt.p - pt.c);
+      M.noalias() += (dof * pt.rho * pt.rho * e * e) * J * J.transpose();
+    }
     sum_w += w;
   }
 
@@ -185,7 +195,9 @@ RegistrationCovariance registration_covariance(const std::vector<PairTerm>& pair
 
   // 6. Sandwich in normalised units, with the pseudo-inverse of H over the strong eigenvectors
   //    and weak_direction_variance along the weak ones (so it stays positive definite).
-  Matrix6d H_pinv = Matrix6d::Zero(), weak_part = Matrix6d::Zero();
+  //    The bread is inverted on the strong subspace of H (the same directions; B differs from
+  //    H only through the kernel's slope).
+  Matrix6d weak_part = Matrix6d::Zero(), P_strong = Matrix6d::Zero();
   int weak_count = 0;
   for (int k = 0; k < 6; ++k) {
     const Vector6d v = out.eigenvectors.col(k);
@@ -193,12 +205,20 @@ RegistrationCovariance registration_covariance(const std::vector<PairTerm>& pair
       weak_part += options.weak_direction_variance * v * v.transpose();
       ++weak_count;
     } else {
-      H_pinv += v * v.transpose() / (sum_w * out.eigenvalues[k]);
+      P_strong += v * v.transpose();
     }
   }
+  const Matrix6d B_norm = symmetric(P_strong * (D * B * D) * P_strong);
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> eig_b(B_norm);
+  Matrix6d B_pinv = Matrix6d::Zero();
+  const double b_max = eig_b.eigenvalues()[5];
+  for (int k = 0; k < 6; ++k) {
+    // The weak subspace shows as (near) zero eigenvalues of the projected bread.
+    if (eig_b.eigenvalues()[k] > 1e-12 * b_max)
+      B_pinv += eig_b.eigenvectors().col(k) * eig_b.eigenvectors().col(k).transpose() / eig_b.eigenvalues()[k];
+  }
   const Matrix6d M_norm = D * M * D;
-  Matrix6d sigma_norm = H_pinv * M_norm * H_pinv;
-  if (!known_sigma) sigma_norm *= out.residual_variance_m2;
+  Matrix6d sigma_norm = B_pinv * M_norm * B_pinv;
   sigma_norm += weak_part;
   out.xi = symmetric(options.covariance_scale * (D * sigma_norm * D));  // back to (dt, omega)
 

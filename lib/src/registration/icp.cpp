@@ -267,6 +267,7 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
     Level& level = levels[static_cast<std::size_t>(l)];
     bool warm = false;  // the last step moved every point by well under the spacing
     std::vector<double> recent;  // the last steps' largest point motion [m]
+    std::vector<Eigen::Isometry3d> history;  // T_c after each of those steps
     const double f = l == 0 ? options.stop_factor : 10.0 * options.stop_factor;
     const double stop_m = f * level.voxel_m;
     bool level_done = false;
@@ -274,7 +275,10 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
     for (; it < options.max_iterations; ++it) {
       match_all(level, T_c, threads, options.reject_boundary, options.normals == "face", warm, pairs);
       if (!started) {
-        const std::size_t need = 6;
+        // min_inliers, or a tenth of the top level's points where that level is sparse.
+        const std::size_t need = std::max<std::size_t>(
+            6, std::min<std::size_t>(static_cast<std::size_t>(options.min_inliers),
+                                     static_cast<std::size_t>(level.moving.size()) / 10));
         if (pairs.size() < need) {
           throw InputError("register: too few points in overlap: " + std::to_string(pairs.size()) +
                            " moving points lie within " + std::to_string(level.gate_m) +
@@ -300,6 +304,7 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
       w.resize(pairs.size());
       for (std::size_t i = 0; i < pairs.size(); ++i) {
         pairs[i].rho = rho[i];
+        pairs[i].rho_slope = robust_weight_slope(kernel, residuals[i], scale);
         w[i] = std::isfinite(pairs[i].sigma2) ? rho[i] / pairs[i].sigma2 : rho[i];
       }
       Eigen::Isometry3d dT = Eigen::Isometry3d::Identity();
@@ -340,14 +345,27 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
       }
       // Noisy maps (stereo) end in a limit cycle: the pairs flip and the estimate wanders by
       // a fraction of the spacing without settling. Converged when the last kStallWindow steps
-      // all stayed under kStallFactor x the stop threshold.
+      // all stayed under kStallFactor x the stop threshold and went nowhere: their net motion
+      // is under half their path (a slow but steady approach is not a stall).
       recent.push_back(std::max(dT.translation().norm(), dtheta * r_rms));
-      if (recent.size() > kStallWindow) recent.erase(recent.begin());
+      history.push_back(T_c);
+      if (recent.size() > kStallWindow) {
+        recent.erase(recent.begin());
+        history.erase(history.begin());
+      }
       if (recent.size() == kStallWindow &&
           *std::max_element(recent.begin(), recent.end()) < kStallFactor * stop_m) {
-        level_done = true;
-        ++it;
-        break;
+        // Net motion of the points over the window: T_c(now) T_c(window start)^-1, about the
+        // centred origin (the fixed centroid).
+        const Eigen::Isometry3d net = T_c * history.front().inverse();
+        double path = 0.0;
+        for (std::size_t k = 1; k < recent.size(); ++k) path += recent[k];
+        const double moved = std::max(net.translation().norm(), rotation_angle(net.linear()) * r_rms);
+        if (moved < 0.5 * path) {
+          level_done = true;
+          ++it;
+          break;
+        }
       }
     }
     if (l == 0) {

@@ -57,6 +57,19 @@ double robust_weight(RobustKernel kernel, double e, double c) {
   return 1.0;
 }
 
+double robust_weight_slope(RobustKernel kernel, double e, double c) {
+  const double a = std::abs(e), u = (e / c) * (e / c);
+  switch (kernel) {
+    case RobustKernel::kNone:
+    case RobustKernel::kTrimmed: return 0.0;
+    case RobustKernel::kHuber: return a <= c ? 0.0 : -c / a;
+    case RobustKernel::kCauchy: return -2.0 * u / ((1.0 + u) * (1.0 + u));
+    case RobustKernel::kTukey: return a >= c ? 0.0 : -4.0 * u * (1.0 - u);
+    case RobustKernel::kGemanMcClure: return -4.0 * u / ((1.0 + u) * (1.0 + u) * (1.0 + u));
+  }
+  return 0.0;
+}
+
 double robust_scale(const std::vector<double>& residuals, double floor) {
   if (residuals.empty()) return floor;
   std::vector<double> a(residuals.size());
@@ -73,9 +86,10 @@ void robust_weights(RobustKernel kernel, const std::vector<double>& residuals, d
     std::vector<double> a(residuals.size());
     std::transform(residuals.begin(), residuals.end(), a.begin(), [](double e) { return std::abs(e); });
     if (a.empty()) return;
-    const std::size_t k = std::min(a.size() - 1, (a.size() * 3) / 4);
-    std::nth_element(a.begin(), a.begin() + static_cast<long>(k), a.end());
-    const double cut = a[k];
+    // Keep the 75 % smallest: the cut is the keep-th smallest |e| (at least one kept).
+    const std::size_t keep = std::max<std::size_t>(1, (a.size() * 3) / 4);
+    std::nth_element(a.begin(), a.begin() + static_cast<long>(keep - 1), a.end());
+    const double cut = a[keep - 1];
     for (std::size_t i = 0; i < residuals.size(); ++i) weights[i] = std::abs(residuals[i]) <= cut ? 1.0 : 0.0;
     return;
   }

@@ -24,6 +24,10 @@ struct PairTerm {
   /// Robust weight rho(e_i) (methods.md 2.3 item 2), without the 1/sigma^2 factor; 1 when none.
   /// Finite and >= 0; pairs with rho = 0 (rejected, trimmed) add nothing.
   double rho = 1.0;
+  /// e_i * d rho / d e at the pair's residual (robust_weight_slope; 0 for fixed weights): the
+  /// estimator's response to the data is sum (rho + e rho') / sigma^2 J^T J, not the IRLS
+  /// normal matrix, for a redescending kernel (Huber's sandwich).
+  double rho_slope = 0.0;
   /// sigma_e,i^2 = n^T (Sigma_p + Sigma_c) n [m^2], finite and > 0; NaN when the clouds carry no
   /// sigma (then the residual variance with n - 6 degrees of freedom is used for every pair).
   /// All pairs NaN or all finite: a mix is an InputError.
@@ -73,8 +77,10 @@ struct RegistrationCovariance {
 };
 
 /// Censi-style covariance and the degeneracy test of methods.md 2.4 from the final pairs.
-/// J_i = [n_i^T, ((p_i - c_bar) x n_i)^T], w_i = rho_i / sigma_i^2, H = sum w J^T J,
-/// Sigma_xi = scale * H^-1 (sum w_i^2 sigma_i^2 J^T J) H^-1 (a pseudo-inverse along directions
+/// J_i = [n_i^T, ((p_i - c_bar) x n_i)^T], w_i = rho_i / sigma_i^2, H = sum w J^T J (the
+/// degeneracy test), B = sum max(rho + e rho', 0) / sigma^2 J^T J (the bread),
+/// Sigma_xi = scale * B^-1 (sum w_i^2 sigma_i^2 J^T J) B^-1; without sigma the meat is the
+/// empirical sum rho_i^2 e_i^2 J^T J n / (n - 6) (Huber-White) (a pseudo-inverse along directions
 /// the eigen-ratio test calls weak, which then carry options.weak_direction_variance), so both
 /// covariances are symmetric positive definite (away from pitch = +-90 deg, where rpy is singular).
 /// With sigma2 NaN, sigma^2 = s^2 = sum rho_i e_i^2 / (sum rho_i * (n - 6) / n), e_i = n_i^T (p_i -

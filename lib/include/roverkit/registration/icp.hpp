@@ -109,7 +109,8 @@ struct RegistrationResult {
 /// Non-finite points and points under min_range_m are dropped; the work is done in doubles
 /// about the fixed centroid.
 /// @throws InputError for fewer than 100 usable points in either cloud, fewer than
-///         max(min_inliers, 6) pairs within the top gate at the start ("too few points in
+///         max(6, min(min_inliers, a tenth of the top level's moving points)) pairs within the
+///         top gate at the start ("too few points in
 ///         overlap"), a non-finite T_init or bad options.
 RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
                                  const Eigen::Isometry3d& T_init,

@@ -27,6 +27,10 @@ const std::vector<std::string>& robust_kernel_names();
 /// robust_weights).
 double robust_weight(RobustKernel kernel, double e, double c);
 
+/// e * d rho / d e at e (<= 0 for these kernels; 0 for none and trimmed): the robust
+/// estimator's response is sum (rho + e rho') J^T J, the bread of its sandwich covariance.
+double robust_weight_slope(RobustKernel kernel, double e, double c);
+
 /// The scale c = 3 * 1.4826 * MAD(|e|) (MAD about zero: residuals of a converged fit centre on
 /// zero), floored at `floor` [m].
 double robust_scale(const std::vector<double>& residuals, double floor);

@@ -24,6 +24,9 @@ constexpr std::size_t kMinPoints = 100;
 constexpr std::size_t kMinLevelPoints = 300;  // a coarser voxel leaving fewer points is not used (bunny far starts: 7/10 at 100, 8/10 at 300, 9/10 at 600 but 2x slower)
 constexpr std::size_t kStallWindow = 5;       // steps a limit cycle is watched over
 constexpr double kStallFactor = 10.0;         // ... and its bound, x the level's stop threshold
+// Levels above the finest stop at this multiple of stop_factor: they only need to hand the next
+// level a start inside its gate (bunny 3 mm: 20 -> 17 ms at equal results).
+constexpr double kCoarseStopMultiple = 30.0;
 
 using Clock = std::chrono::steady_clock;
 
@@ -69,6 +72,7 @@ struct Level {
   Eigen::Matrix3Xd fixed_rays;             // unit viewing rays of the fixed points (sigma only)
   SigmaCloud moving;                       // moving points (their own frame, uncentred)
   std::vector<std::uint32_t> hint;         // per moving point: its last nearest fixed point
+  bool widened = false;                    // gate above gate_factor x voxel (the pyramid's top)
 };
 
 // The pairs of the moving points under T_c within the gate; order and content do not depend on
@@ -196,7 +200,9 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
 
   // 2. The levels, finest first: level 0 the input (or voxel_m), level l voxel v_0 2^l, until
   //    the gate covers the initial error or the level gets too sparse.
-  const auto make_level = [&](SigmaCloud f, SigmaCloud m, double voxel_m) {
+  // normal_neighbours at the finest level only: coarser levels need no better normals than
+  // their fans' 6 neighbours give (and the larger k-NN query is the build's main cost).
+  const auto make_level = [&](SigmaCloud f, SigmaCloud m, double voxel_m, bool finest) {
     Level level;
     level.moving = std::move(m);
     if (sigma) {
@@ -205,7 +211,7 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
     }
     f.points.colwise() -= centroid;
     SurfaceFanOptions fo;
-    fo.normal_neighbours = options.normal_neighbours;
+    fo.normal_neighbours = finest ? options.normal_neighbours : fo.neighbours;
     level.fans = std::make_shared<const SurfaceFans>(f.points, fo);
     level.voxel_m = voxel_m;
     return level;
@@ -213,12 +219,12 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
   std::vector<Level> levels;
   const bool raw0 = options.voxel_m == 0.0;
   if (raw0) {
-    levels.push_back(make_level(fixed_all, moving_all, 0.0));
+    levels.push_back(make_level(fixed_all, moving_all, 0.0, true));
   } else {
     SigmaCloud f = voxel_centroids(fixed_all, options.voxel_m), m = voxel_centroids(moving_all, options.voxel_m);
     need_points(f, "fixed (after the voxel filter)");
     need_points(m, "moving (after the voxel filter)");
-    levels.push_back(make_level(std::move(f), std::move(m), options.voxel_m));
+    levels.push_back(make_level(std::move(f), std::move(m), options.voxel_m, true));
   }
   const double spacing0 = levels[0].fans->median_spacing_m();
   const double v0 = raw0 ? spacing0 : std::max(options.voxel_m, spacing0);
@@ -241,7 +247,7 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
       if (!sparse) {
         f_below = f;
         m_below = m;
-        levels.push_back(make_level(std::move(f), std::move(m), v));
+        levels.push_back(make_level(std::move(f), std::move(m), v, false));
         levels.back().gate_m = options.gate_factor * v;
         continue;
       }
@@ -249,10 +255,14 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
     Level wider = levels.back();  // the same clouds and fans, twice the gate
     wider.hint.clear();
     wider.gate_m *= 2.0;
+    wider.widened = true;
     levels.push_back(std::move(wider));
   }
   // The top level's gate reaches the whole initial error even where sparsity stopped the pyramid.
-  levels.back().gate_m = std::max(levels.back().gate_m, reach_m);
+  if (levels.back().gate_m < reach_m) {
+    levels.back().gate_m = reach_m;
+    levels.back().widened = true;
+  }
   result.levels = static_cast<int>(levels.size());
 
   // Noise floor of the robust scale.
@@ -268,7 +278,7 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
     bool warm = false;  // the last step moved every point by well under the spacing
     std::vector<double> recent;  // the last steps' largest point motion [m]
     std::vector<Eigen::Isometry3d> history;  // T_c after each of those steps
-    const double f = l == 0 ? options.stop_factor : 10.0 * options.stop_factor;
+    const double f = l == 0 ? options.stop_factor : kCoarseStopMultiple * options.stop_factor;
     const double stop_m = f * level.voxel_m;
     bool level_done = false;
     int it = 0;

@@ -25,9 +25,10 @@ struct RegistrationOptions {
   /// Default mode's step at the finest level: "point_to_plane" (Gauss-Newton on n^T (p - c),
   /// 2.3 item 5) or "dual_quaternion" (Walker's closed form on the pairs, as the paper).
   std::string solver = "point_to_plane";
-  /// The step above the finest level. Walker's closed form there: Gauss-Newton on a few hundred
-  /// voxel centroids under a wide gate can leap to a wrong basin (bunny from 10 deg + 10 cm:
-  /// 8/10 with dual_quaternion against 5/10 with point_to_plane).
+  /// The step above the finest level. Walker's closed form there: Gauss-Newton on voxel
+  /// centroids under a wide gate can leap to a wrong basin (bunny from 10 deg + 10 cm: 8/10
+  /// with dual_quaternion against 5/10 with point_to_plane; paper-35: one pair 37 deg off
+  /// with point_to_plane on the levels under their natural gate).
   std::string coarse_solver = "dual_quaternion";
   /// Default mode's residual direction: "point" (the PCA normal of the nearest fixed point, from
   /// its 6 neighbours) or "face" (the normal of the fan face the closest point lies on).
@@ -55,7 +56,8 @@ struct RegistrationOptions {
   int max_levels = 8;          ///< Coarse levels above the finest at most.
   double gate_factor = 3.0;    ///< Gate of level l: gate_factor * v_l (v_l its voxel size).
   /// Stop a level when |dt| < f v_l and |rotvec(dR)| r_rms < f v_l, f = stop_factor at the
-  /// finest level and 10 stop_factor above it (2.3 item 3; v_0: the finest spacing).
+  /// finest level and 30 stop_factor above it (2.3 item 3; v_0: the finest spacing), or when
+  /// the last 5 steps stayed under 10 f v_l and went nowhere (a limit cycle on noisy maps).
   double stop_factor = 0.003;
   /// Voxel size of the finest level [m]; 0: the input points themselves.
   double voxel_m = 0.0;

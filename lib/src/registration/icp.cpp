@@ -27,6 +27,7 @@ constexpr double kStallFactor = 10.0;         // ... and its bound, x the level'
 // Levels above the finest stop at this multiple of stop_factor: they only need to hand the next
 // level a start inside its gate (bunny 3 mm: 20 -> 17 ms at equal results).
 constexpr double kCoarseStopMultiple = 30.0;
+constexpr double kBeyondInitialError = 1.5;  // estimates further from T_init than 1.5x the reach fail
 
 using Clock = std::chrono::steady_clock;
 
@@ -396,6 +397,21 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
   for (const PairTerm& q : pairs) e2 += std::pow(q.n.dot(q.p - q.c), 2);
   result.rmse_m = pairs.empty() ? std::numeric_limits<double>::quiet_NaN()
                                 : std::sqrt(e2 / static_cast<double>(pairs.size()));
+  // An estimate far outside the initial error the pyramid was built for is a wrong basin, not a
+  // correction: more than 1.5x initial_error_deg of rotation, or the fixed centroid moved more
+  // than 1.5x the reach, away from T_init (lsr-6m: a 15 deg turn on soft soil ended 37 deg).
+  if (result.converged) {
+    const Eigen::Isometry3d away = result.T_fixed_moving * T_init.inverse();
+    const double away_deg = rad_to_deg(rotation_angle(away.linear()));
+    const double away_m = (away * centroid - centroid).norm();
+    if (away_deg > kBeyondInitialError * options.initial_error_deg || away_m > kBeyondInitialError * reach_m) {
+      result.converged = false;
+      std::ostringstream why;
+      why << "the estimate moved " << away_deg << " deg and " << away_m
+          << " m from the initial guess, beyond 1.5x initial_error_deg / the reach (" << reach_m << " m)";
+      result.failure = why.str();
+    }
+  }
   const double floor_inliers = std::max(static_cast<double>(options.min_inliers),
                                         options.min_inlier_fraction * static_cast<double>(levels[0].moving.size()));
   if (result.converged && static_cast<double>(result.inliers) < floor_inliers) {

@@ -156,7 +156,7 @@ TEST(RegistrationPartsVoxel, CentroidMeanSigmaOrderAndCount) {
       {0.0045, 0.0005, 0.0412},                            // voxel (0,0,4)
   };
   const std::vector<double> sig = {0.001, 0.002, 0.004, 0.006, 0.003, 0.005, 0.007};
-  // Shuffled input order: the output is sorted by voxel index (x, then y, then z).
+  // Shuffled input order: the output is in the voxels' Morton order (bits x y z from bit 0).
   const std::vector<int> order = {3, 5, 0, 6, 1, 4, 2};
   c.points.resize(3, 7);
   for (int i = 0; i < 7; ++i) {
@@ -168,15 +168,15 @@ TEST(RegistrationPartsVoxel, CentroidMeanSigmaOrderAndCount) {
   ASSERT_EQ(out.sigma.size(), 4u);
   const Eigen::Vector3d cl = (pts[1] + pts[2] + pts[3]) / 3.0;
   const Eigen::Vector3d c3 = (pts[4] + pts[5]) / 2.0;
-  // Order: (0,0,0), (0,0,4), (0,3,0), (2,0,0).
+  // Morton codes: (0,0,0) 0, (2,0,0) 8, (0,3,0) 18, (0,0,4) 256.
   EXPECT_LT((out.points.col(0) - pts[0]).norm(), 1e-15);
-  EXPECT_LT((out.points.col(1) - pts[6]).norm(), 1e-15);
+  EXPECT_LT((out.points.col(1) - cl).norm(), 1e-15);
   EXPECT_LT((out.points.col(2) - c3).norm(), 1e-15);
-  EXPECT_LT((out.points.col(3) - cl).norm(), 1e-15);
+  EXPECT_LT((out.points.col(3) - pts[6]).norm(), 1e-15);
   EXPECT_DOUBLE_EQ(out.sigma[0], 0.001);
-  EXPECT_DOUBLE_EQ(out.sigma[1], 0.007);
+  EXPECT_DOUBLE_EQ(out.sigma[1], 0.004);  // mean of 2, 4, 6 mm
   EXPECT_DOUBLE_EQ(out.sigma[2], 0.004);  // mean of 3 and 5 mm, not / sqrt(2)
-  EXPECT_DOUBLE_EQ(out.sigma[3], 0.004);  // mean of 2, 4, 6 mm
+  EXPECT_DOUBLE_EQ(out.sigma[3], 0.007);
 
   // Deterministic: any input order gives the same output, bit for bit.
   SigmaCloud d;

@@ -185,8 +185,10 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
   const int threads = thread_count(options.threads);
 
   // 1. Usable points (2.3 item 4, the minimum-range filter), in doubles.
-  SigmaCloud fixed_all = usable_points(fixed, options.min_range_m);
-  const SigmaCloud moving_all = usable_points(moving, options.min_range_m);
+  // Morton order (spatially_ordered): on 200k-point clouds in random order the k-D tree
+  // queries miss the cache; the result does not depend on the order beyond rounding.
+  SigmaCloud fixed_all = spatially_ordered(usable_points(fixed, options.min_range_m));
+  const SigmaCloud moving_all = spatially_ordered(usable_points(moving, options.min_range_m));
   need_points(fixed_all, "fixed");
   need_points(moving_all, "moving");
   RegistrationResult result;

@@ -9,26 +9,64 @@
 #include "roverkit/core/error.hpp"
 
 namespace roverkit::registration {
+namespace {
+
+// The 21 low bits of v spread to every third bit (for Morton codes).
+std::uint64_t spread_bits(std::uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+
+// Morton keys of the cells of edge `cell_m` that the points fall in (21 bits per axis from the
+// cloud's minimum corner; coarser indices are clamped).
+std::vector<std::pair<std::uint64_t, std::uint32_t>> morton_keys(const Eigen::Matrix3Xd& points, double cell_m) {
+  const Eigen::Index n = points.cols();
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(static_cast<std::size_t>(n));
+  if (n == 0) return keyed;
+  const Eigen::Vector3d lo = points.rowwise().minCoeff();
+  const double inv = 1.0 / cell_m;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    std::uint64_t key = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double c = std::floor((points(a, i) - lo[a]) * inv);
+      key |= spread_bits(static_cast<std::uint64_t>(std::min(std::max(c, 0.0), 2097151.0))) << a;
+    }
+    keyed[static_cast<std::size_t>(i)] = {key, static_cast<std::uint32_t>(i)};
+  }
+  return keyed;
+}
+
+}  // namespace
+
+SigmaCloud spatially_ordered(const SigmaCloud& cloud) {
+  const Eigen::Index n = cloud.points.cols();
+  if (n == 0) return cloud;
+  const Eigen::Vector3d extent = cloud.points.rowwise().maxCoeff() - cloud.points.rowwise().minCoeff();
+  const double cell = std::max(extent.maxCoeff(), 1e-12) / 1024.0;
+  auto keyed = morton_keys(cloud.points, cell);
+  std::sort(keyed.begin(), keyed.end());
+  SigmaCloud out;
+  out.points.resize(3, n);
+  if (!cloud.sigma.empty()) out.sigma.resize(static_cast<std::size_t>(n));
+  for (std::size_t k = 0; k < keyed.size(); ++k) {
+    out.points.col(static_cast<Eigen::Index>(k)) = cloud.points.col(keyed[k].second);
+    if (!cloud.sigma.empty()) out.sigma[k] = cloud.sigma[keyed[k].second];
+  }
+  return out;
+}
 
 SigmaCloud voxel_centroids(const SigmaCloud& cloud, double voxel_m) {
   ROVERKIT_ASSERT(voxel_m > 0.0 && std::isfinite(voxel_m), "voxel size must be > 0");
   const Eigen::Index n = cloud.points.cols();
   SigmaCloud out;
   if (n == 0) return out;
-  const Eigen::Vector3d lo = cloud.points.rowwise().minCoeff();
-  // 21 bits per axis: 2M voxels along each; coarser grids than that are clamped (never reached
-  // for voxels >= 1e-6 of the extent).
-  const double inv = 1.0 / voxel_m;
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(static_cast<std::size_t>(n));
-  for (Eigen::Index i = 0; i < n; ++i) {
-    std::uint64_t key = 0;
-    for (int a = 0; a < 3; ++a) {
-      const double cell = std::floor((cloud.points(a, i) - lo[a]) * inv);
-      const std::uint64_t c = static_cast<std::uint64_t>(std::min(cell, 2097151.0));
-      key = (key << 21) | c;
-    }
-    keyed[static_cast<std::size_t>(i)] = {key, static_cast<std::uint32_t>(i)};
-  }
+  // Morton order of the voxels: the output is spatially coherent (cache-friendly matching).
+  auto keyed = morton_keys(cloud.points, voxel_m);
   std::sort(keyed.begin(), keyed.end());
   const bool has_sigma = !cloud.sigma.empty();
   out.points.resize(3, n);

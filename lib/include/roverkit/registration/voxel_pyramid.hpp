@@ -14,9 +14,13 @@ struct SigmaCloud {
   Eigen::Index size() const { return points.cols(); }
 };
 
-/// Centroid of the points in each cubic voxel of edge `voxel_m` (> 0), in a deterministic order
-/// (sorted by voxel index). Sigma is the voxel's mean sigma, not sigma / sqrt(n): neighbouring
+/// Centroid of the points in each cubic voxel of edge `voxel_m` (> 0), in a deterministic,
+/// spatially coherent order (the voxels' Morton codes). Sigma is the voxel's mean sigma, not sigma / sqrt(n): neighbouring
 /// stereo errors are correlated (docs/decisions.md).
 SigmaCloud voxel_centroids(const SigmaCloud& cloud, double voxel_m);
+
+/// The same points in Morton order over a 1024^3 grid of the cloud's extent: neighbours in
+/// space become neighbours in memory, which keeps k-D tree queries in cache on large clouds.
+SigmaCloud spatially_ordered(const SigmaCloud& cloud);
 
 }  // namespace roverkit::registration

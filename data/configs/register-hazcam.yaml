@@ -13,6 +13,11 @@ voxel: 0.01                # m
 initial_error_m: 0.1
 initial_error_deg: 10.0
 # The Censi covariance of 1 cm hazcam maps is optimistic: correlated stereo errors. Calibrated
-# (methods.md 2.4) so that the per-pair planar NEES averages 3: paper-35 (seed 1), 31 converged,
-# non-degenerate pairs gave a mean NEES of 22358 at scale 1 (median 8524): 22358 / 3 ~ 7.5e3.
-covariance_scale: 7.5e3
+# (methods.md 2.4) so that the per-pair planar NEES averages 3: paper-35 (seed 1), 35 converged,
+# non-degenerate pairs gave a mean NEES of 238 at scale 1 (median 90): 238 / 3 ~ 80.
+covariance_scale: 80
+# Degeneracy on the terrain at 8 cm (the normals of the 8 cm level), where stereo noise no
+# longer passes for relief: eigen ratios on the flat patch (flat.yaml) 1.8e-4..3.3e-4, on
+# paper-35 >= 8.0e-4, lsr-6m >= 1.3e-3, the pit's example-4 >= 2.6e-3.
+degeneracy_scale: 0.08     # m
+degeneracy_ratio: 5.0e-4

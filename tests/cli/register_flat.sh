@@ -16,7 +16,7 @@ fi
   --out "$d/ds" --force || exit 11
 "$bin/stereo2range" -q --dataset "$d/ds" || exit 12
 # Exit 1 (some pairs did not converge) still writes every row; the flag is what is tested.
-"$bin/register" -q --dataset "$d/ds" --voxel 0.01
+"$bin/register" -q --config "$src/data/configs/register-hazcam.yaml" --dataset "$d/ds"
 rc=$?
 [ "$rc" -le 1 ] || exit 13
 csv=$d/ds/registration.csv
@@ -27,7 +27,8 @@ awk -F, '
   !header { header = 1; if ($13 != "degenerate") { print "column 13 is " $13; bad = 1 }; next }
   { rows++; if ($13 != 1) { print "row " $1 " -> " $2 ": degenerate " $13; bad = 1 }
     # ... and the covariance large along the free directions: y (cov11, column 20) and yaw
-    # (cov55, column 34) variances over 1 m^2 / 1 rad^2; z (cov22, column 25) under 1e-2 m^2 (a leak of the weak variance through the coupling, far below it).
-    if (!($20 > 1 && $34 > 1 && $25 < 1e-2)) { print "row " $1 " -> " $2 ": var y " $20 " yaw " $34 " z " $25; bad = 1 } }
+    # (cov55, column 34) variances over 1 m^2 / 1 rad^2; z (cov22, column 25) under 1e-3 of
+    # the y variance (the weak variance leaks into z through the coupling, far below it).
+    if (!($20 > 1 && $34 > 1 && $25 < 1e-3 * $20)) { print "row " $1 " -> " $2 ": var y " $20 " yaw " $34 " z " $25; bad = 1 } }
   END { if (rows == 0) { print "no rows"; bad = 1 }; exit bad }' "$csv" >&2 || exit 15
 echo "register_flat: every row of $(($(grep -vc '^#' "$csv") - 1)) degenerate, with large y and yaw variances"

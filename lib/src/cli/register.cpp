@@ -161,9 +161,11 @@ int run(int argc, char** argv) {
   opts.add("min-inlier-fraction", &ro.min_inlier_fraction, "converged needs this fraction of the moving points as inliers");
   opts.add("min-inliers", &ro.min_inliers, "... and at least this many");
   opts.add("reject-boundary", &ro.reject_boundary, "drop pairs beyond the fixed scan's boundary");
+  opts.add("weak-step-ratio", &ro.weak_step_ratio, "step directions weaker than this x the strongest are frozen");
   opts.add("threads", &ro.threads, "threads for the matching, 0 for all cores (same result)");
   opts.add("covariance-scale", &ro.covariance.covariance_scale, "multiplies the covariance (methods.md §2.4)");
   opts.add("degeneracy-ratio", &ro.covariance.degeneracy_ratio, "degenerate below this eigenvalue ratio");
+  opts.add("degeneracy-scale", &ro.degeneracy_scale_m, "surface scale of the degeneracy test's normals, 0 for the finest level [m]");
   opts.add("gate", &ro.gate_m, "paper mode: pairs farther apart than this are dropped (d_max) [m]");
   opts.add("max-iterations", &ro.max_iterations, "iterations before giving up (default mode: per level)");
   opts.add("stop-rotation-deg", &ro.stop_rotation_deg, "paper mode: stop when the increment's rotation is under this [deg]");

@@ -74,6 +74,7 @@ struct Level {
   SigmaCloud moving;                       // moving points (their own frame, uncentred)
   std::vector<std::uint32_t> hint;         // per moving point: its last nearest fixed point
   bool widened = false;                    // gate above gate_factor x voxel (the pyramid's top)
+  double sampling_var_m2 = 0.0;            // v_0^2 / 12 of the finest level, added to sigma_e^2
 };
 
 // The pairs of the moving points under T_c within the gate; order and content do not depend on
@@ -86,6 +87,7 @@ void match_all(Level& level, const Eigen::Isometry3d& T_c, int threads, bool rej
   }
   const Eigen::Index n = level.moving.size();
   const bool sigma = !level.fixed_sigma.empty() && !level.moving.sigma.empty();
+  const double sampling_var = level.sampling_var_m2;
   const auto work = [&](Eigen::Index begin, Eigen::Index end, std::vector<PairTerm>& out) {
     out.clear();
     for (Eigen::Index i = begin; i < end; ++i) {
@@ -112,6 +114,11 @@ void match_all(Level& level, const Eigen::Isometry3d& T_c, int threads, bool rej
         t.sigma2 = a * a * sp * sp + b * b * sc * sc;
         // A ray grazing the surface still carries the lateral error of the surface sampling.
         t.sigma2 = std::max(t.sigma2, 1e-4 * (sp * sp + sc * sc));
+        // ... plus the surface sampling error the range sigma does not carry: where within
+        // its voxel (or spacing) a point sits, v_0^2 / 12 of the finest level at every level
+        // (paper-35 at 1 cm: every pair converges, yaw rms 0.285 -> 0.246 deg, and the
+        // covariance 100x less optimistic; the coarse levels' own v^2 / 12 was worse).
+        t.sigma2 += sampling_var;
       }
       out.push_back(t);
     }
@@ -171,6 +178,8 @@ void RegistrationOptions::check() const {
   need(min_inlier_fraction >= 0.0 && min_inlier_fraction <= 1.0, "min_inlier_fraction must be in [0, 1]");
   need(min_inliers >= 6, "min_inliers must be >= 6");
   need(normal_neighbours >= 6 && normal_neighbours <= 64, "normal_neighbours must be in [6, 64]");
+  need(weak_step_ratio >= 0.0 && weak_step_ratio < 1.0, "weak_step_ratio must be in [0, 1)");
+  need(degeneracy_scale_m >= 0.0 && std::isfinite(degeneracy_scale_m), "degeneracy_scale_m must be >= 0");
   need(threads >= 0 && threads <= 256, "threads must be in [0, 256]");
   covariance.check();
 }
@@ -261,6 +270,7 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
     wider.widened = true;
     levels.push_back(std::move(wider));
   }
+  for (Level& level : levels) level.sampling_var_m2 = v0 * v0 / 12.0;
   // The top level's gate reaches the whole initial error even where sparsity stopped the pyramid.
   if (levels.back().gate_m < reach_m) {
     levels.back().gate_m = reach_m;
@@ -329,7 +339,7 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
         double l2 = 0.0;
         for (const PairTerm& q : pairs) l2 += (q.c - centre).squaredNorm();
         const double length = std::sqrt(l2 / static_cast<double>(pairs.size()));
-        const PlaneStep step = point_to_plane_step(pairs, w, centre, length, options.covariance.degeneracy_ratio);
+        const PlaneStep step = point_to_plane_step(pairs, w, centre, length, options.weak_step_ratio);
         if (!step.ok) break;
         dT = step.T;
       } else {
@@ -431,6 +441,33 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
       q.c += centroid;
     }
     result.covariance = registration_covariance(fixed_frame, result.T_fixed_moving, options.covariance);
+    if (options.degeneracy_scale_m > 0.0) {
+      // The degeneracy test on the surface at degeneracy_scale_m: each pair's normal from the
+      // level whose voxel is nearest that scale. Noisy maps' fine normals make stereo noise
+      // look like relief (simulated flat patch at 1 cm normals: eigen ratio up to 3.0e-3,
+      // against paper-35's 3.1e-3; at 8 cm: flat 1.8e-4..3.3e-4, paper-35 >= 8.0e-4, lsr-6m
+      // >= 1.3e-3; docs/decisions.md).
+      std::size_t L = 0;
+      for (std::size_t k = 1; k < levels.size(); ++k)
+        if (!levels[k].widened && std::abs(std::log(levels[k].voxel_m / options.degeneracy_scale_m)) <
+                                      std::abs(std::log(levels[L].voxel_m / options.degeneracy_scale_m)))
+          L = k;
+      for (PairTerm& q : fixed_frame) {
+        const SurfaceMatch m = levels[L].fans->closest(q.c - centroid);
+        q.n = levels[L].fans->normals().col(static_cast<Eigen::Index>(m.nearest));
+      }
+      const RegistrationCovariance test =
+          registration_covariance(fixed_frame, result.T_fixed_moving, options.covariance);
+      if (test.degenerate) {
+        result.covariance = test;  // its covariance is large along the weak directions
+      } else {
+        result.covariance.eigenvalues = test.eigenvalues;
+        result.covariance.eigenvectors = test.eigenvectors;
+        result.covariance.eigen_ratio = test.eigen_ratio;
+        result.covariance.weak_directions = test.weak_directions;
+        result.covariance.degenerate = false;
+      }
+    }
     result.has_covariance = true;
     result.degenerate = result.covariance.degenerate;
   }

@@ -38,10 +38,9 @@ struct CovarianceOptions {
   /// Multiplies the covariance (methods.md 2.4 "Optimism": calibrated so that the simulated
   /// per-pair planar NEES averages 3). 1 = Censi's estimate as is.
   double covariance_scale = 1.0;
-  /// degenerate when lambda_1 / lambda_6 of the normalised Hessian is under this. Tuned on
-  /// simulated hazcam maps at 1 cm voxels (docs/decisions.md): the flat patch (flat.yaml)
-  /// gives 3.9e-6 to 7.4e-6, the pit's rolling terrain (pit.yaml) 2.4e-5 to 6.2e-5.
-  double degeneracy_ratio = 1.5e-5;
+  /// degenerate when lambda_1 / lambda_6 of the normalised Hessian is under this (methods.md
+  /// 2.4's 1e-3; data/configs/register-hazcam.yaml tunes it for stereo maps).
+  double degeneracy_ratio = 1e-3;
   double max_planar_sigma_m = 0.05;   ///< ... or when the x or y 1-sigma exceeds this [m].
   double max_planar_sigma_deg = 1.0;  ///< ... or when the yaw 1-sigma exceeds this [deg].
   /// Variance given to each weak direction, in the normalised units of H~ (dt [m], L*omega [m]),

@@ -74,12 +74,19 @@ struct RegistrationOptions {
   /// Drop pairs whose closest point is not inside the fixed point's fan (on its rim, or the
   /// point itself): moving points beyond the fixed scan's boundary (Turk & Levoy 1994).
   bool reject_boundary = true;
+  /// The degeneracy test's surface scale [m]: > 0 takes each final pair's normal from the
+  /// pyramid level whose voxel is nearest this (its PCA over 6 neighbours), so that the
+  /// noise of a stereo map does not pass for terrain relief; 0 uses the finest level's
+  /// normals. The covariance itself always comes from the finest level.
+  double degeneracy_scale_m = 0.0;
   /// Threads for the correspondence search (0: all cores); the result does not depend on it.
   int threads = 1;
-  /// Covariance scale and the degeneracy test (2.4). Its degeneracy_ratio also freezes the
-  /// point-to-plane step along the directions it calls weak (2.4 "Handling"), so that a flat
-  /// patch keeps the initial guess there instead of wandering.
-  CovarianceOptions covariance;
+  /// Directions of the point-to-plane step whose normalised eigenvalue is under this times the
+  /// largest are not moved along (2.4 "Handling": the null space of a plane keeps the initial
+  /// guess). Far below degeneracy_ratio: freezing the merely weak directions of a plane with a
+  /// few rocks (eigen ratio 2e-3) stopped it short of the optimum.
+  double weak_step_ratio = 1e-6;
+  CovarianceOptions covariance;  ///< Covariance scale and the degeneracy test (2.4).
 
   /// Throws InputError naming the key for a bad value (NaN fails every check).
   void check() const;

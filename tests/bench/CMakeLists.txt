@@ -1,5 +1,11 @@
 # Benchmarks (style.md: measure, never assert on time). Each prints roverkit beside its anchor
 # in the same run. Built with the tests, run by hand or by scripts/bench; not part of ctest.
+# EKF Monte-Carlo over the methods.md 3.7 scenarios (issue 6): a plain program printing a table;
+# needs neither Google Benchmark nor PCL, so it is added before the benchmark check.
+add_executable(bench_fusion_scenarios bench_fusion_scenarios.cpp)
+target_link_libraries(bench_fusion_scenarios PRIVATE roverkit)
+roverkit_warnings(bench_fusion_scenarios)
+
 if(NOT benchmark_FOUND)
   message(STATUS "Google Benchmark not found: benchmarks are skipped")
   return()

@@ -34,7 +34,7 @@ MeasurementMode parse_measurement_mode(const std::string& name);
 /// srr-sim wheels (R 0.0635 m: 1.6x the variance per metre).
 struct EkfOptions {
   MeasurementMode meas_mode = MeasurementMode::kClone;  ///< see MeasurementMode
-  double q_long = 1.0e-3;    ///< along-track position noise density [m^2/rad]
+  double q_long = 1.0e-2;    ///< along-track noise density [m^2/rad]: slip 0-25 % (docs/decisions.md)
   double q_lat = 2.5e-4;     ///< cross-track position noise density [m^2/rad]
   double q_phi = 1.2e-4;     ///< heading noise density [rad^2/rad of alpha]
   double q_turn = 4.0e-3;    ///< heading noise per |wheel difference| [rad^2/rad of theta_R - theta_L]

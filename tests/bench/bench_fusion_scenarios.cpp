@@ -1,0 +1,163 @@
+// Monte-Carlo harness for the EKF (issue 6, methods.md §3.7): S1 (straight-ish) and S2 (meander),
+// 100 m, slip U[0, 25 %], true track factor 1.45, registration noise 1 cm / 0.2 deg every 1 m or
+// 5 m; 50 runs per scenario. Prints the median and 95th-percentile final position error as % of
+// the distance driven, and the ANEES (mean NEES over images and runs, ideal 3, 95 % band for 50
+// runs about [2.36, 3.72]) for dead reckoning and each measurement mode, beside the targets.
+// A plain program (a table), not a Google Benchmark; never asserts.
+//
+//   bench_fusion_scenarios [runs] [key=value ...]   (keys: q_long q_lat q_phi q_turn gate_chi2
+//                                                    q_slip q_track, overriding EkfOptions)
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "roverkit/core/pose.hpp"
+#include "roverkit/fusion/ekf.hpp"
+#include "roverkit/sim/odometry_scenario.hpp"
+
+namespace {
+
+using roverkit::fusion::EkfOptions;
+using roverkit::fusion::EkfResult;
+using roverkit::fusion::MeasurementMode;
+using roverkit::sim::ScenarioPath;
+
+struct Scenario {
+  const char* name;
+  ScenarioPath path;
+  double every_m;
+  double filter_track_factor;  // the filter's nominal chi (the truth is 1.45)
+  const char* target;
+};
+
+struct Method {
+  const char* name;
+  bool dead_reckoning;
+  MeasurementMode mode;
+  bool slip_track;
+};
+
+struct Stats {
+  std::vector<double> final_pct;
+  double nees_sum = 0.0;
+  long long nees_count = 0;
+  long long gated = 0, used = 0;
+};
+
+double percentile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  const double pos = p * static_cast<double>(v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(pos);
+  const double f = pos - static_cast<double>(i);
+  return i + 1 < v.size() ? v[i] * (1.0 - f) + v[i + 1] * f : v[i];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int runs = argc > 1 ? std::atoi(argv[1]) : 50;
+  EkfOptions base;
+  std::string overrides;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto eq = a.find('=');
+    const std::string key = a.substr(0, eq);
+    const double v = eq == std::string::npos ? 0.0 : std::atof(a.c_str() + eq + 1);
+    double* field = key == "q_long" ? &base.q_long : key == "q_lat" ? &base.q_lat
+                  : key == "q_phi" ? &base.q_phi : key == "q_turn" ? &base.q_turn
+                  : key == "gate_chi2" ? &base.gate_chi2 : key == "q_slip" ? &base.q_slip
+                  : key == "q_track" ? &base.q_track : nullptr;
+    if (!field) {
+      std::fprintf(stderr, "bench_fusion_scenarios: error: unknown option %s\n", a.c_str());
+      return 2;
+    }
+    *field = v;
+    overrides += " " + a;
+  }
+  const std::vector<Scenario> scenarios = {
+      {"S1, every 5 m", ScenarioPath::kStraightish, 5.0, 1.45,
+       "clone <= 0.75 % median, p95 <= 1.6 %, ANEES [2.5, 3.5]; DR 5-16 %"},
+      {"S1, every 1 m", ScenarioPath::kStraightish, 1.0, 1.45, "[sim] clone 1.26 %"},
+      {"S2, every 5 m", ScenarioPath::kMeander, 5.0, 1.45, "clone <= 0.5 %; +slip/track <= 0.3 %"},
+      {"S2, every 1 m", ScenarioPath::kMeander, 1.0, 1.45, "[sim] clone 0.45 % (2.7)"},
+      {"S2, every 5 m, filter chi 1", ScenarioPath::kMeander, 5.0, 1.0,
+       "+slip/track <= 0.3 % (wrong chi harmless)"},
+  };
+  const std::vector<Method> methods = {
+      {"dead reckoning", true, MeasurementMode::kClone, false},
+      {"naive", false, MeasurementMode::kNaive, false},
+      {"rpe", false, MeasurementMode::kRpe, false},
+      {"clone", false, MeasurementMode::kClone, false},
+      {"clone+slip/track", false, MeasurementMode::kClone, true},
+  };
+
+  std::printf("EKF Monte-Carlo, %d runs per scenario: 100 m, slip U[0, 25 %%] redrawn every 10 m, "
+              "true chi 1.45,\nwheel noise 0.02 rad/sqrt(rad), registration 1 cm / 0.2 deg; "
+              "filter: EkfOptions defaults%s.\n", runs, overrides.c_str());
+  std::printf("Cells: median / p95 final position error [%% of distance] (ANEES at the images; "
+              "ideal 3), gated rows %%.\n\n");
+  std::printf("%-28s", "scenario");
+  for (const Method& m : methods) std::printf(" | %-27s", m.name);
+  std::printf(" | target\n");
+
+  for (const Scenario& sc : scenarios) {
+    std::vector<Stats> stats(methods.size());
+    for (int run = 0; run < runs; ++run) {
+      roverkit::sim::OdometryScenarioOptions so;
+      so.path = sc.path;
+      so.registration_every_m = sc.every_m;
+      so.seed = 1000 + static_cast<std::uint64_t>(run);
+      const roverkit::sim::OdometryScenario s = roverkit::sim::make_odometry_scenario(so);
+      const roverkit::fusion::WheelGeometry g{so.wheel_radius_m, so.track_width_m,
+                                              sc.filter_track_factor};
+      std::vector<std::size_t> image_index;  // odometry indices of the images after the first
+      for (const auto& r : s.registrations) image_index.push_back(static_cast<std::size_t>(r.to));
+      for (std::size_t mi = 0; mi < methods.size(); ++mi) {
+        const Method& m = methods[mi];
+        EkfOptions o = base;
+        o.meas_mode = m.mode;
+        o.estimate_slip_track = m.slip_track;
+        const EkfResult res = roverkit::fusion::run_ekf(
+            s.odometry, m.dead_reckoning ? std::vector<roverkit::io::RegistrationRow>{} : s.registrations,
+            g, o);
+        const auto& fin = res.steps.back().state;
+        const auto& tru = s.truth.back();
+        stats[mi].final_pct.push_back(100.0 * std::hypot(fin.x_m - tru.x_m, fin.y_m - tru.y_m) /
+                                      s.distance_m);
+        stats[mi].gated += static_cast<long long>(res.gated);
+        stats[mi].used += static_cast<long long>(res.used);
+        for (std::size_t k : image_index) {  // step == index in the generated rows
+          const auto& e = res.steps[k];
+          const auto& t = s.truth[k];
+          const Eigen::Vector3d err(t.x_m - e.state.x_m, t.y_m - e.state.y_m,
+                                    roverkit::wrap_to_pi(t.phi_rad - e.state.phi_rad));
+          stats[mi].nees_sum += err.dot(e.covariance.ldlt().solve(err));
+          ++stats[mi].nees_count;
+        }
+      }
+    }
+    std::printf("%-28s", sc.name);
+    for (std::size_t mi = 0; mi < methods.size(); ++mi) {
+      const Stats& st = stats[mi];
+      char cell[64];
+      const double anees = st.nees_sum / static_cast<double>(std::max(1LL, st.nees_count));
+      const double gated_pct =
+          st.used + st.gated > 0 ? 100.0 * st.gated / static_cast<double>(st.used + st.gated) : 0.0;
+      if (methods[mi].dead_reckoning) {
+        std::snprintf(cell, sizeof cell, "%.2f / %.2f (%.3g)", percentile(st.final_pct, 0.5),
+                      percentile(st.final_pct, 0.95), anees);
+      } else {
+        std::snprintf(cell, sizeof cell, "%.2f / %.2f (%.3g) g%.0f%%", percentile(st.final_pct, 0.5),
+                      percentile(st.final_pct, 0.95), anees, gated_pct);
+      }
+      std::printf(" | %-27s", cell);
+    }
+    std::printf(" | %s\n", sc.target);
+  }
+  std::printf("\nNaive mode target: ANEES > 100 (inconsistent; the reason the default is clone).\n");
+  return 0;
+}

@@ -43,6 +43,7 @@ struct Method {
 
 struct Stats {
   std::vector<double> final_pct;
+  std::vector<double> last_image_pct;  // at the last registration image, not the last step
   double nees_sum = 0.0;
   long long nees_count = 0;
   long long gated = 0, used = 0;
@@ -99,7 +100,9 @@ int main(int argc, char** argv) {
               "true chi 1.45,\nwheel noise 0.02 rad/sqrt(rad), registration 1 cm / 0.2 deg; "
               "filter: EkfOptions defaults%s.\n", runs, overrides.c_str());
   std::printf("Cells: median / p95 final position error [%% of distance] (ANEES at the images; "
-              "ideal 3), gated rows %%.\n\n");
+              "ideal 3), gated rows %%;\n"
+              "'at the last image': the same error at the last registered image (the final step\n"
+              "is up to one registration interval of odometry after it).\n\n");
   std::printf("%-28s", "scenario");
   for (const Method& m : methods) std::printf(" | %-27s", m.name);
   std::printf(" | target\n");
@@ -128,6 +131,10 @@ int main(int argc, char** argv) {
         const auto& tru = s.truth.back();
         stats[mi].final_pct.push_back(100.0 * std::hypot(fin.x_m - tru.x_m, fin.y_m - tru.y_m) /
                                       s.distance_m);
+        const std::size_t li = image_index.empty() ? res.steps.size() - 1 : image_index.back();
+        stats[mi].last_image_pct.push_back(
+            100.0 * std::hypot(res.steps[li].state.x_m - s.truth[li].x_m,
+                               res.steps[li].state.y_m - s.truth[li].y_m) / s.distance_m);
         stats[mi].gated += static_cast<long long>(res.gated);
         stats[mi].used += static_cast<long long>(res.used);
         for (std::size_t k : image_index) {  // step == index in the generated rows
@@ -157,6 +164,14 @@ int main(int argc, char** argv) {
       std::printf(" | %-27s", cell);
     }
     std::printf(" | %s\n", sc.target);
+    std::printf("%-28s", "  at the last image");
+    for (std::size_t mi = 0; mi < methods.size(); ++mi) {
+      char cell[64];
+      std::snprintf(cell, sizeof cell, "%.2f / %.2f", percentile(stats[mi].last_image_pct, 0.5),
+                    percentile(stats[mi].last_image_pct, 0.95));
+      std::printf(" | %-27s", cell);
+    }
+    std::printf(" |\n");
   }
   std::printf("\nNaive mode target: ANEES > 100 (inconsistent; the reason the default is clone).\n");
   return 0;

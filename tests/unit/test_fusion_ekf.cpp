@@ -343,13 +343,16 @@ TEST(Ekf, MissingFailedAndDegenerateRowsJustPropagate) {
                                            exact_row(run, 30, 40, 4), exact_row(run, 40, 45, 5),
                                            exact_row(run, 45, 50, 6)};
   rows[3].converged = false;
-  rows[4].degenerate = true;
+  rows[4].degenerate = true;     // flat terrain: x, y and yaw all weak
+  (*rows[4].covariance)(0, 0) = (*rows[4].covariance)(1, 1) = 1.0;
+  (*rows[4].covariance)(5, 5) = 0.1;
   rows[4].delta(0) += 5.0;  // would be gated if it were used
   const EkfResult res = run_ekf(run.odometry, rows, kGeom, EkfOptions{});
   EXPECT_EQ(res.used, 3u);
   EXPECT_EQ(res.missing, 1u);  // step 30: an image that no row ends at
   EXPECT_EQ(res.not_converged, 1u);
   EXPECT_EQ(res.degenerate, 1u);
+  EXPECT_EQ(res.partial, 0u);
   EXPECT_EQ(res.gated, 0u);
   ASSERT_EQ(res.events.size(), 3u);
   EXPECT_EQ(res.events[0].kind, EkfEvent::Kind::kMissing);
@@ -358,6 +361,35 @@ TEST(Ekf, MissingFailedAndDegenerateRowsJustPropagate) {
   // The propagation between 20 and 30 grows the covariance; the update at 40 shrinks it.
   EXPECT_GT(res.steps[30].covariance(2, 2), res.steps[20].covariance(2, 2));
   EXPECT_LT(res.steps[40].covariance.trace(), res.steps[39].covariance.trace());
+}
+
+TEST(Ekf, ADegenerateRowIsUsedOnlyInItsObservableDirections) {
+  // A corridor along x: registration fixes y and yaw but not x. The row's x is 3 m off (and
+  // would be gated); its y is 0.2 m off, which the filter takes.
+  const Drive run = drive(std::vector<std::pair<double, double>>(20, {0.5, 0.5}));
+  io::RegistrationRow r = exact_row(run, 0, 20);
+  r.degenerate = true;
+  (*r.covariance)(0, 0) = 4.0;  // sigma_x 2 m
+  r.delta(0) += 3.0;
+  r.delta(1) += 0.2;
+  EkfOptions o;
+  o.q_lat = 0.1;  // odometry knows little about y here, so the update moves it
+  const EkfResult res = run_ekf(run.odometry, {r}, kGeom, o);
+  EXPECT_EQ(res.used, 1u);
+  EXPECT_EQ(res.partial, 1u);
+  EXPECT_EQ(res.gated, 0u);
+  EXPECT_NEAR(res.steps.back().state.x_m, 1.0, 1e-6);   // odometry's x, untouched
+  EXPECT_NEAR(res.steps.back().state.y_m, 0.2, 0.01);   // registration's y
+  // Without a covariance there is nothing to say which directions are weak: skipped.
+  r.covariance.reset();
+  const EkfResult skipped = run_ekf(run.odometry, {r}, kGeom, o);
+  EXPECT_EQ(skipped.degenerate, 1u);
+  EXPECT_EQ(skipped.used, 0u);
+  // And when asked not to, degenerate rows are skipped.
+  r = exact_row(run, 0, 20);
+  r.degenerate = true;
+  o.use_degenerate_observable = false;
+  EXPECT_EQ(run_ekf(run.odometry, {r}, kGeom, o).degenerate, 1u);
 }
 
 TEST(Ekf, AnInvertedRowCountsLikeTheForwardOne) {
@@ -515,6 +547,8 @@ TEST(EkfBadInput, OptionsNameTheKey) {
       {"q_track", &EkfOptions::q_track},
       {"sigma_slip0", &EkfOptions::sigma_slip0},
       {"sigma_track0", &EkfOptions::sigma_track0},
+      {"observable_sigma_xy_m", &EkfOptions::observable_sigma_xy_m},
+      {"observable_sigma_yaw_rad", &EkfOptions::observable_sigma_yaw_rad},
   };
   EkfOptions{}.check();
   for (const auto& [key, field] : keys) {

@@ -1,6 +1,7 @@
 #include "roverkit/fusion/ekf.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -186,7 +187,7 @@ class Filter {
 
   /// Relative update against the clone of `step` (methods.md §3.4, M3). False when gated.
   bool update_clone(long long step, const Eigen::Vector3d& delta, const Eigen::Matrix3d& Rm,
-                    double* chi2) {
+                    const Eigen::MatrixXd* project, double* chi2) {
     const int off = clone_offset(step);
     Eigen::Matrix3d Hx, Hc;
     const Eigen::Vector3d h = relative_pose(x_.head<3>(), x_.segment<3>(off), &Hx, &Hc);
@@ -195,16 +196,17 @@ class Filter {
     H.block(0, off, 3, 3) = Hc;
     Eigen::Vector3d r = delta - h;
     r(2) = wrap_to_pi(r(2));
-    return update(H, r, Rm, chi2);
+    return update(H, r, Rm, project, chi2);
   }
 
   /// Absolute update of [X, Y, phi] with z (the naive and rpe modes). False when gated.
-  bool update_absolute(const Eigen::Vector3d& z, const Eigen::Matrix3d& R, double* chi2) {
+  bool update_absolute(const Eigen::Vector3d& z, const Eigen::Matrix3d& R,
+                       const Eigen::MatrixXd* project, double* chi2) {
     Eigen::MatrixXd H = Eigen::MatrixXd::Zero(3, x_.size());
     H.leftCols<3>().setIdentity();
     Eigen::Vector3d r = z - x_.head<3>();
     r(2) = wrap_to_pi(r(2));
-    return update(H, r, R, chi2);
+    return update(H, r, R, project, chi2);
   }
 
  private:
@@ -215,16 +217,28 @@ class Filter {
     return 0;
   }
 
-  /// Gated EKF update, Joseph form, then symmetrised; angles wrapped.
-  bool update(const Eigen::MatrixXd& H, const Eigen::Vector3d& r, const Eigen::Matrix3d& R,
-              double* chi2) {
+  /// Gated EKF update, Joseph form, then symmetrised; angles wrapped. With `project` (k x 3),
+  /// only the projected measurement project * r is used (a degenerate row's observable part),
+  /// gated at gate_chi2 scaled by the ratio of the 99 % chi-square quantiles for k and 3 dof.
+  bool update(const Eigen::MatrixXd& H3, const Eigen::Vector3d& r3, const Eigen::Matrix3d& R3,
+              const Eigen::MatrixXd* project, double* chi2) {
+    Eigen::MatrixXd H = H3, R = R3;
+    Eigen::VectorXd r = r3;
+    double gate = o_.gate_chi2;
+    if (project) {
+      H = *project * H3;
+      r = *project * r3;
+      R = *project * R3 * project->transpose();
+      static constexpr double kChi2_99[4] = {0.0, 6.635, 9.210, 11.345};
+      gate *= kChi2_99[project->rows()] / kChi2_99[3];
+    }
     const Eigen::MatrixXd PHt = P_ * H.transpose();
-    const Eigen::Matrix3d S = H * PHt + R;
-    const Eigen::LLT<Eigen::Matrix3d> llt(S);
+    const Eigen::MatrixXd S = H * PHt + R;
+    const Eigen::LLT<Eigen::MatrixXd> llt(S);
     const double d2 =
         llt.info() == Eigen::Success ? r.dot(llt.solve(r)) : std::numeric_limits<double>::infinity();
     *chi2 = d2;
-    if (!(d2 <= o_.gate_chi2)) return false;
+    if (!(d2 <= gate)) return false;
     const Eigen::MatrixXd K = llt.solve(PHt.transpose()).transpose();  // P H^T S^-1
     x_ += K * r;
     const Eigen::MatrixXd IKH = Eigen::MatrixXd::Identity(x_.size(), x_.size()) - K * H;
@@ -260,6 +274,26 @@ Eigen::Vector3d invert_delta(const Eigen::Vector3d& d, Eigen::Matrix3d* J) {
     *J << -c, -s, s * d(0) - c * d(1), s, -c, c * d(0) + s * d(1), 0.0, 0.0, -1.0;
   }
   return Eigen::Vector3d(-c * d(0) - s * d(1), s * d(0) - c * d(1), wrap_to_pi(-d(2)));
+}
+
+/// The directions of a degenerate row's planar measurement that registration still observes
+/// (Zhang, Kaess, Singh 2016; methods.md §2.4): eigenvectors of D R_m D, D = diag(1/s_xy,
+/// 1/s_xy, 1/s_yaw) with the options' observable sigmas, whose eigenvalue is below 1; returned as
+/// the rows of a k x 3 projection (0 rows: nothing observable, or no covariance in the row).
+Eigen::MatrixXd observable_directions(const io::RegistrationRow& row, const Eigen::Matrix3d& Rm,
+                                      const EkfOptions& o) {
+  if (!row.covariance || !o.use_degenerate_observable) return Eigen::MatrixXd(0, 3);
+  const Eigen::Vector3d d(1.0 / o.observable_sigma_xy_m, 1.0 / o.observable_sigma_xy_m,
+                          1.0 / o.observable_sigma_yaw_rad);
+  const Eigen::Matrix3d N = d.asDiagonal() * Rm * d.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(N);
+  std::vector<Eigen::RowVector3d> keep;
+  for (int k = 0; k < 3; ++k) {
+    if (es.eigenvalues()(k) < 1.0) keep.push_back(es.eigenvectors().col(k).transpose() * d.asDiagonal());
+  }
+  Eigen::MatrixXd P(static_cast<int>(keep.size()), 3);
+  for (std::size_t k = 0; k < keep.size(); ++k) P.row(static_cast<int>(k)) = keep[k];
+  return P;
 }
 
 }  // namespace
@@ -300,6 +334,8 @@ void EkfOptions::check() const {
   non_negative(q_track, "q_track");
   non_negative(sigma_slip0, "sigma_slip0");
   non_negative(sigma_track0, "sigma_track0");
+  positive(observable_sigma_xy_m, "observable_sigma_xy_m");
+  positive(observable_sigma_yaw_rad, "observable_sigma_yaw_rad");
 }
 
 Eigen::Vector3d planar_delta(const io::RegistrationRow& row) {
@@ -446,16 +482,16 @@ EkfResult run_ekf(const std::vector<io::OdometryRow>& odometry,
       }
       first_image = false;
     }
-    for (const Use& u : at[i]) {
+    // One row's update (or the reason it was not used).
+    auto use_row = [&](const Use& u) {
       const io::RegistrationRow& r = registrations[u.row];
       const long long earlier_step = odometry[u.earlier].step;
       if (!r.converged) {
         ++out.not_converged;
         out.events.push_back(EkfEvent{EkfEvent::Kind::kNotConverged, odometry[i].step, r.line, 0.0});
-      } else if (r.degenerate) {
-        ++out.degenerate;
-        out.events.push_back(EkfEvent{EkfEvent::Kind::kDegenerate, odometry[i].step, r.line, 0.0});
-      } else {
+        return;
+      }
+      {
         Eigen::Vector3d delta = planar_delta(r);
         Eigen::Matrix3d Rm = planar_delta_covariance(r, options);
         if (u.inverted) {
@@ -463,17 +499,26 @@ EkfResult run_ekf(const std::vector<io::OdometryRow>& odometry,
           delta = invert_delta(delta, &J);
           Rm = J * Rm * J.transpose();
         }
+        Eigen::MatrixXd project;
+        if (r.degenerate) project = observable_directions(r, Rm, options);
+        if (r.degenerate && project.rows() == 0) {
+          ++out.degenerate;
+          out.events.push_back(EkfEvent{EkfEvent::Kind::kDegenerate, odometry[i].step, r.line, 0.0});
+          return;
+        }
+        const Eigen::MatrixXd* proj = r.degenerate ? &project : nullptr;
+        if (r.degenerate) ++out.partial;
         double chi2 = 0.0;
         bool ok = false;
         if (options.meas_mode == MeasurementMode::kClone) {
-          ok = f.update_clone(earlier_step, delta, Rm, &chi2);
+          ok = f.update_clone(earlier_step, delta, Rm, proj, &chi2);
         } else {
           const auto& [xj, Pj] = posterior.at(u.earlier);
           Eigen::Matrix3d J;
           const Eigen::Vector3d z = compose_planar(xj, delta, &J);
           const Eigen::Matrix3d R =
               options.meas_mode == MeasurementMode::kRpe ? Eigen::Matrix3d(Rm + J * Pj * J.transpose()) : Rm;
-          ok = f.update_absolute(z, R, &chi2);
+          ok = f.update_absolute(z, R, proj, &chi2);
         }
         if (ok) {
           ++out.used;
@@ -482,8 +527,11 @@ EkfResult run_ekf(const std::vector<io::OdometryRow>& odometry,
           out.events.push_back(EkfEvent{EkfEvent::Kind::kGated, odometry[i].step, r.line, chi2});
         }
       }
+    };
+    for (const Use& u : at[i]) {
+      use_row(u);
       if (--needed[u.earlier] == 0) {
-        if (options.meas_mode == MeasurementMode::kClone) f.drop_clone(earlier_step);
+        if (options.meas_mode == MeasurementMode::kClone) f.drop_clone(odometry[u.earlier].step);
         posterior.erase(u.earlier);
       }
     }

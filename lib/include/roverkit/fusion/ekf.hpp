@@ -43,6 +43,9 @@ struct EkfOptions {
   double registration_sigma_xy_m = 0.01;     ///< 1-sigma of dX, dY when a row has no covariance [m]
   double registration_sigma_yaw_rad = 0.0034906585039886592;  ///< 1-sigma of dphi then (0.2 deg) [rad]
   double gate_chi2 = 11.34;  ///< reject a registration when r^T S^-1 r exceeds this (chi^2_3, 99 %)
+  bool use_degenerate_observable = true;  ///< use a degenerate row in its observable directions
+  double observable_sigma_xy_m = 0.05;    ///< ... those with 1-sigma below this (methods.md §2.4) [m]
+  double observable_sigma_yaw_rad = 0.017453292519943295;  ///< ... and this (1 deg) [rad]
   bool estimate_slip_track = false;  ///< augment with k_s (1 - slip) and k_b (1 / chi), §3.5
   double q_slip = 1e-6;      ///< k_s random walk [1/rad of mean absolute wheel rotation]
   double q_track = 1e-6;     ///< k_b random walk [1/rad of mean absolute wheel rotation]
@@ -75,7 +78,8 @@ struct EkfResult {
   std::vector<EkfStep> steps;  ///< one per odometry row, in step order
   std::size_t used = 0;        ///< registration rows that updated the filter
   std::size_t gated = 0;       ///< rejected by the Mahalanobis gate (outliers)
-  std::size_t degenerate = 0;  ///< skipped: flagged degenerate
+  std::size_t degenerate = 0;  ///< skipped: flagged degenerate, no direction observable
+  std::size_t partial = 0;     ///< flagged degenerate, used in its observable directions (of `used`/`gated`)
   std::size_t not_converged = 0;  ///< skipped: registration did not converge
   std::size_t missing = 0;     ///< image steps (named by some row) that no row ends at
   std::vector<EkfEvent> events;   ///< in step order
@@ -88,8 +92,8 @@ struct EkfResult {
 /// registration rows. A row (from, to) updates the filter at the later of its two steps; the
 /// earlier step's posterior is cloned when it is reached (every row's earlier step is cloned,
 /// usable or not, methods.md §3.4). A row from a later to an earlier step is inverted. Rows
-/// that are not converged or degenerate are skipped and counted; a step without a row simply
-/// propagates. With no registration rows this is dead reckoning with its covariance.
+/// that are not converged are skipped; degenerate rows are used only in their observable
+/// directions (none when the row has no covariance); a step without a row simply propagates. With no registration rows this is dead reckoning with its covariance.
 ///
 /// Throws InputError naming the file and row on: odometry steps out of order or repeated,
 /// non-finite odometry, a registration row naming an unknown step, from == to, a step pair

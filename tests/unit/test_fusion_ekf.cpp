@@ -568,6 +568,37 @@ TEST(EkfBadInput, OptionsNameTheKey) {
   EXPECT_NE(std::string(e.what()).find("meas_mode"), std::string::npos);
 }
 
+TEST(Ekf, CloneIsConsistentAndNaiveIsNot) {
+  // methods.md §3.7 "Consistency", on 30 runs of S2 with registration every 5 m (the harness,
+  // tests/bench/bench_fusion_scenarios, runs 50 of each scenario): clone's ANEES near 3,
+  // naive's far above 100.
+  double clone_sum = 0.0, naive_sum = 0.0;
+  int count = 0;
+  for (int run = 0; run < 30; ++run) {
+    sim::OdometryScenarioOptions so;
+    so.seed = 500 + static_cast<std::uint64_t>(run);
+    const sim::OdometryScenario s = sim::make_odometry_scenario(so);
+    EkfOptions clone, naive;
+    naive.meas_mode = MeasurementMode::kNaive;
+    const EkfResult a = run_ekf(s.odometry, s.registrations, kGeom, clone);
+    const EkfResult b = run_ekf(s.odometry, s.registrations, kGeom, naive);
+    for (const auto& r : s.registrations) {
+      const auto k = static_cast<std::size_t>(r.to);
+      auto nees = [&](const EkfStep& e) {
+        const Eigen::Vector3d err(s.truth[k].x_m - e.state.x_m, s.truth[k].y_m - e.state.y_m,
+                                  wrap_to_pi(s.truth[k].phi_rad - e.state.phi_rad));
+        return err.dot(e.covariance.ldlt().solve(err));
+      };
+      clone_sum += nees(a.steps[k]);
+      naive_sum += nees(b.steps[k]);
+      ++count;
+    }
+  }
+  EXPECT_GT(clone_sum / count, 2.3);
+  EXPECT_LT(clone_sum / count, 3.9);
+  EXPECT_GT(naive_sum / count, 100.0);
+}
+
 // ---- the scenario generator ----
 
 TEST(OdometryScenario, IsDeterministicAndDrivesTheDistance) {

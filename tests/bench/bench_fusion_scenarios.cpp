@@ -17,6 +17,7 @@
 
 #include "roverkit/core/pose.hpp"
 #include "roverkit/fusion/ekf.hpp"
+#include "roverkit/fusion/registration_track.hpp"
 #include "roverkit/sim/odometry_scenario.hpp"
 
 namespace {
@@ -37,6 +38,7 @@ struct Scenario {
 struct Method {
   const char* name;
   bool dead_reckoning;
+  bool registration_only;  // fusion::registration_track: the chained deltas, no filter
   MeasurementMode mode;
   bool slip_track;
 };
@@ -89,11 +91,12 @@ int main(int argc, char** argv) {
        "+slip/track <= 0.3 % (wrong chi harmless)"},
   };
   const std::vector<Method> methods = {
-      {"dead reckoning", true, MeasurementMode::kClone, false},
-      {"naive", false, MeasurementMode::kNaive, false},
-      {"rpe", false, MeasurementMode::kRpe, false},
-      {"clone", false, MeasurementMode::kClone, false},
-      {"clone+slip/track", false, MeasurementMode::kClone, true},
+      {"dead reckoning", true, false, MeasurementMode::kClone, false},
+      {"registration only", false, true, MeasurementMode::kClone, false},
+      {"naive", false, false, MeasurementMode::kNaive, false},
+      {"rpe", false, false, MeasurementMode::kRpe, false},
+      {"clone", false, false, MeasurementMode::kClone, false},
+      {"clone+slip/track", false, false, MeasurementMode::kClone, true},
   };
 
   std::printf("EKF Monte-Carlo, %d runs per scenario: 100 m, slip U[0, 25 %%] redrawn every 10 m, "
@@ -124,6 +127,17 @@ int main(int argc, char** argv) {
         EkfOptions o = base;
         o.meas_mode = m.mode;
         o.estimate_slip_track = m.slip_track;
+        if (m.registration_only) {
+          const auto track = roverkit::fusion::registration_track(s.odometry, s.registrations, g, "sim");
+          const auto fin = roverkit::planar_from_pose(track.trajectory.poses.back());
+          const std::size_t li = image_index.empty() ? s.truth.size() - 1 : image_index.back();
+          const auto at = roverkit::planar_from_pose(track.trajectory.poses[li]);
+          stats[mi].final_pct.push_back(100.0 * std::hypot(fin.x - s.truth.back().x_m,
+                                                           fin.y - s.truth.back().y_m) / s.distance_m);
+          stats[mi].last_image_pct.push_back(
+              100.0 * std::hypot(at.x - s.truth[li].x_m, at.y - s.truth[li].y_m) / s.distance_m);
+          continue;
+        }
         const EkfResult res = roverkit::fusion::run_ekf(
             s.odometry, m.dead_reckoning ? std::vector<roverkit::io::RegistrationRow>{} : s.registrations,
             g, o);
@@ -154,7 +168,10 @@ int main(int argc, char** argv) {
       const double anees = st.nees_sum / static_cast<double>(std::max(1LL, st.nees_count));
       const double gated_pct =
           st.used + st.gated > 0 ? 100.0 * st.gated / static_cast<double>(st.used + st.gated) : 0.0;
-      if (methods[mi].dead_reckoning) {
+      if (methods[mi].registration_only) {
+        std::snprintf(cell, sizeof cell, "%.2f / %.2f", percentile(st.final_pct, 0.5),
+                      percentile(st.final_pct, 0.95));
+      } else if (methods[mi].dead_reckoning) {
         std::snprintf(cell, sizeof cell, "%.2f / %.2f (%.3g)", percentile(st.final_pct, 0.5),
                       percentile(st.final_pct, 0.95), anees);
       } else {

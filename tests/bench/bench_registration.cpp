@@ -15,9 +15,9 @@
 // fixed cloud's centroid, then a translation of 1 cm (or 10 cm) in a random direction; seeded
 // std::mt19937_64 with portable draws (53-bit uniforms, no std:: distributions). Times include
 // set-up (trees, fans, normals, covariances), not the reading or the PCL cloud copies.
-// Errors: the angle of R_est R_gt^T [deg] and |t_est - t_gt| [mm] (bunny origin: within its
-// bounding box). Success per methods.md: < 1 deg and < 2 mm; the target: <= 0.10 deg and
-// <= 0.1 mm.
+// Errors: the angle of R_est R_gt^T [deg] and |t_est - t_gt| [mm] (at the moving frame's
+// origin, 11 cm from the bunny: PCL's protocol). Success per methods.md: < 1 deg and < 2 mm; the
+// issue's target: <= 0.10 deg and <= 0.1 mm.
 
 #include <algorithm>
 #include <chrono>

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "expect_error.hpp"
+#include "registration_fixtures.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/pose.hpp"
 #include "roverkit/io/range_map_io.hpp"
@@ -39,18 +40,7 @@ double max_abs_diff(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
   return (a.matrix() - b.matrix()).cwiseAbs().maxCoeff();
 }
 
-// A wavy grid (z = 0.02 sin(20 x) cos(15 y), 1 cm spacing, 40 x 40) [m].
-RangeMap wavy_grid(int n = 40, double step = 0.01) {
-  RangeMap m;
-  m.points.resize(3, n * n);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      const double x = i * step, y = j * step;
-      m.points.col(i * n + j) =
-          Eigen::Vector3f(float(x), float(y), float(0.02 * std::sin(20 * x) * std::cos(15 * y)));
-    }
-  return m;
-}
+using test::wavy_grid;
 
 // A wavy surface with three Gaussian bumps of different sizes at asymmetric places [m]:
 // well conditioned in all six directions.
@@ -74,21 +64,10 @@ RangeMap bumpy_grid(int n = 60, double step = 0.01) {
   return m;
 }
 
-RangeMap transformed(const RangeMap& in, const Eigen::Isometry3d& T) {
-  RangeMap out = in;
-  for (Eigen::Index i = 0; i < in.points.cols(); ++i)
-    out.points.col(i) = (T * in.points.col(i).cast<double>()).cast<float>();
-  return out;
-}
+using test::bun000;
+using test::transformed;
 
-const RangeMap& bun000() {
-  static const RangeMap m = io::read_range_map(kBunny + "bun000.ply");
-  return m;
-}
-const RangeMap& bun045() {
-  static const RangeMap m = io::read_range_map(kBunny + "bun045.ply");
-  return m;
-}
+using test::bun045;
 const RangeMap& bun000_3mm() {
   static const RangeMap m = stereo::voxel_downsample(bun000(), 0.003);
   return m;

@@ -17,6 +17,7 @@
 #include "roverkit/registration/surface_fans.hpp"
 #include "roverkit_test_config.hpp"
 #include "expect_error.hpp"
+#include "registration_fixtures.hpp"
 
 namespace roverkit::registration {
 namespace {
@@ -29,30 +30,11 @@ void pose_error(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double& 
   trans_m = (a.translation() - b.translation()).norm();
 }
 
-// A wavy grid (z = 0.02 sin(20 x) cos(15 y), 1 cm spacing, 40 x 40) [m].
-RangeMap wavy_grid(int n = 40, double step = 0.01) {
-  RangeMap m;
-  m.points.resize(3, n * n);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      const double x = i * step, y = j * step;
-      m.points.col(i * n + j) =
-          Eigen::Vector3f(float(x), float(y), float(0.02 * std::sin(20 * x) * std::cos(15 * y)));
-    }
-  return m;
-}
+using test::wavy_grid;
 
-RangeMap transformed(const RangeMap& in, const Eigen::Isometry3d& T) {
-  RangeMap out = in;
-  for (Eigen::Index i = 0; i < in.points.cols(); ++i)
-    out.points.col(i) = (T * in.points.col(i).cast<double>()).cast<float>();
-  return out;
-}
+using test::bun000;
+using test::transformed;
 
-const RangeMap& bun000() {
-  static const RangeMap m = io::read_range_map(kBunny + "bun000.ply");
-  return m;
-}
 
 TEST(SurfaceFans, PlaneGivesFacesAndProjections) {
   RangeMap flat = wavy_grid(20, 0.01);
@@ -201,7 +183,7 @@ Eigen::Isometry3d read_matrix(const std::string& path) {
 
 TEST(RegisterPaper, Bun045OntoBun000FromAPerturbedGroundTruth) {
   const RangeMap& fixed = bun000();
-  const RangeMap moving = io::read_range_map(kBunny + "bun045.ply");
+  const RangeMap& moving = test::bun045();
   const Eigen::Isometry3d T_gt = read_matrix(kBunny + "T_bun000_bun045.txt");
   // The GT from bun.conf: p000 = R(q)^T p045 + t, q read as (x, y, z, w).
   const Eigen::Quaterniond q(0.955586, 0.00548449, -0.294635, -0.0038555);  // (w, x, y, z)

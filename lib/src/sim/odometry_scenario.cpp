@@ -6,6 +6,7 @@
 
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/pose.hpp"
+#include "roverkit/sim/seeded_random.hpp"
 
 // Determinism as in terrain.cpp: std::mt19937_64 (its sequence is fixed by the standard) turned
 // into numbers by our own uniform01() and Box-Muller, never std::*_distribution.
@@ -15,24 +16,13 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
 
 class Random {
  public:
   explicit Random(std::uint64_t seed) : rng_(splitmix64(seed)) {}
-  double uniform01() { return static_cast<double>(rng_() >> 11) * (1.0 / 9007199254740992.0); }
-  double uniform(double lo, double hi) { return lo + (hi - lo) * uniform01(); }
-  double normal() {
-    double u1 = uniform01();
-    while (u1 <= 0.0) u1 = uniform01();
-    const double u2 = uniform01();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
-  }
+  double uniform01() { return sim::uniform01(rng_); }
+  double uniform(double lo, double hi) { return sim::uniform(rng_, lo, hi); }
+  double normal() { return standard_normal(rng_); }
 
  private:
   std::mt19937_64 rng_;

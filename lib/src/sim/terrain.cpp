@@ -6,6 +6,7 @@
 #include <random>
 
 #include "roverkit/core/error.hpp"
+#include "roverkit/sim/seeded_random.hpp"
 
 // Determinism: every random number comes from std::mt19937_64, whose output sequence the C++
 // standard fixes, turned into doubles by our own uniform01() below (no std::*_distribution,
@@ -27,12 +28,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
 
 /// Independent seed for one part of the world.
 std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream) {
@@ -40,11 +35,6 @@ std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream) {
 }
 enum Stream : std::uint64_t { kRelief = 1, kRocks = 2, kSoil = 3, kTexture = 4 };
 
-/// Uniform in [0, 1) from the top 53 bits.
-double uniform01(std::mt19937_64& rng) {
-  return static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0);
-}
-double uniform(std::mt19937_64& rng, double lo, double hi) { return lo + (hi - lo) * uniform01(rng); }
 
 double fade(double t) { return t * t * t * (t * (t * 6.0 - 15.0) + 10.0); }
 double lerp(double a, double b, double t) { return a + t * (b - a); }

@@ -9,6 +9,7 @@
 #include "roverkit/core/error.hpp"
 #include "roverkit/io/atomic_file.hpp"
 #include "roverkit/io/text_format.hpp"
+#include "roverkit/sim/seeded_random.hpp"
 
 namespace roverkit::sim {
 namespace {
@@ -61,15 +62,6 @@ void add_quad(TriangleMesh& m, int a, int b, int c, int d, float albedo) {
   add_triangle(m, a, c, d, albedo);
 }
 
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
-
-/// [0, 1) from the top 53 bits: the same doubles on every platform.
-double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 std::string format_coordinate(double v) { return io::format_double(v == 0.0 ? 0.0 : v); }  // no "-0"
 

@@ -1,0 +1,49 @@
+#pragma once
+// Shared fixtures of the registration tests: the Stanford bunny scans (read once) and a rigid
+// motion applied to a range map.
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <string>
+
+#include "roverkit/core/range_map.hpp"
+#include "roverkit/io/range_map_io.hpp"
+#include "roverkit_test_config.hpp"
+
+namespace roverkit::test {
+
+/// ../shared/data/bunny/ (the Stanford bunny scans and the reference T_bun000_bun045).
+inline std::string bunny_dir() { return std::string(ROVERKIT_SHARED_DATA_DIR) + "/bunny/"; }
+
+/// A wavy grid, z = 0.02 sin(20 x) cos(15 y), n x n points at `step` from (0, 0) [m].
+inline RangeMap wavy_grid(int n = 40, double step = 0.01) {
+  RangeMap m;
+  m.points.resize(3, n * n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double x = i * step, y = j * step;
+      m.points.col(i * n + j) =
+          Eigen::Vector3f(float(x), float(y), float(0.02 * std::sin(20 * x) * std::cos(15 * y)));
+    }
+  return m;
+}
+
+/// in with every point mapped by T (in doubles, stored back as floats).
+inline RangeMap transformed(const RangeMap& in, const Eigen::Isometry3d& T) {
+  RangeMap out = in;
+  for (Eigen::Index i = 0; i < in.points.cols(); ++i)
+    out.points.col(i) = (T * in.points.col(i).cast<double>()).cast<float>();
+  return out;
+}
+
+/// bun000.ply / bun045.ply, read once (40,256 / 40,097 finite points).
+inline const RangeMap& bun000() {
+  static const RangeMap m = io::read_range_map(bunny_dir() + "bun000.ply");
+  return m;
+}
+inline const RangeMap& bun045() {
+  static const RangeMap m = io::read_range_map(bunny_dir() + "bun045.ply");
+  return m;
+}
+
+}  // namespace roverkit::test

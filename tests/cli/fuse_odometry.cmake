@@ -35,3 +35,15 @@ roverkit_add_cli_test(fo_registration_only_in_its_mode EXIT 2 STDERR "--registra
                       COMMAND ${FO} ${FO_IN} --mode dead-reckoning --registration ${FOD}/example4_registration.csv -o @W@/t.tum)
 roverkit_add_cli_test(fo_bad_mode EXIT 2 STDERR "mode" ABSENT "@W@/t.tum*"
                       COMMAND ${FO} ${FO_IN} --mode ekf -o @W@/t.tum)
+
+# --mode ekf (issue 6, started): the same rows through the filter, with the covariance sidecar;
+# a negative noise density and a row naming an unknown step exit 2 with nothing written.
+roverkit_add_cli_test(fo_ekf EXIT 0 STDERR "ekf \\(clone\\) over 5 steps: 2 registrations used.*1 not converged"
+                      PRESENT "@W@/t.tum" "@W@/t.cov.csv"
+                      COMMAND ${FO} -v ${FO_IN} --mode ekf --registration ${FOD}/example4_registration.csv -o @W@/t.tum)
+roverkit_add_cli_test(fo_ekf_negative_noise EXIT 2 STDERR "q_long must be finite and >= 0" ABSENT "@W@/t.tum*" "@W@/t.cov.csv"
+                      COMMAND ${FO} ${FO_IN} --mode ekf --q-long -1 --registration ${FOD}/example4_registration.csv -o @W@/t.tum)
+roverkit_add_cli_test(fo_ekf_bad_step EXIT 2
+                      STDERR "registration row 1 -> 9: step 9 is not an odometry step, in .*bad_step.csv:4"
+                      ABSENT "@W@/t.tum*" "@W@/t.cov.csv"
+                      COMMAND ${FO} ${FO_IN} --mode ekf --registration ${FOD}/bad_step.csv -o @W@/t.tum)

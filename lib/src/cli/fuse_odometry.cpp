@@ -6,7 +6,9 @@
 #include "roverkit/cli/tool.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/log.hpp"
+#include "roverkit/fusion/ekf.hpp"
 #include "roverkit/fusion/registration_track.hpp"
+#include "roverkit/io/atomic_file.hpp"
 #include "roverkit/fusion/wheel_odometry.hpp"
 #include "roverkit/io/atomic_file.hpp"
 #include "roverkit/io/dataset.hpp"
@@ -26,22 +28,36 @@ int fuse(int argc, char** argv) {
                  "The rover's trajectory from wheel odometry along exact arcs in the average wheel "
                  "rotation alpha\n(methods.md §3); writes TUM. Modes: dead-reckoning; registration "
                  "(the registration-only track:\nregistration.csv chained, wheel odometry bridging "
-                 "steps with no row, not converged or degenerate).\nThe EKF comes with issue 6.");
+                 "steps with no row, not converged or degenerate); ekf (methods.md §3.4: wheel odometry\n"
+                 "and registration fused, stochastic cloning by default), which also writes the covariance\n"
+                 "sidecar <output>.cov.csv.");
   opts.add("dataset", &o.dataset, "dataset directory: reads odometry.csv, and the rover named in dataset.yaml");
   opts.add("odometry", &o.odometry, "odometry CSV step,time_s,left_rad,right_rad (instead of --dataset)");
   opts.add("rover", &o.rover, "rover YAML: wheel_radius, track_width, effective_track_factor");
   opts.add("registration", &o.registration,
-           "--mode registration: registration CSV (default <dataset>/registration.csv)");
+           "--mode registration, ekf: registration CSV (default <dataset>/registration.csv)");
   opts.add("output", &o.output, "trajectory TUM ('-': standard output; default <dataset>/trajectory.tum)");
   opts.alias("o", "output");
-  opts.add_choice("mode", &o.mode, {"dead-reckoning", "registration"}, "estimator");
+  opts.add_choice("mode", &o.mode, {"dead-reckoning", "registration", "ekf"}, "estimator");
+  // The filter's options (a --config YAML holds them as the filter config, keys with '_').
+  fusion::EkfOptions& f = o.ekf;
+  opts.add_choice("meas-mode", &o.meas_mode, {"clone", "rpe", "naive"}, "ekf: measurement model (methods.md §3.4)");
+  opts.add("q-long", &f.q_long, "ekf: along-track noise density [m^2/rad]");
+  opts.add("q-lat", &f.q_lat, "ekf: cross-track noise density [m^2/rad]");
+  opts.add("q-phi", &f.q_phi, "ekf: heading noise density [rad^2/rad]");
+  opts.add("q-turn", &f.q_turn, "ekf: heading noise per rad of wheel difference [rad^2/rad]");
+  opts.add("gate-chi2", &f.gate_chi2, "ekf: Mahalanobis gate on the registration innovation");
+  opts.add("registration-sigma-xy", &f.registration_sigma_xy_m, "ekf: dX, dY 1-sigma of rows without covariance [m]");
+  opts.add("registration-sigma-yaw", &f.registration_sigma_yaw_rad, "ekf: dphi 1-sigma of rows without covariance [rad]");
+  opts.add("use-degenerate-observable", &f.use_degenerate_observable, "ekf: use degenerate rows in their observable directions");
+  opts.add("estimate-slip-track", &f.estimate_slip_track, "ekf: augment with slip and track factors (methods.md §3.5)");
   opts.set_example("fuse-odometry --dataset runs/p35 --mode dead-reckoning -o runs/p35/deadreckoning.tum");
   if (!opts.parse(argc, argv)) return kExitOk;
   if (o.dataset.empty() == o.odometry.empty()) throw UsageError("give --dataset DIR or --odometry FILE");
 
-  const bool by_registration = o.mode == "registration";
+  const bool by_registration = o.mode == "registration" || o.mode == "ekf";
   if (!by_registration && !o.registration.empty()) {
-    throw UsageError("--registration is read only by --mode registration");
+    throw UsageError("--registration is read only by --mode registration and ekf");
   }
 
   std::string odometry_path = o.odometry, rover_path = o.rover, output = o.output;
@@ -56,7 +72,7 @@ int fuse(int argc, char** argv) {
   if (rover_path.empty()) throw UsageError("--rover is required with --odometry");
   if (output.empty()) throw UsageError("--output is required with --odometry");
   if (by_registration && registration_path.empty()) {
-    throw UsageError("--registration is required with --odometry and --mode registration");
+    throw UsageError("--registration is required with --odometry and --mode " + o.mode);
   }
 
   const sim::RoverConfig rover = sim::read_rover_config(rover_path);
@@ -72,6 +88,41 @@ int fuse(int argc, char** argv) {
   }
 
   const std::vector<io::RegistrationRow> regs = io::read_registration_csv(registration_path);
+  if (o.mode == "ekf") {
+    o.ekf.meas_mode = fusion::parse_measurement_mode(o.meas_mode);
+    o.ekf.check();
+    const fusion::EkfResult r = fusion::run_ekf(rows, regs, geometry, o.ekf, io::display_name(odometry_path),
+                                                io::display_name(registration_path));
+    Trajectory t;
+    std::vector<io::PlanarCovarianceRow> cov;
+    for (const fusion::EkfStep& s : r.steps) {
+      t.push_back(s.time_s, fusion::planar_to_pose(s.state));
+      io::PlanarCovarianceRow c;
+      c.step = s.step;
+      c.alpha_rad = s.alpha_rad;
+      c.covariance = s.covariance;
+      cov.push_back(c);
+    }
+    for (const fusion::EkfEvent& e : r.events) {
+      const char* what = e.kind == fusion::EkfEvent::Kind::kGated         ? "gated as an outlier"
+                         : e.kind == fusion::EkfEvent::Kind::kDegenerate  ? "degenerate, not used"
+                         : e.kind == fusion::EkfEvent::Kind::kNotConverged ? "not converged, not used"
+                                                                           : "no registration: propagated";
+      log_info("step ", e.step, e.line ? " (registration line " + std::to_string(e.line) + ")" : std::string(), ": ",
+               what, e.kind == fusion::EkfEvent::Kind::kGated ? " (chi2 " + std::to_string(e.chi2) + ")" : std::string());
+    }
+    // The sidecar first (it goes only beside a file), then the trajectory: both or an error.
+    if (output != "-") {
+      io::write_text_atomically(io::covariance_sidecar_path(output),
+                                [&](std::ostream& out) { io::write_planar_covariance(cov, out); });
+    }
+    io::write_tum(t, output);
+    opts.write_resolved_config(output);
+    log_info("ekf (", o.meas_mode, ") over ", rows.size(), " steps: ", r.used, " registrations used (", r.partial,
+             " in part), ", r.gated, " gated, ", r.degenerate, " degenerate, ", r.not_converged,
+             " not converged, ", r.missing, " image steps without a row; written to ", output);
+    return kExitOk;
+  }
   const fusion::RegistrationTrack track = fusion::registration_track(
       rows, regs, geometry, io::display_name(registration_path));
   io::write_tum(track.trajectory, output);

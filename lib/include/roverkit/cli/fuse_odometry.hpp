@@ -1,10 +1,12 @@
 #pragma once
-/// @file fuse-odometry: the rover's trajectory from wheel odometry and registration. This build
-/// has dead reckoning (exact arcs in alpha from the encoders) and the registration-only track
-/// (registration.csv chained, odometry bridging the steps it did not measure); the EKF comes
-/// with issue 6.
+/// @file fuse-odometry: the rover's trajectory from wheel odometry and registration (methods.md
+/// §3): dead reckoning (exact arcs in alpha), the registration-only track (registration.csv
+/// chained, odometry bridging the steps it did not measure), or the EKF with its covariance
+/// sidecar.
 
 #include <string>
+
+#include "roverkit/fusion/ekf.hpp"
 
 namespace roverkit::cli {
 
@@ -14,7 +16,9 @@ struct FuseOdometryOptions {
   std::string rover;                   ///< rover YAML: wheel radius, track, effective track factor
   std::string registration;            ///< registration CSV; default <dataset>/registration.csv
   std::string output;                  ///< trajectory TUM; default <dataset>/trajectory.tum
-  std::string mode = "dead-reckoning"; ///< dead-reckoning or registration (EKF modes: issue 6)
+  std::string mode = "dead-reckoning"; ///< dead-reckoning, registration (chained alone) or ekf
+  std::string meas_mode = "clone";     ///< ekf: clone, rpe or naive (fusion::MeasurementMode)
+  fusion::EkfOptions ekf;              ///< ekf: the filter's options (their defaults)
 };
 
 int run_fuse_odometry(int argc, char** argv);

@@ -12,6 +12,9 @@ voxel: 0.01                # m
 # Rover steps from the wheel-odometry guess: 10 cm / 10 deg is the tool's default reach.
 initial_error_m: 0.1
 initial_error_deg: 10.0
+# Turns on soft soil converge slowly at the finest level (the pairs slide on rolling terrain):
+# 50 iterations left 2 of lsr-6m's 41 pairs unconverged; 150 converges them all (paper-35 alike).
+max_iterations: 150
 # The Censi covariance of 1 cm hazcam maps is optimistic: correlated stereo errors. Calibrated
 # (methods.md 2.4) so that the per-pair planar NEES averages 3: paper-35 (seed 1), 35 converged,
 # non-degenerate pairs gave a mean NEES of 238 at scale 1 (median 90): 238 / 3 ~ 80.

@@ -199,6 +199,31 @@ TEST(RegisterDefault, KnownOffsetOnBumpyScene) {
   EXPECT_FALSE(r.degenerate) << r.covariance.weak_directions;
 }
 
+TEST(RegisterDefault, BestOfGuessesKeepsTheConvergedLowestRmse) {
+  const RangeMap fixed = bumpy_grid();
+  const Eigen::Isometry3d T_true =
+      Eigen::Translation3d(0.02, -0.01, 0.0) * Eigen::AngleAxisd(deg_to_rad(4.0), Eigen::Vector3d::UnitZ());
+  const RangeMap moving = transformed(fixed, T_true.inverse());
+  RegistrationOptions o;
+  o.max_iterations = 3;  // the far guess cannot converge in 3 steps a level, the near one can
+  std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> guesses = {
+      Eigen::Isometry3d(Eigen::AngleAxisd(deg_to_rad(-6.0), Eigen::Vector3d::UnitZ())),
+      T_true * Eigen::Isometry3d(Eigen::Translation3d(1e-4, 0.0, 0.0))};
+  std::size_t chosen = 99;
+  const RegistrationResult r = register_best_of(fixed, moving, guesses, o, &chosen);
+  EXPECT_EQ(chosen, 1u);
+  EXPECT_TRUE(r.converged) << r.failure;
+  double dr = 0, dt = 0;
+  pose_error(r.T_fixed_moving, T_true, dr, dt);
+  EXPECT_LT(dt, 1e-5);
+  // None converges: the first guess's result comes back.
+  o.max_iterations = 1;
+  guesses[1] = guesses[0];
+  const RegistrationResult none = register_best_of(fixed, moving, guesses, o, &chosen);
+  EXPECT_FALSE(none.converged);
+  EXPECT_EQ(chosen, 0u);
+}
+
 // ---------------------------------------------------------------------------------------------
 // 3. Scale (methods.md 2.3 item 3): inputs x1000 with the absolute keys x1000.
 //

@@ -94,8 +94,20 @@ int run_dataset(const RegisterOptions& o, const registration::RegistrationOption
     const io::OdometryRow& b = odometry_of(steps[i]);
     const fusion::PlanarState delta =
         fusion::propagate_arc({}, b.left_rad - a.left_rad, b.right_rad - a.right_rad, geometry);
-    const registration::RegistrationResult r =
-        registration::register_maps(fixed, moving, fusion::planar_to_pose(delta), ro);
+    // A turn's odometry is off by the track factor and the slip (soft soil: by a quarter), so
+    // turns are also tried from 0.75x and 1.25x the odometry's heading change.
+    std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> guesses = {
+        fusion::planar_to_pose(delta)};
+    if (o.turn_guesses_above_deg > 0.0 && std::abs(delta.phi_rad) > deg_to_rad(o.turn_guesses_above_deg)) {
+      for (const double f : {0.75, 1.25}) {
+        fusion::PlanarState guess = delta;
+        guess.phi_rad = delta.phi_rad * f;
+        guesses.push_back(fusion::planar_to_pose(guess));
+      }
+    }
+    std::size_t chosen = 0;
+    const registration::RegistrationResult r = registration::register_best_of(fixed, moving, guesses, ro, &chosen);
+    if (chosen != 0) log_info("pair ", steps[i - 1], " -> ", steps[i], ": kept the guess with the turn x", chosen == 1 ? "0.75" : "1.25");
     io::RegistrationRow row;
     row.from = steps[i - 1];
     row.to = steps[i];
@@ -144,6 +156,8 @@ int run(int argc, char** argv) {
   opts.alias("o", "output");
   opts.add("dataset", &o.dataset, "dataset directory: maps/ pairwise to registration.csv");
   opts.add("rover", &o.rover, "--dataset: rover YAML for the odometry guess (default: dataset.yaml's)");
+  opts.add("turn-guesses-above-deg", &o.turn_guesses_above_deg,
+           "--dataset: turns over this are also tried from 0.75x and 1.25x the odometry's [deg]; 0: off");
   opts.add_choice("mode", &ro.mode, {"default", "paper"}, "default (methods.md §2.3) or the paper's algorithm (§2.1)");
   opts.add_choice("solver", &ro.solver, {"point_to_plane", "dual_quaternion"}, "step at the finest level");
   opts.add_choice("coarse-solver", &ro.coarse_solver, {"point_to_plane", "dual_quaternion"}, "step above the finest level");

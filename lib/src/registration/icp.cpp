@@ -475,6 +475,29 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
   return result;
 }
 
+RegistrationResult register_best_of(
+    const RangeMap& fixed, const RangeMap& moving,
+    const std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>>& guesses,
+    const RegistrationOptions& options, std::size_t* chosen) {
+  ROVERKIT_ASSERT(!guesses.empty(), "register_best_of needs a guess");
+  std::vector<RegistrationResult> results;
+  std::size_t most_inliers = 0;
+  for (const Eigen::Isometry3d& guess : guesses) {
+    results.push_back(register_maps(fixed, moving, guess, options));
+    if (results.back().converged) most_inliers = std::max(most_inliers, results.back().inliers);
+  }
+  std::size_t best = 0;
+  bool found = false;
+  for (std::size_t k = 0; k < results.size(); ++k) {
+    const RegistrationResult& r = results[k];
+    if (!r.converged || static_cast<double>(r.inliers) < 0.8 * static_cast<double>(most_inliers)) continue;
+    if (!found || r.rmse_m < results[best].rmse_m) best = k;
+    found = true;
+  }
+  if (chosen != nullptr) *chosen = best;
+  return results[best];
+}
+
 RegistrationResult register_paper(const RangeMap& fixed, const RangeMap& moving,
                                   const Eigen::Isometry3d& T_init, const RegistrationOptions& options) {
   const auto start = Clock::now();

@@ -16,6 +16,12 @@ struct RegisterOptions {
   std::string output;       ///< transform YAML, or registration.csv with --dataset
   std::string dataset;      ///< dataset directory
   std::string rover;        ///< --dataset: rover YAML (default: dataset.yaml's rover)
+  /// --dataset: pairs whose odometry turns more than this are also registered from 0.75x and
+  /// 1.25x the odometry's heading change, keeping the best (register_best_of) [deg]; 0: off.
+  /// Off by default: on lsr-6m (soft soil) it saved a 15 deg turn (EKF final 6.9-10.2 cm over
+  /// seeds 1-3, against 7.9-36.7 cm), but on paper-35 the lowest-rmse rule picked wrong basins
+  /// (registration-only heading 0.08 -> 1.93 deg on seed 1). docs/decisions.md.
+  double turn_guesses_above_deg = 0.0;
   registration::RegistrationOptions registration;
 };
 

@@ -10,6 +10,9 @@
 #include <cstddef>
 #include <limits>
 #include <string>
+#include <vector>
+
+#include <Eigen/StdVector>
 
 #include "roverkit/core/pose.hpp"
 #include "roverkit/core/range_map.hpp"
@@ -124,6 +127,16 @@ struct RegistrationResult {
 RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
                                  const Eigen::Isometry3d& T_init,
                                  const RegistrationOptions& options = {});
+
+/// register_maps from each guess, keeping the best: among the converged results with at least
+/// 80 % of the most inliers, the lowest rmse (on rolling terrain a wrong basin can gather more
+/// pairs than the right one but fits them worse: lsr-6m seed 3, a 15 deg turn on soft soil,
+/// 18.4 deg with 12687 inliers at 8.6 mm against 14.7 deg with 12285 at 8.1 mm). When none
+/// converged, the first guess's result. `chosen` (optional) receives the index of the guess kept.
+RegistrationResult register_best_of(const RangeMap& fixed, const RangeMap& moving,
+                                    const std::vector<Eigen::Isometry3d,
+                                                      Eigen::aligned_allocator<Eigen::Isometry3d>>& guesses,
+                                    const RegistrationOptions& options = {}, std::size_t* chosen = nullptr);
 
 /// The paper's loop (methods.md 2.1) regardless of options.mode.
 RegistrationResult register_paper(const RangeMap& fixed, const RangeMap& moving,

@@ -38,7 +38,7 @@ roverkit_add_cli_test(fo_bad_mode EXIT 2 STDERR "mode" ABSENT "@W@/t.tum*"
 
 # --mode ekf (issue 6, started): the same rows through the filter, with the covariance sidecar;
 # a negative noise density and a row naming an unknown step exit 2 with nothing written.
-roverkit_add_cli_test(fo_ekf EXIT 0 STDERR "ekf \\(clone\\) over 5 steps: 2 registrations used.*1 not converged"
+roverkit_add_cli_test(fo_ekf EXIT 0 STDERR "step 4: no registration row ends here: propagated.*ekf \\(clone\\) over 5 steps: 2 registrations used.*1 not converged, 1 steps without a row"
                       PRESENT "@W@/t.tum" "@W@/t.cov.csv"
                       COMMAND ${FO} -v ${FO_IN} --mode ekf --registration ${FOD}/example4_registration.csv -o @W@/t.tum)
 roverkit_add_cli_test(fo_ekf_negative_noise EXIT 2 STDERR "q_long must be finite and >= 0" ABSENT "@W@/t.tum*" "@W@/t.cov.csv"
@@ -47,3 +47,14 @@ roverkit_add_cli_test(fo_ekf_bad_step EXIT 2
                       STDERR "registration row 1 -> 9: step 9 is not an odometry step, in .*bad_step.csv:4"
                       ABSENT "@W@/t.tum*" "@W@/t.cov.csv"
                       COMMAND ${FO} ${FO_IN} --mode ekf --registration ${FOD}/bad_step.csv -o @W@/t.tum)
+roverkit_add_cli_test(fo_ekf_nan EXIT 2 STDERR "column 'dyaw': 'nan' is not finite, in .*nan_dyaw.csv:4" ABSENT "@W@/t.tum*" "@W@/t.cov.csv"
+                      COMMAND ${FO} ${FO_IN} --mode ekf --registration ${FOD}/nan_dyaw.csv -o @W@/t.tum)
+roverkit_add_cli_test(fo_ekf_not_positive_definite EXIT 2 STDERR "not positive definite, in .*not_pd.csv:3" ABSENT "@W@/t.tum*" "@W@/t.cov.csv"
+                      COMMAND ${FO} ${FO_IN} --mode ekf --registration ${FOD}/not_pd.csv -o @W@/t.tum)
+roverkit_add_cli_test(fo_ekf_steps_out_of_order EXIT 2 STDERR "step 1 is out of order or repeated, in .*odometry_unordered.csv:4"
+                      ABSENT "@W@/t.tum*" "@W@/t.cov.csv"
+                      COMMAND ${FO} --odometry ${FOD}/odometry_unordered.csv --rover ${PROJECT_SOURCE_DIR}/data/rovers/srr-sim.yaml
+                              --mode ekf --registration ${FOD}/example4_registration.csv -o @W@/t.tum)
+roverkit_add_cli_test(fo_ekf_config_negative_noise EXIT 2 STDERR "q_phi must be finite and >= 0, in .*negative_noise.yaml:3"
+                      ABSENT "@W@/t.tum*" "@W@/t.cov.csv"
+                      COMMAND ${FO} --config ${FOD}/negative_noise.yaml ${FO_IN} --registration ${FOD}/example4_registration.csv -o @W@/t.tum)

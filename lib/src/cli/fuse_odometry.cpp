@@ -1,5 +1,6 @@
 #include "roverkit/cli/fuse_odometry.hpp"
 
+#include <algorithm>
 #include <filesystem>
 
 #include "roverkit/cli/options.hpp"
@@ -90,7 +91,11 @@ int fuse(int argc, char** argv) {
   const std::vector<io::RegistrationRow> regs = io::read_registration_csv(registration_path);
   if (o.mode == "ekf") {
     o.ekf.meas_mode = fusion::parse_measurement_mode(o.meas_mode);
-    o.ekf.check();
+    try {
+      o.ekf.check();
+    } catch (const InputError& e) {
+      opts.rethrow_from_config(e);
+    }
     const fusion::EkfResult r = fusion::run_ekf(rows, regs, geometry, o.ekf, io::display_name(odometry_path),
                                                 io::display_name(registration_path));
     Trajectory t;
@@ -102,6 +107,19 @@ int fuse(int argc, char** argv) {
       c.alpha_rad = s.alpha_rad;
       c.covariance = s.covariance;
       cov.push_back(c);
+    }
+    // Every odometry step after the first is an image step (design.md): those no row ends at
+    // are propagated through, which is not an error but is said.
+    std::size_t unregistered = 0;
+    for (std::size_t i = 1; i < rows.size(); ++i) {
+      const long long step = rows[i].step;
+      const bool measured = std::any_of(regs.begin(), regs.end(), [&](const io::RegistrationRow& g) {
+        return std::max(g.from, g.to) == step;
+      });
+      if (!measured) {
+        ++unregistered;
+        log_info("step ", step, ": no registration row ends here: propagated on wheel odometry");
+      }
     }
     for (const fusion::EkfEvent& e : r.events) {
       const char* what = e.kind == fusion::EkfEvent::Kind::kGated         ? "gated as an outlier"
@@ -120,7 +138,7 @@ int fuse(int argc, char** argv) {
     opts.write_resolved_config(output);
     log_info("ekf (", o.meas_mode, ") over ", rows.size(), " steps: ", r.used, " registrations used (", r.partial,
              " in part), ", r.gated, " gated, ", r.degenerate, " degenerate, ", r.not_converged,
-             " not converged, ", r.missing, " image steps without a row; written to ", output);
+             " not converged, ", unregistered, " steps without a row; written to ", output);
     return kExitOk;
   }
   const fusion::RegistrationTrack track = fusion::registration_track(

@@ -31,6 +31,8 @@ struct Entry {
   std::string short_name;
   bool required = false;
   bool given = false;
+  std::string config_file;  // where a --config file set it (empty: default or a flag)
+  int config_line = 0;
 };
 
 std::string key_of(const std::string& flag) {
@@ -270,19 +272,35 @@ bool OptionSet::parse(int argc, char** argv) {
       if (!kv.second.IsScalar()) {
         throw InputError("key '" + key + "' needs a single value", file, io::yaml_line(kv.second));
       }
-      assign<InputError>(impl_->entries[it->second], kv.second.Scalar(), "key '" + key + "'",
-                         file, io::yaml_line(kv.second));
+      Entry& entry = impl_->entries[it->second];
+      assign<InputError>(entry, kv.second.Scalar(), "key '" + key + "'", file, io::yaml_line(kv.second));
+      entry.config_file = file;
+      entry.config_line = io::yaml_line(kv.second);
     }
   }
   for (Entry& e : impl_->entries) {
     if (vm.count(e.name)) {
       assign<UsageError>(e, vm[e.name].as<std::string>(), "option --" + e.name, "", 0);
+      e.config_file.clear();  // the flag overrides the config
+      e.config_line = 0;
     }
   }
   for (const Entry& e : impl_->entries) {
     if (e.required && !e.given) throw UsageError("missing required option --" + e.name);
   }
   return true;
+}
+
+void OptionSet::rethrow_from_config(const InputError& error) const {
+  // The key is the message's first word ("q_phi must be ..."): name the config line that set it.
+  const std::string& message = error.message();
+  const std::string key = message.substr(0, message.find(' '));
+  const auto it = impl_->index.find(flag_of(key));
+  if (it != impl_->index.end()) {
+    const Entry& e = impl_->entries[it->second];
+    if (!e.config_file.empty()) throw InputError(message, e.config_file, e.config_line);
+  }
+  throw error;
 }
 
 std::string OptionSet::resolved_yaml() const {

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "roverkit/core/error.hpp"
+
 namespace roverkit::cli {
 
 class OptionSet {
@@ -44,6 +46,9 @@ class OptionSet {
 
   /// True when the option was set on the command line or in the config file.
   bool given(const std::string& name) const;
+  /// Re-throws an options struct's check() error (whose message starts with the key, as
+  /// "q_phi must be >= 0") naming the --config file and line that set that key, if one did.
+  [[noreturn]] void rethrow_from_config(const InputError& error) const;
   /// The full --help text.
   std::string help_text() const;
   /// Every option after merging defaults, config and flags, as YAML that `--config` accepts.

@@ -4,8 +4,11 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <fstream>
+#include <stdexcept>
 #include <string>
 
+#include "roverkit/core/pose.hpp"
 #include "roverkit/core/range_map.hpp"
 #include "roverkit/io/range_map_io.hpp"
 #include "roverkit_test_config.hpp"
@@ -44,6 +47,22 @@ inline const RangeMap& bun000() {
 inline const RangeMap& bun045() {
   static const RangeMap m = io::read_range_map(bunny_dir() + "bun045.ply");
   return m;
+}
+
+/// The reference T_bun000_bun045 (bun.conf as a 4x4 text file), its rotation made exactly
+/// orthonormal; read once.
+inline const Eigen::Isometry3d& T_bun000_bun045() {
+  static const Eigen::Isometry3d T = [] {
+    std::ifstream in(bunny_dir() + "T_bun000_bun045.txt");
+    Eigen::Matrix4d M;
+    for (int i = 0; i < 16; ++i) in >> M(i / 4, i % 4);
+    if (!in) throw std::runtime_error("cannot read " + bunny_dir() + "T_bun000_bun045.txt");
+    Eigen::Isometry3d out;
+    out.matrix() = M;
+    out.linear() = nearest_rotation(M.topLeftCorner<3, 3>());
+    return out;
+  }();
+  return T;
 }
 
 }  // namespace roverkit::test

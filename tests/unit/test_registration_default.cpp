@@ -77,20 +77,7 @@ const RangeMap& bun045_3mm() {
   return m;
 }
 
-Eigen::Isometry3d read_transform(const std::string& path) {
-  std::ifstream in(path);
-  Eigen::Matrix4d M;
-  for (int i = 0; i < 16; ++i) in >> M(i / 4, i % 4);
-  EXPECT_TRUE(bool(in)) << path;
-  Eigen::Isometry3d T;
-  T.matrix() = M;
-  T.linear() = nearest_rotation(M.topLeftCorner<3, 3>());
-  return T;
-}
-const Eigen::Isometry3d& T_bun000_bun045() {
-  static const Eigen::Isometry3d T = read_transform(kBunny + "T_bun000_bun045.txt");
-  return T;
-}
+using test::T_bun000_bun045;
 
 // Portable draws as the benchmark makes them (53-bit uniforms, no std:: distributions).
 double uniform01(std::mt19937_64& rng) {

@@ -170,21 +170,11 @@ TEST(RegisterPaper, BunnyOntoAMovedCopyOfItself) {
   }
 }
 
-Eigen::Isometry3d read_matrix(const std::string& path) {
-  std::ifstream in(path);
-  Eigen::Matrix4d M;
-  for (int i = 0; i < 16; ++i) in >> M(i / 4, i % 4);
-  EXPECT_TRUE(bool(in)) << path;
-  Eigen::Isometry3d T;
-  T.matrix() = M;
-  T.linear() = nearest_rotation(M.topLeftCorner<3, 3>());
-  return T;
-}
 
 TEST(RegisterPaper, Bun045OntoBun000FromAPerturbedGroundTruth) {
   const RangeMap& fixed = bun000();
   const RangeMap& moving = test::bun045();
-  const Eigen::Isometry3d T_gt = read_matrix(kBunny + "T_bun000_bun045.txt");
+  const Eigen::Isometry3d T_gt = test::T_bun000_bun045();
   // The GT from bun.conf: p000 = R(q)^T p045 + t, q read as (x, y, z, w).
   const Eigen::Quaterniond q(0.955586, 0.00548449, -0.294635, -0.0038555);  // (w, x, y, z)
   const Eigen::Matrix3d R_conf = q.normalized().toRotationMatrix().transpose();

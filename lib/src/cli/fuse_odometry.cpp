@@ -1,6 +1,5 @@
 #include "roverkit/cli/fuse_odometry.hpp"
 
-#include <algorithm>
 #include <filesystem>
 
 #include "roverkit/cli/options.hpp"
@@ -96,8 +95,12 @@ int fuse(int argc, char** argv) {
     } catch (const InputError& e) {
       opts.rethrow_from_config(e);
     }
+    // Every odometry step is an image step (design.md): those after the first that no row
+    // ends at are propagated through, which is not an error but is said.
+    std::vector<long long> image_steps;
+    for (const io::OdometryRow& row : rows) image_steps.push_back(row.step);
     const fusion::EkfResult r = fusion::run_ekf(rows, regs, geometry, o.ekf, io::display_name(odometry_path),
-                                                io::display_name(registration_path));
+                                                io::display_name(registration_path), image_steps);
     Trajectory t;
     std::vector<io::PlanarCovarianceRow> cov;
     for (const fusion::EkfStep& s : r.steps) {
@@ -108,24 +111,11 @@ int fuse(int argc, char** argv) {
       c.covariance = s.covariance;
       cov.push_back(c);
     }
-    // Every odometry step after the first is an image step (design.md): those no row ends at
-    // are propagated through, which is not an error but is said.
-    std::size_t unregistered = 0;
-    for (std::size_t i = 1; i < rows.size(); ++i) {
-      const long long step = rows[i].step;
-      const bool measured = std::any_of(regs.begin(), regs.end(), [&](const io::RegistrationRow& g) {
-        return std::max(g.from, g.to) == step;
-      });
-      if (!measured) {
-        ++unregistered;
-        log_info("step ", step, ": no registration row ends here: propagated on wheel odometry");
-      }
-    }
     for (const fusion::EkfEvent& e : r.events) {
       const char* what = e.kind == fusion::EkfEvent::Kind::kGated         ? "gated as an outlier"
                          : e.kind == fusion::EkfEvent::Kind::kDegenerate  ? "degenerate, not used"
                          : e.kind == fusion::EkfEvent::Kind::kNotConverged ? "not converged, not used"
-                                                                           : "no registration: propagated";
+                                                                           : "no registration row ends here: propagated on wheel odometry";
       log_info("step ", e.step, e.line ? " (registration line " + std::to_string(e.line) + ")" : std::string(), ": ",
                what, e.kind == fusion::EkfEvent::Kind::kGated ? " (chi2 " + std::to_string(e.chi2) + ")" : std::string());
     }
@@ -138,7 +128,7 @@ int fuse(int argc, char** argv) {
     opts.write_resolved_config(output);
     log_info("ekf (", o.meas_mode, ") over ", rows.size(), " steps: ", r.used, " registrations used (", r.partial,
              " in part), ", r.gated, " gated, ", r.degenerate, " degenerate, ", r.not_converged,
-             " not converged, ", unregistered, " steps without a row; written to ", output);
+             " not converged, ", r.missing, " steps without a row; written to ", output);
     return kExitOk;
   }
   const fusion::RegistrationTrack track = fusion::registration_track(

@@ -394,7 +394,8 @@ Eigen::Matrix<double, 5, 1> propagate_augmented(const Eigen::Matrix<double, 5, 1
 EkfResult run_ekf(const std::vector<io::OdometryRow>& odometry,
                   const std::vector<io::RegistrationRow>& registrations,
                   const WheelGeometry& geometry, const EkfOptions& options,
-                  const std::string& odometry_file, const std::string& registration_file) {
+                  const std::string& odometry_file, const std::string& registration_file,
+                  const std::vector<long long>& image_steps) {
   options.check();
   if (!(geometry.wheel_radius_m > 0.0 && geometry.track_width_m > 0.0 &&
         geometry.track_factor > 0.0 && std::isfinite(geometry.effective_track_m()))) {
@@ -464,6 +465,13 @@ EkfResult run_ekf(const std::vector<io::OdometryRow>& odometry,
     ++needed[earlier];
     named[earlier] = named[later] = true;
     ended[later] = true;
+  }
+
+  for (const long long step : image_steps) {
+    const auto it = index.find(step);
+    if (it == index.end())
+      throw InputError("image step " + std::to_string(step) + " is not an odometry step", odometry_file);
+    named[it->second] = true;
   }
 
   Filter f(geometry, options);

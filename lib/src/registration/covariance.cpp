@@ -138,9 +138,9 @@ RegistrationCovariance registration_covariance(const std::vector<PairTerm>& pair
   out.r_rms_m = L;
 
   // 3. Residual variance with n - 6 degrees of freedom, rho-weighted: s^2 = sum rho e^2 /
-  //    (sum rho (n - 6) / n). The weighted mean square residual, deflated by the fraction of
-  //    degrees of freedom the fit leaves; Sigma e^2 / (n - 6) exactly when every rho is 1.
-  double sigma2_common = 1.0;  // the unknown-sigma path runs with sigma^2 = 1, then scales by s^2
+  //    (sum rho (n - 6) / n), reported (the covariance below uses the empirical meat instead).
+  //    The weighted mean square residual, deflated by the fraction of degrees of freedom the
+  //    fit leaves; Sigma e^2 / (n - 6) exactly when every rho is 1.
   if (!known_sigma) {
     double sum_rho = 0.0, sum_rho_e2 = 0.0;
     for (const PairTerm& pt : pairs) {
@@ -166,7 +166,7 @@ RegistrationCovariance registration_covariance(const std::vector<PairTerm>& pair
     Vector6d J;
     J.head<3>() = n;
     J.tail<3>() = (pt.p - c_bar).cross(n);
-    const double sigma2 = known_sigma ? pt.sigma2 : sigma2_common;
+    const double sigma2 = known_sigma ? pt.sigma2 : 1.0;  // unknown: the meat carries e^2
     const double w = pt.rho / sigma2;
     H.noalias() += w * J * J.transpose();
     B.noalias() += (std::max(pt.rho + pt.rho_slope, 0.0) / sigma2) * J * J.transpose();

@@ -230,13 +230,15 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
   };
   std::vector<Level> levels;
   const bool raw0 = options.voxel_m == 0.0;
+  // The finest fixed cloud, kept: the first coarser level is made from it.
+  const SigmaCloud fixed0 = raw0 ? fixed_all : voxel_centroids(fixed_all, options.voxel_m);
   if (raw0) {
-    levels.push_back(make_level(fixed_all, moving_all, 0.0, true));
+    levels.push_back(make_level(fixed0, moving_all, 0.0, true));
   } else {
-    SigmaCloud f = voxel_centroids(fixed_all, options.voxel_m), m = voxel_centroids(moving_all, options.voxel_m);
-    need_points(f, "fixed (after the voxel filter)");
+    SigmaCloud m = voxel_centroids(moving_all, options.voxel_m);
+    need_points(fixed0, "fixed (after the voxel filter)");
     need_points(m, "moving (after the voxel filter)");
-    levels.push_back(make_level(std::move(f), std::move(m), options.voxel_m, true));
+    levels.push_back(make_level(fixed0, std::move(m), options.voxel_m, true));
   }
   const double spacing0 = levels[0].fans->median_spacing_m();
   const double v0 = raw0 ? spacing0 : std::max(options.voxel_m, spacing0);
@@ -247,7 +249,7 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
   // per level, instead of sorting every input point again). Once a coarser voxel would leave
   // too few points, the levels above keep the sparsest clouds and only double the gate, so that
   // the gate still shrinks by halves from the initial error down (bunny from 10 deg + 10 cm).
-  SigmaCloud f_below = raw0 ? fixed_all : voxel_centroids(fixed_all, options.voxel_m);
+  SigmaCloud f_below = fixed0;
   SigmaCloud m_below = levels[0].moving;
   bool sparse = false;
   for (int l = 1; l <= options.max_levels && levels.back().gate_m < reach_m; ++l) {

@@ -81,7 +81,9 @@ struct EkfResult {
   std::size_t degenerate = 0;  ///< skipped: flagged degenerate, no direction observable
   std::size_t partial = 0;     ///< flagged degenerate, used in its observable directions (of `used`/`gated`)
   std::size_t not_converged = 0;  ///< skipped: registration did not converge
-  std::size_t missing = 0;     ///< image steps (named by some row) that no row ends at
+  /// Image steps after the first that no row ends at: run_ekf's image_steps, or (none given)
+  /// the steps some row names.
+  std::size_t missing = 0;
   std::vector<EkfEvent> events;   ///< in step order
   /// Final k_s, k_b and their covariance (only with estimate_slip_track; else 1, 1/chi, zero).
   Eigen::Vector2d slip_track = Eigen::Vector2d::Ones();
@@ -98,12 +100,15 @@ struct EkfResult {
 /// Throws InputError naming the file and row on: odometry steps out of order or repeated,
 /// non-finite odometry, a registration row naming an unknown step, from == to, a step pair
 /// measured twice, non-finite deltas or covariance, a planar covariance that is not positive
-/// definite; and options.check()'s errors.
+/// definite; and options.check()'s errors. `image_steps` are the steps that have images (a
+/// dataset's every odometry step); empty: the steps some registration row names. Each one after
+/// the first that no row ends at is counted as missing and reported as a kMissing event.
 EkfResult run_ekf(const std::vector<io::OdometryRow>& odometry,
                   const std::vector<io::RegistrationRow>& registrations,
                   const WheelGeometry& geometry, const EkfOptions& options,
                   const std::string& odometry_file = "odometry.csv",
-                  const std::string& registration_file = "registration.csv");
+                  const std::string& registration_file = "registration.csv",
+                  const std::vector<long long>& image_steps = {});
 
 /// The planar measurement of a registration row (methods.md §2.5): (t_x, t_y, atan2(R_10, R_00))
 /// of T_from_to, and its 3x3 covariance from the x, y, yaw terms of the row's covariance (or the

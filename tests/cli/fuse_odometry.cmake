@@ -23,7 +23,7 @@ roverkit_add_cli_test(fo_registration_bad_step EXIT 2
                       STDERR "registration row 1 -> 9: step 9 is not an odometry step, in .*bad_step.csv:4"
                       ABSENT "@W@/t.tum*"
                       COMMAND ${FO} ${FO_IN} --mode registration --registration ${FOD}/bad_step.csv -o @W@/t.tum)
-roverkit_add_cli_test(fo_registration_missing EXIT 2 STDERR "no such file, in .*ds/registration.csv"
+roverkit_add_cli_test(fo_registration_missing EXIT 2 STDERR "no registration.csv in the dataset \\(run register --dataset first, or use --mode dead-reckoning\\), in .*ds/registration.csv"
                       ABSENT "@W@/ds/trajectory.tum*"
                       SETUP "cp -r ${EX4DS} ds"
                       COMMAND ${FO} --dataset ds --rover ${PROJECT_SOURCE_DIR}/data/rovers/srr-sim.yaml --mode registration)
@@ -58,3 +58,13 @@ roverkit_add_cli_test(fo_ekf_steps_out_of_order EXIT 2 STDERR "step 1 is out of 
 roverkit_add_cli_test(fo_ekf_config_negative_noise EXIT 2 STDERR "q_phi must be finite and >= 0, in .*negative_noise.yaml:3"
                       ABSENT "@W@/t.tum*" "@W@/t.cov.csv"
                       COMMAND ${FO} --config ${FOD}/negative_noise.yaml ${FO_IN} --registration ${FOD}/example4_registration.csv -o @W@/t.tum)
+
+# ekf is the default mode: the covariance sidecar is written without --mode; a dataset without
+# registration.csv says what to run.
+roverkit_add_cli_test(fo_default_is_ekf EXIT 0 PRESENT "@W@/t.tum" "@W@/t.cov.csv"
+                      STDOUT "mode: .ekf.\n"
+                      COMMAND sh -c "@BIN@/${FO} -q --odometry ${EX4DS}/odometry.csv --rover ${PROJECT_SOURCE_DIR}/data/rovers/srr-sim.yaml --registration ${FOD}/example4_registration.csv -o @W@/t.tum && cat @W@/t.tum.config.yaml")
+roverkit_add_cli_test(fo_default_needs_registration EXIT 2 STDERR "no registration.csv in the dataset"
+                      ABSENT "@W@/ds/trajectory.tum*"
+                      SETUP "cp -r ${EX4DS} ds"
+                      COMMAND ${FO} --dataset ds --rover ${PROJECT_SOURCE_DIR}/data/rovers/srr-sim.yaml)

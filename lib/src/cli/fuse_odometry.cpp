@@ -8,7 +8,6 @@
 #include "roverkit/core/log.hpp"
 #include "roverkit/fusion/ekf.hpp"
 #include "roverkit/fusion/registration_track.hpp"
-#include "roverkit/io/atomic_file.hpp"
 #include "roverkit/fusion/wheel_odometry.hpp"
 #include "roverkit/io/atomic_file.hpp"
 #include "roverkit/io/dataset.hpp"
@@ -51,7 +50,7 @@ int fuse(int argc, char** argv) {
   opts.add("registration-sigma-yaw", &f.registration_sigma_yaw_rad, "ekf: dphi 1-sigma of rows without covariance [rad]");
   opts.add("use-degenerate-observable", &f.use_degenerate_observable, "ekf: use degenerate rows in their observable directions");
   opts.add("estimate-slip-track", &f.estimate_slip_track, "ekf: augment with slip and track factors (methods.md §3.5)");
-  opts.set_example("fuse-odometry --dataset runs/p35 --mode dead-reckoning -o runs/p35/deadreckoning.tum");
+  opts.set_example("fuse-odometry --dataset runs/p35 -o runs/p35/ekf.tum");
   if (!opts.parse(argc, argv)) return kExitOk;
   if (o.dataset.empty() == o.odometry.empty()) throw UsageError("give --dataset DIR or --odometry FILE");
 
@@ -65,7 +64,13 @@ int fuse(int argc, char** argv) {
   if (!o.dataset.empty()) {
     const io::Dataset d = io::Dataset::open(o.dataset);
     odometry_path = d.odometry_path().string();
-    if (by_registration && registration_path.empty()) registration_path = d.registration_path().string();
+    if (by_registration && registration_path.empty()) {
+      registration_path = d.registration_path().string();
+      if (!std::filesystem::exists(registration_path)) {
+        throw InputError("no registration.csv in the dataset (run register --dataset first, or use "
+                         "--mode dead-reckoning)", registration_path);
+      }
+    }
     if (rover_path.empty()) rover_path = d.info().rover;
     if (output.empty()) output = d.trajectory_path().string();
   }

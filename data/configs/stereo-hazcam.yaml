@@ -16,6 +16,8 @@ uniqueness_ratio: 10
 speckle_window: 100
 speckle_range: 1
 lr_check: false
+vertical_symmetric: true   # not the default: the upside-down second pass cancels SGBM's top-down path
+                           # bias on the ground (1-2 m: 11 mm long -> -2.5 mm), at twice the matching time
 threads: 1
 
 # Rectification (methods.md §1.1-1.2)

@@ -82,6 +82,7 @@ int main(int argc, char** argv) {
   if (const char* nd = std::getenv("NUM_DISP")) options.matcher.num_disparities = std::atoi(nd);
   if (const char* m = std::getenv("RECT")) options.rectification.method = m;
   if (const char* m = std::getenv("MODE")) options.matcher.mode = m;
+  if (const char* v = std::getenv("VSYM")) options.matcher.vertical_symmetric = std::atoi(v) != 0;
   if (const char* sd = std::getenv("SIGMA_D")) options.range.sigma_disparity_px = std::atof(sd);
   stereo::RectifiedRig built = stereo::build_rectification(rig, options.rectification);
   if (!std::getenv("NUM_DISP")) options.matcher.num_disparities = stereo::ground_num_disparities(built);

@@ -5,11 +5,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "roverkit/camera/stereo_rig.hpp"
 #include "roverkit/sim/stereo_renderer.hpp"
 #include "roverkit/sim/world.hpp"
+#include "roverkit/sim/world_config.hpp"
 #include "roverkit/stereo/stereo_pipeline.hpp"
 #include "roverkit_test_config.hpp"
 
@@ -75,6 +77,55 @@ TEST(StereoSigma, SimulatedRangeErrorsMatchThePredictedSigma) {
   EXPECT_LT(med, 0.674 * 1.6);
   RecordProperty("within_2_sigma", std::to_string(share));
   RecordProperty("near_median_abs_error_over_sigma", std::to_string(med));
+}
+
+// SGBM's top-down paths bias the ground's disparity (MatcherOptions::vertical_symmetric): on
+// the pit made level (no relief, rocks or objects: the ground a plane slanted in v), the median
+// depth error of the points 1-2 m away, signed, falls with the upside-down second pass.
+TEST(StereoSigma, VerticalSymmetricMatchingRemovesTheGroundBias) {
+  const std::string data = ROVERKIT_DATA_DIR;
+  sim::WorldConfig wc = sim::read_world_config(data + "/worlds/pit.yaml");
+  wc.terrain.rms_height_m = 0.0;
+  wc.rocks.density_per_m2 = 0.0;
+  wc.objects.clear();
+  const sim::World world(wc);
+  const camera::StereoRig rig = camera::read_stereo_rig(data + "/rigs/hazcam.yaml");
+  const sim::StereoRenderer renderer(world, rig, sim::RenderOptions{});
+  const sim::RenderedPair pair = renderer.render(Eigen::Isometry3d::Identity(), 42);
+  const Eigen::Isometry3d T_cam_rover = rig.left.T_rover_camera.inverse();
+  const auto median_far_error = [&](bool symmetric, std::size_t& n) {
+    StereoOptions options;
+    options.matcher.vertical_symmetric = symmetric;
+    RectifiedRig rect = build_rectification(rig, options.rectification);
+    options.matcher.num_disparities = ground_num_disparities(rect);
+    const StereoPipeline pipeline(std::move(rect), options);
+    const StereoResult r = pipeline.process(pair.left.image, pair.right.image, "left", "right");
+    std::vector<double> err;
+    for (std::size_t i = 0; i < r.map.size(); ++i) {
+      const Eigen::Vector3d pc = T_cam_rover * r.map.points.col(static_cast<Eigen::Index>(i)).cast<double>();
+      Eigen::Vector2d px;
+      if (!rig.left.model->project(pc, px)) continue;
+      // Bilinear truth: on a plane, depth is smooth in the pixel.
+      const int u = static_cast<int>(std::floor(px.x())), v = static_cast<int>(std::floor(px.y()));
+      if (u < 0 || v < 0 || u + 1 >= pair.left.depth.cols || v + 1 >= pair.left.depth.rows) continue;
+      const double a = px.x() - u, b = px.y() - v;
+      const auto z = [&](int vv, int uu) { return static_cast<double>(pair.left.depth.at<float>(vv, uu)); };
+      const double z_true = (1 - b) * ((1 - a) * z(v, u) + a * z(v, u + 1)) +
+                            b * ((1 - a) * z(v + 1, u) + a * z(v + 1, u + 1));
+      if (!std::isfinite(z_true) || z_true < 1.0 || z_true >= 2.0) continue;
+      err.push_back(pc.z() - z_true);  // depth error at the pixel [m]
+    }
+    n = err.size();
+    return median(err);
+  };
+  std::size_t n_plain = 0, n_sym = 0;
+  const double plain = median_far_error(false, n_plain), sym = median_far_error(true, n_sym);
+  ASSERT_GT(n_plain, 3000u);
+  ASSERT_GT(n_sym, 3000u);
+  std::printf("[ info ] depth error 1-2 m, median: sgbm_3way %.1f mm (%zu points), vertical-symmetric "
+              "%.1f mm (%zu points)\n", 1e3 * plain, n_plain, 1e3 * sym, n_sym);
+  EXPECT_LT(std::abs(sym), 0.005);
+  EXPECT_LT(std::abs(sym), 0.5 * std::abs(plain));
 }
 
 }  // namespace

@@ -134,6 +134,7 @@ MatcherOptions read_matcher_options(io::YamlMap& m) {
   o.speckle_range = m.get_int("speckle_range", o.speckle_range);
   o.left_right_check = m.get_bool("left_right_check", o.left_right_check);
   o.lr_max_diff = m.get_double("lr_max_diff", o.lr_max_diff);
+  o.vertical_symmetric = m.get_bool("vertical_symmetric", o.vertical_symmetric);
   o.threads = m.get_int("threads", o.threads);
   m.finish();
   try {
@@ -191,6 +192,24 @@ cv::Mat compute_disparity(const cv::Mat& left_rect, const cv::Mat& right_rect,
     return raw;
   };
   cv::Mat disparity = to_float_disparity(match(left_rect, right_rect), o);
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  if (o.vertical_symmetric) {
+    // The same pair upside down: SGBM's top-down paths become bottom-up; the mean of the two
+    // cancels their vertical bias (MatcherOptions::vertical_symmetric).
+    cv::Mat left_up, right_up, disparity_up;
+    cv::flip(left_rect, left_up, 0);
+    cv::flip(right_rect, right_up, 0);
+    cv::flip(to_float_disparity(match(left_up, right_up), o), disparity_up, 0);
+    for (int v = 0; v < disparity.rows; ++v) {
+      float* d = disparity.ptr<float>(v);
+      const float* du = disparity_up.ptr<float>(v);
+      for (int u = 0; u < disparity.cols; ++u) {
+        const bool ok = std::isfinite(d[u]) && std::isfinite(du[u]) &&
+                        static_cast<double>(std::abs(d[u] - du[u])) <= o.lr_max_diff;
+        d[u] = ok ? 0.5f * (d[u] + du[u]) : kInf;
+      }
+    }
+  }
   if (!o.left_right_check) return disparity;
 
   // Right-to-left: SGBM on the mirrored, swapped pair gives positive right-view disparities
@@ -199,7 +218,6 @@ cv::Mat compute_disparity(const cv::Mat& left_rect, const cv::Mat& right_rect,
   cv::flip(left_rect, left_flip, 1);
   cv::flip(right_rect, right_flip, 1);
   cv::flip(to_float_disparity(match(right_flip, left_flip), o), disparity_right, 1);
-  constexpr float kInf = std::numeric_limits<float>::infinity();
   for (int v = 0; v < disparity.rows; ++v) {
     float* dl = disparity.ptr<float>(v);
     const float* dr = disparity_right.ptr<float>(v);

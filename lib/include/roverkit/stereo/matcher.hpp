@@ -78,6 +78,14 @@ struct MatcherOptions {
   /// cones, better on tsukuba and venus).
   bool left_right_check = false;
   double lr_max_diff = 1.0;  ///< tolerance of the explicit left-right check [px]; > 0
+  /// Also match the upside-down pair (both images flipped about the horizontal axis) and keep
+  /// the mean of the two disparities where both are valid and within lr_max_diff (else the pixel
+  /// is invalid). SGBM's paths run top-down only (`sgbm`, `sgbm_3way`), which biases the
+  /// disparity of surfaces slanted in v, such as the ground seen by a hazcam: the rendered pit
+  /// (bench_stereo_sim, no image noise) ranges 1-2 m away 11.4 mm long with sgbm_3way,
+  /// 40.9 mm with sgbm, -2.0 mm with the 8-path hh (at 10x the time). Off by default here; see
+  /// the stereo options of data/configs and docs/decisions.md for where it is used.
+  bool vertical_symmetric = false;
   /// OpenCV worker threads while matching (cv::setNumThreads, restored afterwards); 1 = single
   /// thread (the default, so that timings compare like with like); 0 = OpenCV's default.
   /// @note cv::setNumThreads is process-wide: do not match concurrently with other OpenCV work

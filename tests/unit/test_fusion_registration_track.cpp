@@ -77,19 +77,36 @@ TEST(RegistrationTrack, SquareOfRightTurnsClosesOnItself) {
   EXPECT_NEAR(wrap_to_pi(end.phi), 0.0, 1e-9);
 }
 
-TEST(RegistrationTrack, SixDofRowsGiveTheirPlanarPart) {
-  // Tilt and z are dropped (§2.5): dphi = atan2(R_10, R_00) of T_from_to.
+TEST(RegistrationTrack, PlanarChainGivesTheRowsPlanarPart) {
+  // spatial off: tilt and z are dropped (§2.5): dphi = atan2(R_10, R_00) of T_from_to.
   io::RegistrationRow r = row(0, 1, 0.1, 0.02, 0.3);
   r.delta[2] = 0.05;
   r.delta[3] = 0.04;
   r.delta[4] = -0.03;
-  const RegistrationTrack t = registration_track(straight_odometry(1), {r}, kGeom, "r.csv");
+  RegistrationTrackOptions o;
+  o.spatial = false;
+  const RegistrationTrack t = registration_track(straight_odometry(1), {r}, kGeom, "r.csv", o);
   const Pose2 expected = planar_from_pose(r.T_from_to());
   const Pose2 p = planar_at(t, 1);
   EXPECT_NEAR(p.x, 0.1, 1e-15);
   EXPECT_NEAR(p.y, 0.02, 1e-15);
   EXPECT_NEAR(p.phi, expected.phi, 1e-15);
   EXPECT_NEAR(t.trajectory.poses[1].translation().z(), 0.0, 1e-15);
+}
+
+TEST(RegistrationTrack, SpatialChainComposesTheWholeMotions) {
+  // Two tilted turns: the default chain is exactly T_0_1 T_1_2; the sum of their planar yaws
+  // is not the yaw of that product (yaw about tilted axes).
+  io::RegistrationRow a = row(0, 1, 0.1, 0.0, 0.5), b = row(1, 2, 0.1, 0.01, 0.5);
+  a.delta[3] = 0.1;   // roll [rad]
+  b.delta[4] = -0.1;  // pitch [rad]
+  a.delta[2] = 0.02;
+  const RegistrationTrack t = registration_track(straight_odometry(2), {a, b}, kGeom, "r.csv");
+  ASSERT_EQ(t.registered, 2u);
+  const Eigen::Isometry3d expected = a.T_from_to() * b.T_from_to();
+  EXPECT_LT((t.trajectory.poses[2].matrix() - expected.matrix()).cwiseAbs().maxCoeff(), 1e-15);
+  const double planar_sum = planar_from_pose(a.T_from_to()).phi + planar_from_pose(b.T_from_to()).phi;
+  EXPECT_GT(std::abs(planar_from_pose(expected).phi - planar_sum), 1e-3);
 }
 
 TEST(RegistrationTrack, MissingFailedAndDegenerateRowsAreBridgedWithOdometry) {

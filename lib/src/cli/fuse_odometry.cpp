@@ -50,6 +50,9 @@ int fuse(int argc, char** argv) {
   opts.add("registration-sigma-yaw", &f.registration_sigma_yaw_rad, "ekf: dphi 1-sigma of rows without covariance [rad]");
   opts.add("use-degenerate-observable", &f.use_degenerate_observable, "ekf: use degenerate rows in their observable directions");
   opts.add("estimate-slip-track", &f.estimate_slip_track, "ekf: augment with slip and track factors (methods.md §3.5)");
+  opts.add("spatial-chain", &o.track.spatial,
+           "registration: chain each row's whole rigid motion (false: its planar part, the paper's "
+           "flat-world chain)");
   opts.set_example("fuse-odometry --dataset runs/p35 -o runs/p35/ekf.tum");
   if (!opts.parse(argc, argv)) return kExitOk;
   if (o.dataset.empty() == o.odometry.empty()) throw UsageError("give --dataset DIR or --odometry FILE");
@@ -137,7 +140,7 @@ int fuse(int argc, char** argv) {
     return kExitOk;
   }
   const fusion::RegistrationTrack track = fusion::registration_track(
-      rows, regs, geometry, io::display_name(registration_path));
+      rows, regs, geometry, io::display_name(registration_path), o.track);
   io::write_tum(track.trajectory, output);
   opts.write_resolved_config(output);
   log_info("registration track over ", rows.size(), " steps: ", track.registered,

@@ -10,7 +10,6 @@
 namespace roverkit::fusion {
 namespace {
 
-PlanarState to_state(const Pose2& p) { return PlanarState{p.x, p.y, p.phi}; }
 Pose2 to_pose2(const PlanarState& s) { return Pose2{s.x_m, s.y_m, s.phi_rad}; }
 
 }  // namespace
@@ -27,8 +26,9 @@ RegistrationTrack registration_track(const std::vector<io::OdometryRow>& odometr
   std::unordered_map<long long, std::size_t> index;
   for (std::size_t i = 0; i < odometry.size(); ++i) index.emplace(odometry[i].step, i);
 
-  // Usable rows by (earlier index, later index), as the planar T_earlier_later (§2.5).
-  std::map<std::pair<std::size_t, std::size_t>, Pose2> usable;
+  // Usable rows by (earlier index, later index), as T_earlier_later: the whole rigid motion, or
+  // its planar projection (§2.5) when options.spatial is off.
+  std::map<std::pair<std::size_t, std::size_t>, Eigen::Isometry3d> usable;
   std::map<std::pair<std::size_t, std::size_t>, int> seen;  // pair -> line of its first row
   for (const io::RegistrationRow& r : registrations) {
     const auto from = index.find(r.from), to = index.find(r.to);
@@ -48,20 +48,23 @@ RegistrationTrack registration_track(const std::vector<io::OdometryRow>& odometr
                        registration_file, r.line);
     }
     if (!r.converged || r.degenerate) continue;
-    const Pose2 d = planar_from_pose(r.T_from_to());  // T_from_to, planar
-    usable.emplace(key, forward ? d : inverse(d));
+    const Eigen::Isometry3d d = options.spatial ? r.T_from_to() : pose_from_planar(planar_from_pose(r.T_from_to()));
+    usable.emplace(key, forward ? d : d.inverse());
   }
 
-  Pose2 pose;  // T_world_rover at step index i; the world frame is the first step's pose
-  out.trajectory.push_back(odometry.front().time_s, pose_from_planar(pose));
-  // Bridges index j -> j + 1 along the wheel-odometry arc (§3.2).
-  auto bridge = [&](std::size_t j, const Pose2& from) {
-    const PlanarState s = propagate_arc(to_state(from), odometry[j + 1].left_rad - odometry[j].left_rad,
+  // T_world_rover at step index i; the world frame is the first step's pose.
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  out.trajectory.push_back(odometry.front().time_s, pose);
+  // Bridges index j -> j + 1 along the wheel-odometry arc (§3.2), in the rover's own plane.
+  auto bridge = [&](std::size_t j, const Eigen::Isometry3d& from) {
+    const PlanarState s = propagate_arc(PlanarState{}, odometry[j + 1].left_rad - odometry[j].left_rad,
                                         odometry[j + 1].right_rad - odometry[j].right_rad, geometry,
                                         options.max_substep_rad);
     ++out.bridged;
     out.bridged_steps.push_back(odometry[j + 1].step);
-    return to_pose2(s);
+    Eigen::Isometry3d to = from * pose_from_planar(to_pose2(s));
+    if (!options.spatial) to = pose_from_planar(planar_from_pose(to));
+    return to;
   };
 
   std::size_t used = 0;
@@ -71,21 +74,22 @@ RegistrationTrack registration_track(const std::vector<io::OdometryRow>& odometr
     if (next == usable.end() || next->first.first != i) {
       pose = bridge(i, pose);
       ++i;
-      out.trajectory.push_back(odometry[i].time_s, pose_from_planar(pose));
+      out.trajectory.push_back(odometry[i].time_s, pose);
       continue;
     }
     // The nearest later step k that a row from i reaches; the steps between by odometry.
     const std::size_t k = next->first.second;
-    Pose2 between = pose;
+    Eigen::Isometry3d between = pose;
     for (std::size_t j = i; j + 1 < k; ++j) {
       between = bridge(j, between);
-      out.trajectory.push_back(odometry[j + 1].time_s, pose_from_planar(between));
+      out.trajectory.push_back(odometry[j + 1].time_s, between);
     }
-    pose = compose(pose, next->second);  // T_world_k = T_world_i * T_i_k
+    pose = pose * next->second;  // T_world_k = T_world_i * T_i_k
+    if (!options.spatial) pose = pose_from_planar(planar_from_pose(pose));
     ++out.registered;
     ++used;
     i = k;
-    out.trajectory.push_back(odometry[i].time_s, pose_from_planar(pose));
+    out.trajectory.push_back(odometry[i].time_s, pose);
   }
   out.unused_rows = usable.size() - used;
   return out;

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "roverkit/fusion/ekf.hpp"
+#include "roverkit/fusion/registration_track.hpp"
 
 namespace roverkit::cli {
 
@@ -19,6 +20,7 @@ struct FuseOdometryOptions {
   std::string mode = "ekf";            ///< ekf (the fusion), registration (chained alone) or dead-reckoning
   std::string meas_mode = "clone";     ///< ekf: clone, rpe or naive (fusion::MeasurementMode)
   fusion::EkfOptions ekf;              ///< ekf: the filter's options (their defaults)
+  fusion::RegistrationTrackOptions track;  ///< registration: the chain's options
 };
 
 int run_fuse_odometry(int argc, char** argv);

@@ -1,5 +1,5 @@
 #pragma once
-/// @file The registration-only track (the paper's Figure 4): the planar motions measured by
+/// @file The registration-only track (the paper's Figure 4): the motions measured by
 /// registering successive range maps (registration.csv), chained from the first odometry step
 /// in step order. A step that registration did not measure (no row, not converged, or
 /// degenerate) is bridged with the wheel-odometry arc between its encoder readings (§3.2).
@@ -17,6 +17,11 @@ namespace roverkit::fusion {
 
 struct RegistrationTrackOptions {
   double max_substep_rad = 0.5;  ///< bridging arcs: largest alpha sub-step (methods.md §3.2) [rad]
+  /// Chain each row's whole rigid motion T_from_to (true), or only its planar part dX, dY, dphi
+  /// (false: the paper's flat-world chain). On sloped ground the two differ: the planar headings
+  /// summed over paper-35 seed 1's true motions come out 0.63 deg from the true final yaw, since
+  /// yaw increments about tilted axes do not add up to the world yaw.
+  bool spatial = true;
 };
 
 struct RegistrationTrack {
@@ -27,12 +32,14 @@ struct RegistrationTrack {
   std::size_t unused_rows = 0;      ///< usable rows the chain did not take (e.g. loop closures)
 };
 
-/// Chains the planar deltas (methods.md §2.5: dX = t_x, dY = t_y, dphi = atan2(R_10, R_00) of
-/// T_from_to) from the first odometry row (world frame = that pose). At step s_i the chain takes
+/// Chains the rows' motions T_from_to (options.spatial; else the planar deltas of methods.md
+/// §2.5: dX = t_x, dY = t_y, dphi = atan2(R_10, R_00)) from the first odometry row (world frame
+/// = that pose). At step s_i the chain takes
 /// the usable row (converged, not degenerate) from s_i to the nearest later step s_k; a row from
 /// s_k to s_i (k > i) counts too, inverted. The steps between are bridged with odometry, and
 /// s_k's pose comes from s_i's pose and the row. No usable row from s_i: the interval to
-/// s_{i+1} is bridged. Output is planar (z, roll, pitch 0), like dead_reckoning.
+/// s_{i+1} is bridged, along the odometry's arc in the rover's own plane. Planar output (z, roll,
+/// pitch 0, like dead_reckoning) when options.spatial is off.
 ///
 /// Throws InputError naming `registration_file` and the row's line when a row's from or to is
 /// not an odometry step, or when two rows measure the same step pair.

@@ -45,7 +45,7 @@ struct Method {
 
 struct Stats {
   std::vector<double> final_pct;
-  std::vector<double> last_image_pct;  // at the last registration image, not the last step
+  std::vector<double> no_end_image_pct;  // the same run without the image at its last step
   double nees_sum = 0.0;
   long long nees_count = 0;
   long long gated = 0, used = 0;
@@ -104,8 +104,9 @@ int main(int argc, char** argv) {
               "filter: EkfOptions defaults%s.\n", runs, overrides.c_str());
   std::printf("Cells: median / p95 final position error [%% of distance] (ANEES at the images; "
               "ideal 3), gated rows %%;\n"
-              "'at the last image': the same error at the last registered image (the final step\n"
-              "is up to one registration interval of odometry after it).\n\n");
+              "the rover images at its last stop (OdometryScenarioOptions::image_at_end); 'no image at\n"
+              "the end': the same runs without that image, so the final step is up to one registration\n"
+              "interval of odometry after the last image.\n\n");
   std::printf("%-28s", "scenario");
   for (const Method& m : methods) std::printf(" | %-27s", m.name);
   std::printf(" | target\n");
@@ -118,40 +119,40 @@ int main(int argc, char** argv) {
       so.registration_every_m = sc.every_m;
       so.seed = 1000 + static_cast<std::uint64_t>(run);
       const roverkit::sim::OdometryScenario s = roverkit::sim::make_odometry_scenario(so);
+      // The same run (same draws) ending up to one interval of odometry after its last image.
+      so.image_at_end = false;
+      const roverkit::sim::OdometryScenario s_open = roverkit::sim::make_odometry_scenario(so);
       const roverkit::fusion::WheelGeometry g{so.wheel_radius_m, so.track_width_m,
                                               sc.filter_track_factor};
-      std::vector<std::size_t> image_index;  // odometry indices of the images after the first
-      for (const auto& r : s.registrations) image_index.push_back(static_cast<std::size_t>(r.to));
       for (std::size_t mi = 0; mi < methods.size(); ++mi) {
         const Method& m = methods[mi];
         EkfOptions o = base;
         o.meas_mode = m.mode;
         o.estimate_slip_track = m.slip_track;
-        if (m.registration_only) {
-          const auto track = roverkit::fusion::registration_track(s.odometry, s.registrations, g, "sim");
-          const auto fin = roverkit::planar_from_pose(track.trajectory.poses.back());
-          const std::size_t li = image_index.empty() ? s.truth.size() - 1 : image_index.back();
-          const auto at = roverkit::planar_from_pose(track.trajectory.poses[li]);
-          stats[mi].final_pct.push_back(100.0 * std::hypot(fin.x - s.truth.back().x_m,
-                                                           fin.y - s.truth.back().y_m) / s.distance_m);
-          stats[mi].last_image_pct.push_back(
-              100.0 * std::hypot(at.x - s.truth[li].x_m, at.y - s.truth[li].y_m) / s.distance_m);
-          continue;
-        }
-        const EkfResult res = roverkit::fusion::run_ekf(
-            s.odometry, m.dead_reckoning ? std::vector<roverkit::io::RegistrationRow>{} : s.registrations,
-            g, o);
-        const auto& fin = res.steps.back().state;
-        const auto& tru = s.truth.back();
-        stats[mi].final_pct.push_back(100.0 * std::hypot(fin.x_m - tru.x_m, fin.y_m - tru.y_m) /
-                                      s.distance_m);
-        const std::size_t li = image_index.empty() ? res.steps.size() - 1 : image_index.back();
-        stats[mi].last_image_pct.push_back(
-            100.0 * std::hypot(res.steps[li].state.x_m - s.truth[li].x_m,
-                               res.steps[li].state.y_m - s.truth[li].y_m) / s.distance_m);
+        // Final position error [% of distance] of one method on one generated run.
+        auto final_error = [&](const roverkit::sim::OdometryScenario& sr, EkfResult* keep) {
+          const auto& tru = sr.truth.back();
+          if (m.registration_only) {
+            const auto track = roverkit::fusion::registration_track(sr.odometry, sr.registrations, g, "sim");
+            const auto fin = roverkit::planar_from_pose(track.trajectory.poses.back());
+            return 100.0 * std::hypot(fin.x - tru.x_m, fin.y - tru.y_m) / sr.distance_m;
+          }
+          EkfResult res = roverkit::fusion::run_ekf(
+              sr.odometry, m.dead_reckoning ? std::vector<roverkit::io::RegistrationRow>{} : sr.registrations,
+              g, o);
+          const auto& fin = res.steps.back().state;
+          const double pct = 100.0 * std::hypot(fin.x_m - tru.x_m, fin.y_m - tru.y_m) / sr.distance_m;
+          if (keep) *keep = std::move(res);
+          return pct;
+        };
+        EkfResult res;
+        stats[mi].final_pct.push_back(final_error(s, &res));
+        stats[mi].no_end_image_pct.push_back(final_error(s_open, nullptr));
+        if (m.registration_only) continue;
         stats[mi].gated += static_cast<long long>(res.gated);
         stats[mi].used += static_cast<long long>(res.used);
-        for (std::size_t k : image_index) {  // step == index in the generated rows
+        for (const auto& r : s.registrations) {  // step == index in the generated rows
+          const auto k = static_cast<std::size_t>(r.to);
           const auto& e = res.steps[k];
           const auto& t = s.truth[k];
           const Eigen::Vector3d err(t.x_m - e.state.x_m, t.y_m - e.state.y_m,
@@ -181,11 +182,11 @@ int main(int argc, char** argv) {
       std::printf(" | %-27s", cell);
     }
     std::printf(" | %s\n", sc.target);
-    std::printf("%-28s", "  at the last image");
+    std::printf("%-28s", "  no image at the end");
     for (std::size_t mi = 0; mi < methods.size(); ++mi) {
       char cell[64];
-      std::snprintf(cell, sizeof cell, "%.2f / %.2f", percentile(stats[mi].last_image_pct, 0.5),
-                    percentile(stats[mi].last_image_pct, 0.95));
+      std::snprintf(cell, sizeof cell, "%.2f / %.2f", percentile(stats[mi].no_end_image_pct, 0.5),
+                    percentile(stats[mi].no_end_image_pct, 0.95));
       std::printf(" | %-27s", cell);
     }
     std::printf(" |\n");

@@ -70,6 +70,31 @@ OdometryScenario make_odometry_scenario(const OdometryScenarioOptions& o) {
   long long image_step = 0;
   fusion::PlanarState image_truth = truth;
 
+  // An image at the current step: a registration row from the previous image, the true planar
+  // motion plus noise (methods.md §2.5: dX, dY in the previous image's frame, dphi).
+  auto image = [&]() {
+    const Pose2 d = compose(inverse(Pose2{image_truth.x_m, image_truth.y_m, image_truth.phi_rad}),
+                            Pose2{truth.x_m, truth.y_m, truth.phi_rad});
+    io::RegistrationRow r;
+    r.from = image_step;
+    r.to = step;
+    r.delta << d.x + o.registration_sigma_xy_m * rnd.normal(),
+        d.y + o.registration_sigma_xy_m * rnd.normal(), 0.0, 0.0, 0.0,
+        wrap_to_pi(d.phi + o.registration_sigma_yaw_rad * rnd.normal());
+    r.rmse_m = o.registration_sigma_xy_m;
+    r.inliers = 1000;
+    r.iterations = 10;
+    r.converged = true;
+    Vector6d var;
+    const double sx = o.registration_sigma_xy_m, sa = o.registration_sigma_yaw_rad;
+    var << sx * sx, sx * sx, sx * sx, sa * sa, sa * sa, sa * sa;
+    r.covariance = Matrix6d(var.asDiagonal());
+    out.registrations.push_back(r);
+    image_step = step;
+    image_truth = truth;
+    since_image_m = 0.0;
+  };
+
   // One odometry row: commanded wheel increments dl, dr [rad].
   auto row = [&](double dl, double dr) {
     left += dl;
@@ -88,28 +113,7 @@ OdometryScenario make_odometry_scenario(const OdometryScenarioOptions& o) {
       since_slip_m = 0.0;
     }
     since_image_m += o.wheel_radius_m * std::abs(0.5 * (dl + dr));
-    if (since_image_m >= o.registration_every_m - 1e-9) {
-      const Pose2 d = compose(inverse(Pose2{image_truth.x_m, image_truth.y_m, image_truth.phi_rad}),
-                              Pose2{truth.x_m, truth.y_m, truth.phi_rad});
-      io::RegistrationRow r;
-      r.from = image_step;
-      r.to = step;
-      r.delta << d.x + o.registration_sigma_xy_m * rnd.normal(),
-          d.y + o.registration_sigma_xy_m * rnd.normal(), 0.0, 0.0, 0.0,
-          wrap_to_pi(d.phi + o.registration_sigma_yaw_rad * rnd.normal());
-      r.rmse_m = o.registration_sigma_xy_m;
-      r.inliers = 1000;
-      r.iterations = 10;
-      r.converged = true;
-      Vector6d var;
-      const double sx = o.registration_sigma_xy_m, sa = o.registration_sigma_yaw_rad;
-      var << sx * sx, sx * sx, sx * sx, sa * sa, sa * sa, sa * sa;
-      r.covariance = Matrix6d(var.asDiagonal());
-      out.registrations.push_back(r);
-      image_step = step;
-      image_truth = truth;
-      since_image_m = 0.0;
-    }
+    if (since_image_m >= o.registration_every_m - 1e-9) image();
   };
 
   while (out.distance_m < o.distance_m) {
@@ -142,6 +146,9 @@ OdometryScenario make_odometry_scenario(const OdometryScenarioOptions& o) {
     const double a = alpha / n, dd = curvature * b_eff * a;  // kappa = R dd / (B_eff R a)
     for (int i = 0; i < n && out.distance_m < o.distance_m; ++i) row(a - 0.5 * dd, a + 0.5 * dd);
   }
+  // The rover images at its last stop too (the paper's rover images at every stop); the draws
+  // above are unchanged, so the run is the same with or without this last row.
+  if (o.image_at_end && image_step != step) image();
   return out;
 }
 

@@ -6,7 +6,9 @@
 // A plain program (a table), not a Google Benchmark; never asserts.
 //
 //   bench_fusion_scenarios [runs] [key=value ...]   (keys: q_long q_lat q_phi q_turn gate_chi2
-//                                                    q_slip q_track, overriding EkfOptions)
+//                                                    q_slip q_track update_iterations
+//                                                    slip_bias_sigma,
+//                                                    overriding EkfOptions)
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
@@ -70,10 +72,16 @@ int main(int argc, char** argv) {
     const auto eq = a.find('=');
     const std::string key = a.substr(0, eq);
     const double v = eq == std::string::npos ? 0.0 : std::atof(a.c_str() + eq + 1);
+    if (key == "update_iterations") {
+      base.update_iterations = std::atoi(a.c_str() + eq + 1);
+      overrides += " " + a;
+      continue;
+    }
     double* field = key == "q_long" ? &base.q_long : key == "q_lat" ? &base.q_lat
                   : key == "q_phi" ? &base.q_phi : key == "q_turn" ? &base.q_turn
                   : key == "gate_chi2" ? &base.gate_chi2 : key == "q_slip" ? &base.q_slip
-                  : key == "q_track" ? &base.q_track : nullptr;
+                  : key == "q_track" ? &base.q_track
+                  : key == "slip_bias_sigma" ? &base.slip_bias_sigma : nullptr;
     if (!field) {
       std::fprintf(stderr, "bench_fusion_scenarios: error: unknown option %s\n", a.c_str());
       return 2;

@@ -469,6 +469,122 @@ TEST(Ekf, SlipAndTrackAreEstimatedOnline) {
                        res.steps.back().state.y_m - run.truth.back().y_m), 0.01);
 }
 
+/// Increments of a 90 deg point turn (commanded with kGeom) in 0.1 rad steps, sign +1 left.
+void point_turn(std::vector<std::pair<double, double>>& inc, double sign) {
+  const double diff = sign * (kPi / 2.0) * kGeom.effective_track_m() / kGeom.wheel_radius_m;
+  const int n = static_cast<int>(std::ceil(0.5 * std::abs(diff) / 0.1));
+  for (int i = 0; i < n; ++i) inc.push_back({-0.5 * diff / n, 0.5 * diff / n});
+}
+
+TEST(Ekf, IteratedUpdateEqualsTheEkfWhenTheModelIsLinear) {
+  // No heading noise and a known heading: propagation and h are linear in the positions, so the
+  // iterated update (methods.md §3.4 relinearised) must stop at the EKF's answer.
+  const Drive run = drive(std::vector<std::pair<double, double>>(60, {0.5, 0.5}));
+  std::vector<io::RegistrationRow> rows = rows_every(run, 20);
+  rows[1].delta(0) += 0.03;  // residuals for the updates to act on
+  rows[2].delta(1) -= 0.02;
+  EkfOptions ekf;
+  ekf.q_phi = ekf.q_turn = 0.0;
+  ekf.initial_variance = 1e-16;  // the heading's linearisation error scales with its variance
+  EkfOptions iekf = ekf;
+  iekf.update_iterations = 10;
+  const EkfResult a = run_ekf(run.odometry, rows, kGeom, ekf);
+  const EkfResult b = run_ekf(run.odometry, rows, kGeom, iekf);
+  ASSERT_EQ(a.used, 3u);
+  ASSERT_EQ(b.used, 3u);
+  for (std::size_t i = 0; i < a.steps.size(); ++i) {
+    EXPECT_NEAR(a.steps[i].state.x_m, b.steps[i].state.x_m, 1e-9) << "step " << i;
+    EXPECT_NEAR(a.steps[i].state.y_m, b.steps[i].state.y_m, 1e-9) << "step " << i;
+    EXPECT_NEAR(a.steps[i].state.phi_rad, b.steps[i].state.phi_rad, 1e-9) << "step " << i;
+    EXPECT_LT((a.steps[i].covariance - b.steps[i].covariance).cwiseAbs().maxCoeff(),
+              1e-9 * a.steps[i].covariance.cwiseAbs().maxCoeff() + 1e-15)
+        << "step " << i;
+  }
+  EXPECT_GT(std::abs(a.steps.back().state.x_m - run.truth.back().x_m), 1e-3);  // the residuals acted
+}
+
+TEST(Ekf, IteratedUpdateAcceptsACorrectRowAfterTurnsWithAWrongTrackFactor) {
+  // Truth chi 1.45, filter told 1.0: two left point turns come out 2 x 45 % too large (81 deg),
+  // then 3 m straight. The EKF's linearisation at the predicted state cannot explain the exact
+  // row and gates it; relinearising the propagation (k_b, the turns, the drive) accepts it
+  // and lands on the truth.
+  std::vector<std::pair<double, double>> inc;
+  point_turn(inc, 1.0);
+  point_turn(inc, 1.0);
+  for (int i = 0; i < 60; ++i) inc.push_back({0.5, 0.5});
+  const Drive run = drive(inc);
+  const long long k = static_cast<long long>(inc.size());
+  const std::vector<io::RegistrationRow> rows = {exact_row(run, 0, k)};
+  const WheelGeometry nominal{0.1, 0.5, 1.0};
+  EkfOptions ekf;
+  ekf.estimate_slip_track = true;
+  EkfOptions iekf = ekf;
+  iekf.update_iterations = 10;
+  const EkfResult a = run_ekf(run.odometry, rows, nominal, ekf);
+  const EkfResult b = run_ekf(run.odometry, rows, nominal, iekf);
+  EXPECT_EQ(a.gated, 1u);
+  ASSERT_EQ(b.used, 1u);
+  const PlanarState& e = b.steps.back().state;
+  EXPECT_LT(std::hypot(e.x_m - run.truth.back().x_m, e.y_m - run.truth.back().y_m), 0.02);
+  EXPECT_LT(std::abs(wrap_to_pi(e.phi_rad - run.truth.back().phi_rad)), 0.005);
+  EXPECT_NEAR(b.slip_track(1), 1.0 / 1.45, 0.02);  // one row: k_b carries the turn
+}
+
+TEST(Ekf, SlipBiasVarianceGrowsAsTheIntervalSquared) {
+  // slip_bias_sigma alone (every other noise 0): a straight drive's along-track variance is
+  // (sigma d)^2, a point turn's heading variance (sigma pi/2)^2 (a bias, not a random walk).
+  EkfOptions o;
+  o.q_long = o.q_lat = o.q_phi = o.q_turn = o.initial_variance = 0.0;
+  o.slip_bias_sigma = 0.1;
+  const Drive run = drive(std::vector<std::pair<double, double>>(100, {0.5, 0.5}));  // 5 m
+  const EkfResult res = run_ekf(run.odometry, {}, kGeom, o);
+  EXPECT_NEAR(res.steps[50].covariance(0, 0), std::pow(0.1 * 2.5, 2), 1e-9);
+  EXPECT_NEAR(res.steps[100].covariance(0, 0), std::pow(0.1 * 5.0, 2), 1e-9);
+  EXPECT_NEAR(res.steps[100].covariance(1, 1), 0.0, 1e-9);
+  std::vector<std::pair<double, double>> inc;
+  point_turn(inc, 1.0);
+  const Drive turn = drive(inc);
+  const EkfResult t = run_ekf(turn.odometry, {}, kGeom, o);
+  EXPECT_NEAR(t.steps.back().covariance(2, 2), std::pow(0.1 * kPi / 2.0, 2), 1e-9);
+  // With slip/track estimation k_s, k_b model the slip instead: no such term.
+  o.estimate_slip_track = true;
+  o.sigma_slip0 = o.sigma_track0 = o.q_slip = o.q_track = 0.0;
+  EXPECT_NEAR(run_ekf(run.odometry, {}, kGeom, o).steps[100].covariance(0, 0), 0.0, 1e-9);
+}
+
+TEST(Ekf, IteratedUpdateEstimatesTheIntervalsSlip) {
+  // True slip 20 % on both wheels (turns 72 deg for 90 commanded), filter without slip/track:
+  // three right point turns and 3 m straight. With the interval's slip a variable of the
+  // iterated update, the exact row is accepted and the state lands on the truth.
+  const WheelGeometry slipping{0.08, 0.5, 1.45};  // (1 - s) R: both wheels' ground rotation
+  std::vector<std::pair<double, double>> inc;
+  for (int i = 0; i < 3; ++i) point_turn(inc, -1.0);
+  for (int i = 0; i < 60; ++i) inc.push_back({0.5, 0.5});
+  const Drive run = drive(inc, slipping);
+  const std::vector<io::RegistrationRow> rows = {exact_row(run, 0, static_cast<long long>(inc.size()))};
+  EkfOptions ekf;
+  ekf.slip_bias_sigma = 0.14;
+  EkfOptions iekf = ekf;
+  iekf.update_iterations = 10;
+  const EkfResult a = run_ekf(run.odometry, rows, kGeom, ekf);
+  const EkfResult b = run_ekf(run.odometry, rows, kGeom, iekf);
+  ASSERT_EQ(b.used, 1u);
+  const PlanarState& e = b.steps.back().state;
+  const PlanarState& ea = a.steps.back().state;
+  const double err_b = std::hypot(e.x_m - run.truth.back().x_m, e.y_m - run.truth.back().y_m);
+  const double err_a = std::hypot(ea.x_m - run.truth.back().x_m, ea.y_m - run.truth.back().y_m);
+  EXPECT_LT(err_b, 0.02);
+  EXPECT_LT(std::abs(wrap_to_pi(e.phi_rad - run.truth.back().phi_rad)), 0.005);
+  EXPECT_GT(err_a, 5.0 * err_b);  // the EKF, gated or not, does worse
+}
+
+TEST(Ekf, UpdateIterationsMustBePositive) {
+  EkfOptions o;
+  o.update_iterations = 0;
+  const InputError e = testing::expect_input_error([&] { o.check(); });
+  EXPECT_EQ(std::string(e.what()).rfind("update_iterations", 0), 0u) << e.what();
+}
+
 // ---- bad input ----
 
 TEST(EkfBadInput, OdometryStepsOutOfOrderOrRepeated) {
@@ -549,6 +665,8 @@ TEST(EkfBadInput, OptionsNameTheKey) {
       {"sigma_track0", &EkfOptions::sigma_track0},
       {"observable_sigma_xy_m", &EkfOptions::observable_sigma_xy_m},
       {"observable_sigma_yaw_rad", &EkfOptions::observable_sigma_yaw_rad},
+      {"iteration_tolerance", &EkfOptions::iteration_tolerance},
+      {"slip_bias_sigma", &EkfOptions::slip_bias_sigma},
   };
   EkfOptions{}.check();
   for (const auto& [key, field] : keys) {

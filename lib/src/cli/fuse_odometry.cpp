@@ -51,6 +51,10 @@ int fuse(int argc, char** argv) {
   opts.add("registration-sigma-yaw", &f.registration_sigma_yaw_rad, "ekf: dphi 1-sigma of rows without covariance [rad]");
   opts.add("use-degenerate-observable", &f.use_degenerate_observable, "ekf: use degenerate rows in their observable directions");
   opts.add("estimate-slip-track", &f.estimate_slip_track, "ekf: augment with slip and track factors (methods.md §3.5)");
+  opts.add("update-iterations", &f.update_iterations,
+           "ekf: iterations of the clone update, relinearising the interval's propagation (1: the EKF)");
+  opts.add("slip-bias-sigma", &f.slip_bias_sigma,
+           "ekf: 1-sigma of a slip constant over each interval, turns included (without --estimate-slip-track)");
   opts.set_example("fuse-odometry --dataset runs/p35 --mode dead-reckoning -o runs/p35/deadreckoning.tum");
   if (!opts.parse(argc, argv)) return kExitOk;
   if (o.dataset.empty() == o.odometry.empty()) throw UsageError("give --dataset DIR or --odometry FILE");

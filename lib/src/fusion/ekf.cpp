@@ -78,10 +78,16 @@ class Filter {
       const double sb = o.sigma_track0 / g.track_factor;
       P_(4, 4) = sb * sb;
     }
+    reset_checkpoint();
   }
 
   Eigen::Vector3d pose() const { return x_.head<3>(); }
-  Eigen::Matrix3d pose_covariance() const { return P_.topLeftCorner<3, 3>(); }
+  /// Includes the unestimated slip's share (slip_bias_sigma) since the last update.
+  Eigen::Matrix3d pose_covariance() const {
+    Eigen::Matrix3d P = P_.topLeftCorner<3, 3>();
+    if (slip_bias_on()) P += o_.slip_bias_sigma * o_.slip_bias_sigma * bias_ * bias_.transpose();
+    return P;
+  }
   Eigen::Vector2d slip_track() const {
     return n_ == 5 ? Eigen::Vector2d(x_(3), x_(4)) : Eigen::Vector2d(1.0, 1.0 / g_.track_factor);
   }
@@ -95,29 +101,79 @@ class Filter {
     const double dl = dl_total / m, dr = dr_total / m;
     const int dim = static_cast<int>(x_.size());
     for (int k = 0; k < m; ++k) {
+      Eigen::MatrixXd Fc;
+      double th = 0.0, radius = 0.0;
+      const Eigen::Vector3d x_before = x_.head<3>();
+      x_.head(n_) = core_substep(x_.head(n_), dl, dr, &Fc, &th, &radius);
       Eigen::MatrixXd F = Eigen::MatrixXd::Identity(dim, dim);
-      double th = 0.0, radius = g_.wheel_radius_m;
-      const double phi0 = x_(2);
-      if (n_ == 5) {
-        Matrix5d F5;
-        const Vector5d x5 = augmented_substep(x_.head<5>(), dl, dr, g_, o_.max_substep_rad, &F5, &th);
-        radius = x_(3) * g_.wheel_radius_m;
-        x_.head<5>() = x5;
-        F.topLeftCorner<5, 5>() = F5;
-      } else {
-        Eigen::Matrix3d F3;
-        const PlanarState s = propagate_arc(PlanarState{x_(0), x_(1), x_(2)}, dl, dr, g_,
-                                            o_.max_substep_rad, &F3);
-        th = phi0 + 0.5 * g_.wheel_radius_m * (dr - dl) / g_.effective_track_m();
-        x_(0) = s.x_m;
-        x_(1) = s.y_m;
-        x_(2) = s.phi_rad;
-        F.topLeftCorner<3, 3>() = F3;
-      }
+      F.topLeftCorner(n_, n_) = Fc;
       const Eigen::MatrixXd Q = process_noise(dl, dr, th, radius);
       P_ = F * P_ * F.transpose();
       P_.topLeftCorner(n_, n_) += Q;
+      A_ = Fc * A_;
+      Qacc_ = Fc * Qacc_ * Fc.transpose() + Q;
+      if (slip_bias_on()) bias_ = Fc * bias_ + slip_sensitivity(x_before, dl, dr);
     }
+    increments_.emplace_back(dl_total, dr_total);
+  }
+
+  /// d [X, Y, phi] / d slip of one sub-step from x, with the slip s scaling both wheels' ground
+  /// rotation by (1 - s) (methods.md §3.7's slip): Delta s = (1 - s) R Delta alpha, Delta phi =
+  /// (1 - s) R Delta theta_d / B_eff, at s = 0; the chord c = Delta s sinc(Delta phi / 2) at
+  /// th = phi + Delta phi / 2 (§3.2).
+  Eigen::Vector3d slip_sensitivity(const Eigen::Vector3d& x, double dl, double dr) const {
+    const double a = 0.5 * (dl + dr), dd = dr - dl;
+    const double turn = g_.wheel_radius_m * dd / g_.effective_track_m();  // nominal Delta phi
+    const double half = 0.5 * turn, th = x(2) + half;
+    const double chord = g_.wheel_radius_m * a * sinc(half);
+    const double dchord = chord + g_.wheel_radius_m * a * dsinc(half) * half;  // d c / d(1 - s)
+    const double c = std::cos(th), sn = std::sin(th);
+    return -Eigen::Vector3d(dchord * c - chord * sn * half, dchord * sn + chord * c * half, turn);
+  }
+
+  /// One sub-step of the core state [X, Y, phi] or [X, Y, phi, k_s, k_b] (n_), with its
+  /// Jacobian F (n_ x n_), the heading at mid-arc and the effective wheel radius k_s R [m].
+  Eigen::VectorXd core_substep(const Eigen::VectorXd& core, double dl, double dr,
+                               Eigen::MatrixXd* F, double* th, double* radius) const {
+    if (n_ == 5) {
+      Matrix5d F5;
+      const Vector5d x5 = augmented_substep(core, dl, dr, g_, o_.max_substep_rad, &F5, th);
+      *radius = core(3) * g_.wheel_radius_m;
+      *F = F5;
+      return x5;
+    }
+    Eigen::Matrix3d F3;
+    const PlanarState s =
+        propagate_arc(PlanarState{core(0), core(1), core(2)}, dl, dr, g_, o_.max_substep_rad, &F3);
+    *th = core(2) + 0.5 * g_.wheel_radius_m * (dr - dl) / g_.effective_track_m();
+    *radius = g_.wheel_radius_m;
+    *F = F3;
+    return Eigen::Vector3d(s.x_m, s.y_m, s.phi_rad);
+  }
+
+  /// The core state propagated from `core` over the increments since the checkpoint, in the
+  /// sub-steps propagate() took, with both wheels' ground rotation scaled by (1 - slip) (slip 0
+  /// without slip_bias_sigma), its Jacobian A = d result / d core (n_ x n_) and, with
+  /// slip_bias_sigma, b = d result / d slip.
+  Eigen::VectorXd repropagate(Eigen::VectorXd core, double slip, Eigen::MatrixXd* A,
+                              Eigen::Vector3d* b) const {
+    *A = Eigen::MatrixXd::Identity(n_, n_);
+    b->setZero();
+    const double k = 1.0 - slip;
+    for (const auto& [dl_total, dr_total] : increments_) {
+      const int m = substep_count(dl_total, dr_total, o_.max_substep_rad);
+      const double dl = k * dl_total / m, dr = k * dr_total / m;
+      for (int i = 0; i < m; ++i) {
+        Eigen::MatrixXd Fc;
+        double th = 0.0, radius = 0.0;
+        const Eigen::Vector3d before = core.head<3>();
+        core = core_substep(core, dl, dr, &Fc, &th, &radius);
+        *A = Fc * *A;
+        // d/ds of the sub-step at (1 - s)(dl, dr) is slip_sensitivity there over (1 - s).
+        if (slip_bias_on()) *b = Fc.topLeftCorner<3, 3>() * *b + slip_sensitivity(before, dl, dr) / k;
+      }
+    }
+    return core;
   }
 
   /// Q1 of methods.md §3.3 for one sub-step (n_ x n_), always with |Delta alpha|, |Delta theta_d|.
@@ -148,6 +204,7 @@ class Filter {
 
   /// Appends a clone of the current [X, Y, phi] for `step` (P_aug = [[P, P], [P, P]]).
   void add_clone(long long step) {
+    fold_slip_bias();
     const int d = static_cast<int>(x_.size());
     Eigen::VectorXd x(d + 3);
     x << x_, x_.head<3>();
@@ -159,6 +216,7 @@ class Filter {
     x_ = std::move(x);
     P_ = std::move(P);
     clones_.emplace_back(step, d);
+    reset_checkpoint();
   }
 
   /// Marginalises the clone of `step` out.
@@ -170,14 +228,20 @@ class Filter {
     std::vector<int> keep;
     for (int i = 0; i < d; ++i)
       if (i < off || i >= off + 3) keep.push_back(i);
-    Eigen::VectorXd x(d - 3);
-    Eigen::MatrixXd P(d - 3, d - 3);
-    for (int i = 0; i < d - 3; ++i) {
-      x(i) = x_(keep[i]);
-      for (int j = 0; j < d - 3; ++j) P(i, j) = P_(keep[i], keep[j]);
-    }
-    x_ = std::move(x);
-    P_ = std::move(P);
+    // Marginalising deletes rows and columns; clones do not move in propagation, so the same
+    // deletion applies to the checkpoint (same layout) and its increments stay valid.
+    auto without = [&](Eigen::VectorXd& xv, Eigen::MatrixXd& Pm) {
+      Eigen::VectorXd x(d - 3);
+      Eigen::MatrixXd P(d - 3, d - 3);
+      for (int i = 0; i < d - 3; ++i) {
+        x(i) = xv(keep[i]);
+        for (int j = 0; j < d - 3; ++j) P(i, j) = Pm(keep[i], keep[j]);
+      }
+      xv = std::move(x);
+      Pm = std::move(P);
+    };
+    without(x_, P_);
+    without(cp_x_, cp_P_);
     clones_.erase(it);
     for (auto& c : clones_)
       if (c.second > off) c.second -= 3;
@@ -188,6 +252,7 @@ class Filter {
   /// Relative update against the clone of `step` (methods.md §3.4, M3). False when gated.
   bool update_clone(long long step, const Eigen::Vector3d& delta, const Eigen::Matrix3d& Rm,
                     const Eigen::MatrixXd* project, double* chi2) {
+    if (o_.update_iterations > 1) return update_clone_iterated(step, delta, Rm, project, chi2);
     const int off = clone_offset(step);
     Eigen::Matrix3d Hx, Hc;
     const Eigen::Vector3d h = relative_pose(x_.head<3>(), x_.segment<3>(off), &Hx, &Hc);
@@ -210,6 +275,147 @@ class Filter {
   }
 
  private:
+  /// The checkpoint is the state after the last update, clone or start; since then only
+  /// propagation (the increments) happened, so the current state is a function of it and of the
+  /// accumulated process noise: core = F(core_cp) + w, w ~ N(0, Qacc_), A_ = dF/dcore_cp.
+  void reset_checkpoint() {
+    cp_x_ = x_;
+    cp_P_ = P_;
+    increments_.clear();
+    A_ = Eigen::MatrixXd::Identity(n_, n_);
+    Qacc_ = Eigen::MatrixXd::Zero(n_, n_);
+  }
+
+  /// Iterated EKF update against the clone of `step` (Bell & Cathey 1993, Gauss-Newton on the
+  /// MAP cost), relinearising the propagation since the checkpoint as well as h: the variables
+  /// are y = [s, w], s the checkpoint state (core and clones), w the process noise accumulated
+  /// since (added to the core), with prior [s_cp, 0], blockdiag(P_cp, Qacc). Each iteration
+  /// re-propagates the core from s, linearises the measurement g(y) = h(x(y)) of methods.md §3.4
+  /// there and takes y = y_prior + K (z - g(y_i) - G (y_prior - y_i)); the gate tests the final
+  /// linearisation's innovation (the MAP cost; the EKF's chi^2 on the first iteration). The
+  /// state goes back through x = x(y_i) + M (y - y_i), M = dx/dy, and P = M P_y+ M^T, so one
+  /// iteration is the EKF. False when gated (nothing changes).
+  bool update_clone_iterated(long long step, const Eigen::Vector3d& delta, const Eigen::Matrix3d& Rm,
+                             const Eigen::MatrixXd* project, double* chi2) {
+    // With slip_bias_sigma the interval's slip is a variable of y too (the last entry, prior 0
+    // and sigma^2), so its effect is relinearised with the rest.
+    const int nb = slip_bias_on() ? 1 : 0;
+    const int d = static_cast<int>(x_.size()), off = clone_offset(step), ny = d + n_ + nb;
+    Eigen::VectorXd y_prior = Eigen::VectorXd::Zero(ny);
+    y_prior.head(d) = cp_x_;
+    Eigen::MatrixXd Py = Eigen::MatrixXd::Zero(ny, ny);
+    Py.topLeftCorner(d, d) = cp_P_;
+    Py.block(d, d, n_, n_) = Qacc_;
+    if (nb) Py(ny - 1, ny - 1) = o_.slip_bias_sigma * o_.slip_bias_sigma;
+    // The headings in y (core and clones) wrap in differences.
+    std::vector<int> angles = {2};
+    for (const auto& c : clones_) angles.push_back(c.second + 2);
+
+    Eigen::VectorXd y = y_prior, y_next, x_lin;
+    Eigen::MatrixXd M, G, K, R;
+    Eigen::VectorXd r_lin;
+    for (int it = 0; it < o_.update_iterations; ++it) {
+      Eigen::MatrixXd A;
+      Eigen::Vector3d b = bias_;
+      if (it == 0) {  // the propagated state itself
+        x_lin = x_;
+        A = A_;
+      } else {
+        x_lin = y.head(d);
+        x_lin.head(n_) = repropagate(y.head(n_), nb ? y(ny - 1) : 0.0, &A, &b) + y.segment(d, n_);
+        x_lin(2) = wrap_to_pi(x_lin(2));
+      }
+      M = Eigen::MatrixXd::Zero(d, ny);
+      M.topLeftCorner(n_, n_) = A;
+      M.block(n_, n_, d - n_, d - n_).setIdentity();
+      M.block(0, d, n_, n_).setIdentity();
+      if (nb) M.block(0, ny - 1, 3, 1) = b;
+      Eigen::Matrix3d Hx, Hc;
+      const Eigen::Vector3d h = relative_pose(x_lin.head<3>(), x_lin.segment<3>(off), &Hx, &Hc);
+      Eigen::MatrixXd H = Eigen::MatrixXd::Zero(3, d);
+      H.leftCols<3>() = Hx;
+      H.block(0, off, 3, 3) = Hc;
+      Eigen::VectorXd dy = y_prior - y;
+      for (int a : angles) dy(a) = wrap_to_pi(dy(a));
+      G = H * M;
+      Eigen::Vector3d r3 = delta - h;
+      r3(2) = wrap_to_pi(r3(2));
+      r3 -= G * dy;
+      r3(2) = wrap_to_pi(r3(2));
+      R = Rm;
+      r_lin = r3;
+      if (project) {
+        G = *project * G;
+        r_lin = *project * r3;
+        R = *project * Rm * project->transpose();
+      }
+      const Eigen::MatrixXd PGt = Py * G.transpose();
+      const Eigen::LLT<Eigen::MatrixXd> llt(G * PGt + R);
+      if (llt.info() != Eigen::Success) {
+        *chi2 = std::numeric_limits<double>::infinity();
+        return false;
+      }
+      *chi2 = r_lin.dot(llt.solve(r_lin));
+      K = llt.solve(PGt.transpose()).transpose();
+      y_next = y_prior + K * r_lin;
+      if (n_ == 5) {  // the re-propagation needs positive k_s, k_b (as update() keeps them)
+        y_next(3) = std::clamp(y_next(3), 0.05, 20.0);
+        y_next(4) = std::clamp(y_next(4), 0.05, 20.0);
+      }
+      if (nb) y_next(ny - 1) = std::min(y_next(ny - 1), 0.95);  // and a positive 1 - slip
+      Eigen::VectorXd step_y = y_next - y;
+      for (int a : angles) step_y(a) = wrap_to_pi(step_y(a));
+      const bool done = step_y.cwiseAbs().maxCoeff() <= o_.iteration_tolerance;
+      if (done || it + 1 == o_.update_iterations) {
+        y_next = y + step_y;  // y_next - y_lin, angles unwrapped, for the mapping back
+        break;
+      }
+      y = y_next;
+    }
+    if (!(*chi2 <= gate_for(project))) return false;
+    x_ = x_lin + M * (y_next - y);
+    const Eigen::MatrixXd IKG = Eigen::MatrixXd::Identity(ny, ny) - K * G;
+    const Eigen::MatrixXd Py_post = IKG * Py * IKG.transpose() + K * R * K.transpose();
+    P_ = M * Py_post * M.transpose();
+    bias_.setZero();  // the interval's slip is marginalised into P; the next one starts anew
+    finish_update();
+    return true;
+  }
+
+  /// The unestimated slip (EkfOptions::slip_bias_sigma) is a constant over each interval between
+  /// updates (a Schmidt consider parameter, Schmidt 1966): its sensitivity bias_ = dx/ds grows
+  /// over the interval, so its variance grows as the interval squared, as a bias does, where
+  /// white noise grows linearly. Before an update or a clone its share sigma^2 b b^T joins P (and
+  /// the checkpoint's noise), and the next interval's slip starts anew.
+  bool slip_bias_on() const { return n_ == 3 && o_.slip_bias_sigma > 0.0; }
+  void fold_slip_bias() {
+    if (!slip_bias_on()) return;
+    const Eigen::Matrix3d B = o_.slip_bias_sigma * o_.slip_bias_sigma * bias_ * bias_.transpose();
+    P_.topLeftCorner<3, 3>() += B;
+    Qacc_ += B;
+    bias_.setZero();
+  }
+
+  /// The gate for a full (3-dof) or projected (k-dof) row: gate_chi2 scaled by the ratio of the
+  /// 99 % chi-square quantiles for k and 3 dof.
+  double gate_for(const Eigen::MatrixXd* project) const {
+    static constexpr double kChi2_99[4] = {0.0, 6.635, 9.210, 11.345};
+    return project ? o_.gate_chi2 * kChi2_99[project->rows()] / kChi2_99[3] : o_.gate_chi2;
+  }
+
+  /// After an accepted update: P symmetrised, angles wrapped, k_s and k_b kept physical, and a
+  /// new checkpoint.
+  void finish_update() {
+    P_ = 0.5 * (P_ + P_.transpose()).eval();
+    x_(2) = wrap_to_pi(x_(2));
+    for (const auto& c : clones_) x_(c.second + 2) = wrap_to_pi(x_(c.second + 2));
+    if (n_ == 5) {  // keep the geometry physical if an update overshoots (propagate_arc needs > 0)
+      x_(3) = std::clamp(x_(3), 0.05, 20.0);
+      x_(4) = std::clamp(x_(4), 0.05, 20.0);
+    }
+    reset_checkpoint();
+  }
+
   int clone_offset(long long step) const {
     for (const auto& c : clones_)
       if (c.first == step) return c.second;
@@ -222,15 +428,14 @@ class Filter {
   /// gated at gate_chi2 scaled by the ratio of the 99 % chi-square quantiles for k and 3 dof.
   bool update(const Eigen::MatrixXd& H3, const Eigen::Vector3d& r3, const Eigen::Matrix3d& R3,
               const Eigen::MatrixXd* project, double* chi2) {
+    fold_slip_bias();
     Eigen::MatrixXd H = H3, R = R3;
     Eigen::VectorXd r = r3;
-    double gate = o_.gate_chi2;
+    const double gate = gate_for(project);
     if (project) {
       H = *project * H3;
       r = *project * r3;
       R = *project * R3 * project->transpose();
-      static constexpr double kChi2_99[4] = {0.0, 6.635, 9.210, 11.345};
-      gate *= kChi2_99[project->rows()] / kChi2_99[3];
     }
     const Eigen::MatrixXd PHt = P_ * H.transpose();
     const Eigen::MatrixXd S = H * PHt + R;
@@ -243,13 +448,7 @@ class Filter {
     x_ += K * r;
     const Eigen::MatrixXd IKH = Eigen::MatrixXd::Identity(x_.size(), x_.size()) - K * H;
     P_ = IKH * P_ * IKH.transpose() + K * R * K.transpose();
-    P_ = 0.5 * (P_ + P_.transpose()).eval();
-    x_(2) = wrap_to_pi(x_(2));
-    for (const auto& c : clones_) x_(c.second + 2) = wrap_to_pi(x_(c.second + 2));
-    if (n_ == 5) {  // keep the geometry physical if an update overshoots (propagate_arc needs > 0)
-      x_(3) = std::clamp(x_(3), 0.05, 20.0);
-      x_(4) = std::clamp(x_(4), 0.05, 20.0);
-    }
+    finish_update();
     return true;
   }
 
@@ -259,6 +458,13 @@ class Filter {
   Eigen::VectorXd x_;
   Eigen::MatrixXd P_;
   std::vector<std::pair<long long, int>> clones_;  ///< step, offset in x_
+  // The checkpoint (see reset_checkpoint): state, covariance, the wheel increments [rad] since,
+  // the core's Jacobian over them and the core's process noise accumulated over them.
+  Eigen::VectorXd cp_x_;
+  Eigen::MatrixXd cp_P_;
+  std::vector<std::pair<double, double>> increments_;
+  Eigen::MatrixXd A_, Qacc_;
+  Eigen::Vector3d bias_ = Eigen::Vector3d::Zero();  ///< d [X, Y, phi] / d slip since the last update
 };
 
 bool finite(double v) { return std::isfinite(v); }
@@ -330,6 +536,9 @@ void EkfOptions::check() const {
   positive(registration_sigma_xy_m, "registration_sigma_xy_m");
   positive(registration_sigma_yaw_rad, "registration_sigma_yaw_rad");
   positive(gate_chi2, "gate_chi2");
+  if (update_iterations < 1) throw InputError("update_iterations must be >= 1");
+  non_negative(iteration_tolerance, "iteration_tolerance");
+  non_negative(slip_bias_sigma, "slip_bias_sigma");
   non_negative(q_slip, "q_slip");
   non_negative(q_track, "q_track");
   non_negative(sigma_slip0, "sigma_slip0");

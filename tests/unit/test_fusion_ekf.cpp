@@ -159,6 +159,7 @@ TEST(Ekf, CovarianceGrowthMatchesAMonteCarloOfThePropagation) {
   o.q_lat = 1e-4;
   o.q_phi = 2e-4;
   o.q_turn = 1e-3;
+  o.slip_bias_sigma = 0.0;  // Q1 alone (SlipBiasVarianceGrowsAsTheIntervalSquared tests the bias)
   std::vector<std::pair<double, double>> inc;
   for (int i = 0; i < 60; ++i) inc.push_back({0.45, 0.55});   // arc, alpha 30
   for (int i = 0; i < 10; ++i) inc.push_back({-0.4, 0.4});    // point turn, 0.64 rad
@@ -484,6 +485,7 @@ TEST(Ekf, IteratedUpdateEqualsTheEkfWhenTheModelIsLinear) {
   rows[1].delta(0) += 0.03;  // residuals for the updates to act on
   rows[2].delta(1) -= 0.02;
   EkfOptions ekf;
+  ekf.update_iterations = 1;
   ekf.q_phi = ekf.q_turn = 0.0;
   ekf.initial_variance = 1e-16;  // the heading's linearisation error scales with its variance
   EkfOptions iekf = ekf;
@@ -517,6 +519,7 @@ TEST(Ekf, IteratedUpdateAcceptsACorrectRowAfterTurnsWithAWrongTrackFactor) {
   const std::vector<io::RegistrationRow> rows = {exact_row(run, 0, k)};
   const WheelGeometry nominal{0.1, 0.5, 1.0};
   EkfOptions ekf;
+  ekf.update_iterations = 1;
   ekf.estimate_slip_track = true;
   EkfOptions iekf = ekf;
   iekf.update_iterations = 10;
@@ -563,6 +566,7 @@ TEST(Ekf, IteratedUpdateEstimatesTheIntervalsSlip) {
   const Drive run = drive(inc, slipping);
   const std::vector<io::RegistrationRow> rows = {exact_row(run, 0, static_cast<long long>(inc.size()))};
   EkfOptions ekf;
+  ekf.update_iterations = 1;
   ekf.slip_bias_sigma = 0.14;
   EkfOptions iekf = ekf;
   iekf.update_iterations = 10;
@@ -695,7 +699,6 @@ TEST(Ekf, CloneIsConsistentAndNaiveIsNot) {
   for (int run = 0; run < 30; ++run) {
     sim::OdometryScenarioOptions so;
     so.seed = 500 + static_cast<std::uint64_t>(run);
-    so.image_at_end = false;  // a correct row gated in seed 519 makes the extra last row's NEES 147
     const sim::OdometryScenario s = sim::make_odometry_scenario(so);
     EkfOptions clone, naive;
     naive.meas_mode = MeasurementMode::kNaive;

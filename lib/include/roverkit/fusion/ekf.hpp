@@ -47,7 +47,7 @@ struct EkfOptions {
   /// state since the last update from the updated estimate (k_s, k_b, the interval's slip and the
   /// accumulated process noise are variables) and relinearises h there; the gate then tests the
   /// last linearisation's innovation. 1: the EKF's single update. naive and rpe never iterate.
-  int update_iterations = 1;
+  int update_iterations = 10;
   double iteration_tolerance = 1e-9;  ///< ... stop when no state entry moves more [m, rad, 1]
   bool use_degenerate_observable = true;  ///< use a degenerate row in its observable directions
   double observable_sigma_xy_m = 0.05;    ///< ... those with 1-sigma below this (methods.md §2.4) [m]
@@ -57,7 +57,7 @@ struct EkfOptions {
   /// slip model). Its variance grows as the interval squared, as a bias's does; an iterated update
   /// estimates it for the interval (then marginalises it). 0: none. With estimate_slip_track k_s
   /// and k_b model slip instead, and this is unused.
-  double slip_bias_sigma = 0.0;
+  double slip_bias_sigma = 0.14;
   bool estimate_slip_track = false;  ///< augment with k_s (1 - slip) and k_b (1 / chi), §3.5
   double q_slip = 1e-6;      ///< k_s random walk [1/rad of mean absolute wheel rotation]
   double q_track = 1e-6;     ///< k_b random walk [1/rad of mean absolute wheel rotation]

@@ -184,7 +184,7 @@ int main(int argc, char** argv) {
         std::snprintf(cell, sizeof cell, "%.2f / %.2f (%.3g)", percentile(st.final_pct, 0.5),
                       percentile(st.final_pct, 0.95), anees);
       } else {
-        std::snprintf(cell, sizeof cell, "%.2f / %.2f (%.3g) g%.0f%%", percentile(st.final_pct, 0.5),
+        std::snprintf(cell, sizeof cell, "%.2f / %.2f (%.3g) g%.1f%%", percentile(st.final_pct, 0.5),
                       percentile(st.final_pct, 0.95), anees, gated_pct);
       }
       std::printf(" | %-27s", cell);

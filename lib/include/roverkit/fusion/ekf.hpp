@@ -4,7 +4,10 @@
 /// rotation alpha along exact arcs (propagate_arc, §3.2; never dividing by the alpha increment,
 /// so point turns work), with process noise per unit alpha plus a turning term (§3.3, Q1).
 /// Registration rows update it in one of three modes (§3.4): `naive` (the paper's form), `rpe`
-/// (adds the previous covariance) and `clone` (stochastic cloning, the default).
+/// (adds the previous covariance) and `clone` (stochastic cloning, the default). Clone updates
+/// iterate (an IEKF over the interval since the last update: the propagation is relinearised
+/// about the updated estimate), and without slip/track estimation an unestimated slip constant
+/// over each interval (turns included) widens the prior as a bias does.
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -56,7 +59,8 @@ struct EkfOptions {
   /// updates and scales both wheels' ground rotation by (1 - s), turns included (methods.md §3.7's
   /// slip model). Its variance grows as the interval squared, as a bias's does; an iterated update
   /// estimates it for the interval (then marginalises it). 0: none. With estimate_slip_track k_s
-  /// and k_b model slip instead, and this is unused.
+  /// and k_b model slip instead, and this is unused. Default: the rms of §3.7's U[0, 25 %] slip
+  /// about no slip, 0.25 / sqrt(3).
   double slip_bias_sigma = 0.14;
   bool estimate_slip_track = false;  ///< augment with k_s (1 - slip) and k_b (1 / chi), §3.5
   double q_slip = 1e-6;      ///< k_s random walk [1/rad of mean absolute wheel rotation]

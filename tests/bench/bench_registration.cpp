@@ -136,10 +136,13 @@ struct Run {
 
 // kPclGicpX10: GICP on both clouds scaled by 10 (gate too; the translation scaled back), since
 // its BFGS tolerances are absolute and tuned for metre-scale scenes, not the bunny's millimetres.
-enum class Method { kRoverkit, kRoverkitPaper, kPclPoint, kPclPlane, kPclGicp, kPclGicpX10 };
+// kRoverkitScan: the default mode with data/configs/register-scan.yaml's two values (dense laser
+// scans without sigma): robust-scale floor 2 mm, gates of 8 voxels.
+enum class Method { kRoverkit, kRoverkitScan, kRoverkitPaper, kPclPoint, kPclPlane, kPclGicp, kPclGicpX10 };
 const char* method_name(Method m) {
   switch (m) {
     case Method::kRoverkit: return "roverkit default";
+    case Method::kRoverkitScan: return "roverkit scan config";
     case Method::kRoverkitPaper: return "roverkit paper";
     case Method::kPclPoint: return "PCL point-to-point";
     case Method::kPclPlane: return "PCL point-to-plane";
@@ -194,6 +197,14 @@ Run run_one(Method method, const Pair& pair, const Eigen::Isometry3d& T_init,
       est = r.T_fixed_moving;
       g_last_iterations = r.total_iterations;
       g_last_levels = r.levels;
+      break;
+    }
+    case Method::kRoverkitScan: {
+      registration::RegistrationOptions o;
+      o.noise_m = 0.002;     // data/configs/register-scan.yaml: noise
+      o.gate_factor = 8.0;   // ... and gate_factor
+      const auto r = registration::register_maps(pair.fixed, pair.moving, T_init, o);
+      est = r.T_fixed_moving;
       break;
     }
     case Method::kRoverkitPaper: {
@@ -287,14 +298,14 @@ const char* verdict(double rk, double pcl) {
 
 /// The "roverkit default vs PCL" lines at the end of a bunny table: PCL point-to-plane's median
 /// time over roverkit default's, and whether roverkit's median errors are equal or better.
-void summary_vs_pcl(double t_rk, double t_plane, double rot_rk, double rot_plane, double tr_rk,
-                    double tr_plane, int ok_rk, int ok_plane, int seeds) {
+void summary_vs_pcl(const char* name, double t_rk, double t_plane, double rot_rk, double rot_plane,
+                    double tr_rk, double tr_plane, int ok_rk, int ok_plane, int seeds) {
   const char* vr = verdict(rot_rk, rot_plane);
   const char* vt = verdict(tr_rk, tr_plane);
   const bool equal_or_better = std::strcmp(vr, "worse") != 0 && std::strcmp(vt, "worse") != 0;
-  std::printf("-- roverkit default vs PCL point-to-plane: time ratio PCL / roverkit %.1fx "
+  std::printf("-- %s vs PCL point-to-plane: time ratio PCL / roverkit %.1fx "
               "(%.1f / %.1f ms)\n",
-              t_plane / t_rk, t_plane * 1e3, t_rk * 1e3);
+              name, t_plane / t_rk, t_plane * 1e3, t_rk * 1e3);
   std::printf("   median rot %.3f vs %.3f deg (%s), trans %.3f vs %.3f mm (%s), ok .1/.1 %d vs "
               "%d of %d: roverkit error %s\n",
               rot_rk, rot_plane, vr, tr_rk, tr_plane, vt, ok_rk, ok_plane, seeds,
@@ -317,8 +328,8 @@ void table(const char* title, const Pair& pair, const Eigen::Isometry3d& T_gt, d
   struct Stats {
     double t_med = NAN, rot = NAN, trans = NAN, max_rot = NAN;
     int ok = 0, ok_target = 0;
-  } rk, plane;
-  std::vector<Method> methods = {Method::kRoverkit};
+  } rk, scan, plane;
+  std::vector<Method> methods = {Method::kRoverkit, Method::kRoverkitScan};
   if (!g_roverkit_only)
     methods.insert(methods.end(), {Method::kRoverkitPaper, Method::kPclPoint, Method::kPclPlane,
                                    Method::kPclGicp, Method::kPclGicpX10});
@@ -339,6 +350,7 @@ void table(const char* title, const Pair& pair, const Eigen::Isometry3d& T_gt, d
     const Stats st{t_med, median(rs), median(tr), *std::max_element(rs.begin(), rs.end()), ok,
                    ok_target};
     if (m == Method::kRoverkit) rk = st;
+    if (m == Method::kRoverkitScan) scan = st;
     if (m == Method::kPclPlane) plane = st;
     std::printf("%-20s %12.1f %10.3f %10.3f %10.3f %7d/%-2d %9d/%-2d\n", method_name(m),
                 t_med * 1e3, median(rs), median(tr), *std::max_element(rs.begin(), rs.end()), ok,
@@ -347,8 +359,12 @@ void table(const char* title, const Pair& pair, const Eigen::Isometry3d& T_gt, d
       std::printf("  (roverkit default: %d levels, median %.0f steps over all levels)\n", levels, median(its));
     std::fflush(stdout);
   }
-  if (!g_roverkit_only) summary_vs_pcl(rk.t_med, plane.t_med, rk.rot, plane.rot, rk.trans,
-                                       plane.trans, rk.ok_target, plane.ok_target, seeds);
+  if (!g_roverkit_only) {
+    summary_vs_pcl("roverkit default", rk.t_med, plane.t_med, rk.rot, plane.rot, rk.trans,
+                   plane.trans, rk.ok_target, plane.ok_target, seeds);
+    summary_vs_pcl("roverkit scan config", scan.t_med, plane.t_med, scan.rot, plane.rot, scan.trans,
+                   plane.trans, scan.ok_target, plane.ok_target, seeds);
+  }
 }
 
 /// The voxel size whose downsampled `m` has about `target` points (bisection on a log scale).

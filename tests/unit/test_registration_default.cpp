@@ -380,6 +380,29 @@ TEST(RegisterDefault, Bun045OntoBun000At3mm) {
   }
 }
 
+// The full-resolution pair with data/configs/register-scan.yaml's values (robust-scale floor
+// 2 mm, gates of 8 voxels): within issue 5's 0.10 deg / 0.1 mm of the reference (the default
+// options end 0.108 mm away; bench_registration prints both). One start: the result hardly
+// depends on it (0.0856-0.0862 deg, 0.0921-0.0928 mm over four seeds).
+TEST(RegisterDefault, ScanConfigPutsFullResolutionBun045WithinTheTarget) {
+  const RangeMap& fixed = bun000();
+  const RangeMap& moving = bun045();
+  const Eigen::Isometry3d& T_gt = T_bun000_bun045();
+  std::mt19937_64 rng(7);
+  const Eigen::Isometry3d T_init = perturbed_start(T_gt, centroid(fixed), 10.0, 0.01, rng);
+  RegistrationOptions o;
+  o.noise_m = 0.002;
+  o.gate_factor = 8.0;
+  const RegistrationResult r = register_maps(fixed, moving, T_init, o);
+  double dr = 0, dt = 0;
+  pose_error(r.T_fixed_moving, T_gt, dr, dt);
+  std::printf("[ bunny full, scan config ] %.4f deg, %.4f mm, %d/%d iterations, %.3f s\n",
+              rad_to_deg(dr), dt * 1e3, r.iterations, r.total_iterations, r.seconds);
+  EXPECT_TRUE(r.converged) << r.failure;
+  EXPECT_LE(rad_to_deg(dr), 0.10);
+  EXPECT_LE(dt, 0.1e-3);
+}
+
 // ---------------------------------------------------------------------------------------------
 // 7. The covariance against a Monte-Carlo through the whole register_maps (methods.md 2.4).
 //

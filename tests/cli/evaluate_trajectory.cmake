@@ -50,7 +50,7 @@ roverkit_add_cli_test(et_nan_config_value EXIT 2 STDERR "'\\.nan' is not a numbe
                       COMMAND ${ET} --config ${CLI_DATA}/nan_value.yaml --estimate ${GOOD} --reference ${GOOD})
 roverkit_add_cli_test(et_unknown_flag EXIT 2 STDERR "^evaluate-trajectory: error: unrecognised option '--bogus'"
                       COMMAND ${ET} --bogus --estimate ${GOOD} --reference ${GOOD})
-roverkit_add_cli_test(et_bad_choice EXIT 2 STDERR "option --align: 'affine' is not one of none, first, se3, sim3"
+roverkit_add_cli_test(et_bad_choice EXIT 2 STDERR "option --align: 'affine' is not one of none, first, first-yaw, se3, sim3"
                       COMMAND ${ET} --align affine --estimate ${GOOD} --reference ${GOOD})
 roverkit_add_cli_test(et_nan_parameter EXIT 2 STDERR "option --delta: 'nan' is not finite"
                       COMMAND ${ET} --delta nan --estimate ${GOOD} --reference ${GOOD})

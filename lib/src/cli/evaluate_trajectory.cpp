@@ -58,8 +58,9 @@ int evaluate(int argc, char** argv) {
   opts.add("reference-times", &o.reference_times, "KITTI times file of the reference (else row index)");
   opts.add("max-difference", &o.max_difference, "association: max |t_ref - t_est| [s]");
   opts.add("offset", &o.offset, "added to estimate timestamps [s]");
-  opts.add_choice("align", &o.align, {"none", "first", "se3", "sim3"},
-                  "alignment before the absolute error (se3: Umeyama without scale)");
+  opts.add_choice("align", &o.align, {"none", "first", "first-yaw", "se3", "sim3"},
+                  "alignment before the absolute error (se3: Umeyama without scale; first-yaw: the "
+                  "first pose's position and yaw only, for planar estimates)");
   opts.add("delta", &o.delta, "RPE: distance between the poses of a pair");
   opts.add_choice("delta-unit", &o.delta_unit, {"frames", "m", "s"}, "RPE: unit of --delta");
   opts.add_choice("rpe-pairs", &o.rpe_pairs, {"all", "consecutive"},

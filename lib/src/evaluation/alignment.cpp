@@ -1,6 +1,7 @@
 #include "roverkit/evaluation/alignment.hpp"
 
 #include <Eigen/SVD>
+#include <cmath>
 
 #include "roverkit/core/error.hpp"
 
@@ -9,15 +10,17 @@ namespace roverkit::evaluation {
 AlignmentMode parse_alignment_mode(const std::string& name) {
   if (name == "none") return AlignmentMode::kNone;
   if (name == "first") return AlignmentMode::kFirst;
+  if (name == "first-yaw") return AlignmentMode::kFirstYaw;
   if (name == "se3") return AlignmentMode::kSE3;
   if (name == "sim3") return AlignmentMode::kSim3;
-  throw UsageError("unknown alignment '" + name + "' (none, first, se3, sim3)");
+  throw UsageError("unknown alignment '" + name + "' (none, first, first-yaw, se3, sim3)");
 }
 
 std::string to_string(AlignmentMode mode) {
   switch (mode) {
     case AlignmentMode::kNone: return "none";
     case AlignmentMode::kFirst: return "first";
+    case AlignmentMode::kFirstYaw: return "first-yaw";
     case AlignmentMode::kSE3: return "se3";
     case AlignmentMode::kSim3: return "sim3";
   }
@@ -68,6 +71,16 @@ Alignment align_trajectories(const Trajectory& est, const Trajectory& ref, Align
       if (est.empty()) throw ComputationError("no matched poses to align");
       a.T_ref_est = ref.poses.front() * est.poses.front().inverse();
       break;
+    case AlignmentMode::kFirstYaw: {
+      if (est.empty()) throw ComputationError("no matched poses to align");
+      const auto yaw = [](const Eigen::Isometry3d& T) { return std::atan2(T.linear()(1, 0), T.linear()(0, 0)); };
+      const Eigen::Matrix3d Rz =
+          Eigen::AngleAxisd(yaw(ref.poses.front()) - yaw(est.poses.front()), Eigen::Vector3d::UnitZ())
+              .toRotationMatrix();
+      a.T_ref_est.linear() = Rz;
+      a.T_ref_est.translation() = ref.poses.front().translation() - Rz * est.poses.front().translation();
+      break;
+    }
     case AlignmentMode::kSE3:
     case AlignmentMode::kSim3: {
       Eigen::Matrix3Xd pe(3, static_cast<Eigen::Index>(est.size()));

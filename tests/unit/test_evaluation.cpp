@@ -185,6 +185,25 @@ TEST(Alignment, FirstYawKeepsAPlanarEstimateLevel) {
   EXPECT_EQ(to_string(AlignmentMode::kFirstYaw), "first-yaw");
 }
 
+TEST(Evaluate, HorizontalErrorLeavesOutHeight) {
+  // The estimate is the reference lifted by 3 cm and shifted 4 cm along x: 5 cm in all, 4 cm
+  // in the x-y plane, at every pose.
+  const Trajectory ref = arc_track(20);
+  Trajectory est;
+  for (std::size_t k = 0; k < ref.size(); ++k) {
+    Eigen::Isometry3d T = ref.poses[k];
+    T.translation() += Eigen::Vector3d(0.04, 0.0, 0.03);
+    est.push_back(ref.stamps[k], T);
+  }
+  EvaluationOptions o;
+  o.align = AlignmentMode::kNone;
+  const EvaluationReport r = evaluate_trajectory(est, ref, o);
+  EXPECT_NEAR(r.final_position_m, 0.05, 1e-12);
+  EXPECT_NEAR(r.final_horizontal_m, 0.04, 1e-12);
+  EXPECT_NEAR(r.max_error_m, 0.05, 1e-12);
+  EXPECT_NEAR(r.max_horizontal_error_m, 0.04, 1e-12);
+}
+
 TEST(Evaluate, RigidOffsetVanishesUnderSE3ButNotWithout) {
   const Trajectory ref = arc_track(40);
   Trajectory est;

@@ -38,5 +38,7 @@ final:
   heading_deg: 0.22676596495917958
   rotation_deg: 1.40080341965049
   position_percent_of_path: 8.642946335824378
+  horizontal: 0.027796189094967373
 max_error: 0.027931234052077543
 max_error_stamp: 16.716666668000002
+max_horizontal_error: 0.027796189094967373

@@ -38,8 +38,10 @@ final:
   heading_deg: 0.05434499195505286
   rotation_deg: 0.5654748986970269
   position_percent_of_path: 0.042901058731402646
+  horizontal: 0.9108958790240108
 max_error: 3.587949120678817
 max_error_stamp: 0
+max_horizontal_error: 2.157351524378794
 kitti:
   segments: 3283
   trans_percent: 0.699728808469671

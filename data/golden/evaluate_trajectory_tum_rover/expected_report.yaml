@@ -38,5 +38,7 @@ final:
   heading_deg: 5.94999999999968
   rotation_deg: 5.949999999999728
   position_percent_of_path: 4.050312284742019
+  horizontal: 0.48198716188429935
 max_error: 0.48198716188429935
 max_error_stamp: 119
+max_horizontal_error: 0.48198716188429935

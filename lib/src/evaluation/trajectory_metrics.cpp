@@ -220,6 +220,8 @@ EvaluationReport evaluate_trajectory(const Trajectory& estimate, const Trajector
       rep.max_error_m = e;
       rep.max_error_stamp = ref.stamps[k];
     }
+    const double h = (aligned.poses[k].translation() - ref.poses[k].translation()).head<2>().norm();
+    rep.max_horizontal_error_m = std::max(rep.max_horizontal_error_m, h);
   }
   rep.ate = error_stats(rep.errors_m);
   rep.ate_rot_deg = error_stats(rot_errors);
@@ -230,6 +232,7 @@ EvaluationReport evaluate_trajectory(const Trajectory& estimate, const Trajector
   const Eigen::Isometry3d& Te = aligned.poses.back();
   const Eigen::Isometry3d& Tr = ref.poses.back();
   rep.final_position_m = (Te.translation() - Tr.translation()).norm();
+  rep.final_horizontal_m = (Te.translation() - Tr.translation()).head<2>().norm();
   rep.final_heading_deg =
       rad_to_deg(wrap_to_pi(planar_from_pose(Te).phi - planar_from_pose(Tr).phi));
   rep.final_rotation_deg = rad_to_deg(rotation_angle(Tr.linear().transpose() * Te.linear()));
@@ -299,9 +302,10 @@ std::string report_yaml(const EvaluationReport& r, const EvaluationOptions& opt)
     << num(r.final_heading_deg) << "\n  rotation_deg: " << num(r.final_rotation_deg)
     << "\n  position_percent_of_path: "
     << num(r.reference_length_m > 0 ? 100.0 * r.final_position_m / r.reference_length_m : kNaN)
-    << '\n';
+    << "\n  horizontal: " << num(r.final_horizontal_m) << '\n';
   o << "max_error: " << num(r.max_error_m) << '\n';
   o << "max_error_stamp: " << num(r.max_error_stamp) << '\n';
+  o << "max_horizontal_error: " << num(r.max_horizontal_error_m) << '\n';
   if (r.kitti) {
     o << "kitti:\n  segments: " << r.kitti->segments
       << "\n  trans_percent: " << num(r.kitti->trans_percent)

@@ -84,10 +84,12 @@ struct EvaluationReport {
   std::size_t rpe_pair_count = 0;
   RpeResult rpe;
   double final_position_m = 0;     ///< |p_ref - p_est| at the last matched pose [m]
+  double final_horizontal_m = 0;   ///< ... its part in the world x-y plane (planar estimates) [m]
   double final_heading_deg = 0;    ///< wrapped yaw difference (about world z) there [deg]
   double final_rotation_deg = 0;   ///< full rotation angle between the poses there [deg]
   double max_error_m = 0;          ///< maximum position error along the path [m]
   double max_error_stamp = 0;      ///< where it occurs (reference stamp)
+  double max_horizontal_error_m = 0;  ///< maximum of the error's world x-y part along the path [m]
   double reference_length_m = 0;   ///< path length of the matched reference [m]
   std::optional<KittiResult> kitti;
   /// Per matched pose, for plots: reference stamp, position error [m], aligned estimate and

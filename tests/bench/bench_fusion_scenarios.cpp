@@ -77,11 +77,15 @@ int main(int argc, char** argv) {
       overrides += " " + a;
       continue;
     }
-    double* field = key == "q_long" ? &base.q_long : key == "q_lat" ? &base.q_lat
-                  : key == "q_phi" ? &base.q_phi : key == "q_turn" ? &base.q_turn
-                  : key == "gate_chi2" ? &base.gate_chi2 : key == "q_slip" ? &base.q_slip
-                  : key == "q_track" ? &base.q_track
-                  : key == "slip_bias_sigma" ? &base.slip_bias_sigma : nullptr;
+    double* field = key == "q_long"            ? &base.q_long
+                    : key == "q_lat"           ? &base.q_lat
+                    : key == "q_phi"           ? &base.q_phi
+                    : key == "q_turn"          ? &base.q_turn
+                    : key == "gate_chi2"       ? &base.gate_chi2
+                    : key == "q_slip"          ? &base.q_slip
+                    : key == "q_track"         ? &base.q_track
+                    : key == "slip_bias_sigma" ? &base.slip_bias_sigma
+                                               : nullptr;
     if (!field) {
       std::fprintf(stderr, "bench_fusion_scenarios: error: unknown option %s\n", a.c_str());
       return 2;
@@ -110,11 +114,12 @@ int main(int argc, char** argv) {
   std::printf("EKF Monte-Carlo, %d runs per scenario: 100 m, slip U[0, 25 %%] redrawn every 10 m, "
               "true chi 1.45,\nwheel noise 0.02 rad/sqrt(rad), registration 1 cm / 0.2 deg; "
               "filter: EkfOptions defaults%s.\n", runs, overrides.c_str());
-  std::printf("Cells: median / p95 final position error [%% of distance] (ANEES at the images; "
-              "ideal 3), gated rows %%;\n"
-              "the rover images at its last stop (OdometryScenarioOptions::image_at_end); 'no image at\n"
-              "the end': the same runs without that image, so the final step is up to one registration\n"
-              "interval of odometry after the last image.\n\n");
+  std::printf(
+      "Cells: median / p95 final position error [%% of distance] (ANEES at the images; "
+      "ideal 3), gated rows %%;\n"
+      "the rover images at its last stop (OdometryScenarioOptions::image_at_end); 'no image at\n"
+      "the end': the same runs without that image, so the final step is up to one registration\n"
+      "interval of odometry after the last image.\n\n");
   std::printf("%-28s", "scenario");
   for (const Method& m : methods) std::printf(" | %-27s", m.name);
   std::printf(" | target\n");
@@ -141,15 +146,18 @@ int main(int argc, char** argv) {
         auto final_error = [&](const roverkit::sim::OdometryScenario& sr, EkfResult* keep) {
           const auto& tru = sr.truth.back();
           if (m.registration_only) {
-            const auto track = roverkit::fusion::registration_track(sr.odometry, sr.registrations, g, "sim");
+            const auto track =
+                roverkit::fusion::registration_track(sr.odometry, sr.registrations, g, "sim");
             const auto fin = roverkit::planar_from_pose(track.trajectory.poses.back());
             return 100.0 * std::hypot(fin.x - tru.x_m, fin.y - tru.y_m) / sr.distance_m;
           }
           EkfResult res = roverkit::fusion::run_ekf(
-              sr.odometry, m.dead_reckoning ? std::vector<roverkit::io::RegistrationRow>{} : sr.registrations,
-              g, o);
+              sr.odometry,
+              m.dead_reckoning ? std::vector<roverkit::io::RegistrationRow>{} : sr.registrations, g,
+              o);
           const auto& fin = res.steps.back().state;
-          const double pct = 100.0 * std::hypot(fin.x_m - tru.x_m, fin.y_m - tru.y_m) / sr.distance_m;
+          const double pct =
+              100.0 * std::hypot(fin.x_m - tru.x_m, fin.y_m - tru.y_m) / sr.distance_m;
           if (keep) *keep = std::move(res);
           return pct;
         };
@@ -184,8 +192,9 @@ int main(int argc, char** argv) {
         std::snprintf(cell, sizeof cell, "%.2f / %.2f (%.3g)", percentile(st.final_pct, 0.5),
                       percentile(st.final_pct, 0.95), anees);
       } else {
-        std::snprintf(cell, sizeof cell, "%.2f / %.2f (%.3g) g%.1f%%", percentile(st.final_pct, 0.5),
-                      percentile(st.final_pct, 0.95), anees, gated_pct);
+        std::snprintf(cell, sizeof cell, "%.2f / %.2f (%.3g) g%.1f%%",
+                      percentile(st.final_pct, 0.5), percentile(st.final_pct, 0.95), anees,
+                      gated_pct);
       }
       std::printf(" | %-27s", cell);
     }

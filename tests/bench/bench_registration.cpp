@@ -138,11 +138,20 @@ struct Run {
 // its BFGS tolerances are absolute and tuned for metre-scale scenes, not the bunny's millimetres.
 // kRoverkitScan: the default mode with data/configs/register-scan.yaml's two values (dense laser
 // scans without sigma): robust-scale floor 2 mm, gates of 8 voxels.
-enum class Method { kRoverkit, kRoverkitScan, kRoverkitPaper, kPclPoint, kPclPlane, kPclGicp, kPclGicpX10 };
+enum class Method {
+  kRoverkit,
+  kRoverkitScan,
+  kRoverkitPaper,
+  kPclPoint,
+  kPclPlane,
+  kPclGicp,
+  kPclGicpX10
+};
 const char* method_name(Method m) {
   switch (m) {
     case Method::kRoverkit: return "roverkit default";
-    case Method::kRoverkitScan: return "roverkit scan config";
+    case Method::kRoverkitScan:
+      return "roverkit scan config";
     case Method::kRoverkitPaper: return "roverkit paper";
     case Method::kPclPoint: return "PCL point-to-point";
     case Method::kPclPlane: return "PCL point-to-plane";
@@ -201,8 +210,8 @@ Run run_one(Method method, const Pair& pair, const Eigen::Isometry3d& T_init,
     }
     case Method::kRoverkitScan: {
       registration::RegistrationOptions o;
-      o.noise_m = 0.002;     // data/configs/register-scan.yaml: noise
-      o.gate_factor = 8.0;   // ... and gate_factor
+      o.noise_m = 0.002;    // data/configs/register-scan.yaml: noise
+      o.gate_factor = 8.0;  // ... and gate_factor
       const auto r = registration::register_maps(pair.fixed, pair.moving, T_init, o);
       est = r.T_fixed_moving;
       break;
@@ -303,9 +312,10 @@ void summary_vs_pcl(const char* name, double t_rk, double t_plane, double rot_rk
   const char* vr = verdict(rot_rk, rot_plane);
   const char* vt = verdict(tr_rk, tr_plane);
   const bool equal_or_better = std::strcmp(vr, "worse") != 0 && std::strcmp(vt, "worse") != 0;
-  std::printf("-- %s vs PCL point-to-plane: time ratio PCL / roverkit %.1fx "
-              "(%.1f / %.1f ms)\n",
-              name, t_plane / t_rk, t_plane * 1e3, t_rk * 1e3);
+  std::printf(
+      "-- %s vs PCL point-to-plane: time ratio PCL / roverkit %.1fx "
+      "(%.1f / %.1f ms)\n",
+      name, t_plane / t_rk, t_plane * 1e3, t_rk * 1e3);
   std::printf("   median rot %.3f vs %.3f deg (%s), trans %.3f vs %.3f mm (%s), ok .1/.1 %d vs "
               "%d of %d: roverkit error %s\n",
               rot_rk, rot_plane, vr, tr_rk, tr_plane, vt, ok_rk, ok_plane, seeds,

@@ -160,13 +160,15 @@ TEST(Alignment, FirstYawKeepsAPlanarEstimateLevel) {
   // planar track, level and in its own frame. first-yaw puts it on the reference's first
   // position and yaw and leaves it level (z constant); first would tilt it by the start attitude.
   const Trajectory planar = arc_track(30);
-  const Eigen::Isometry3d start = pose_from_xyzrpy((Vector6d() << 1, 2, 0.3, deg_to_rad(1.0), deg_to_rad(-2.0), 0.7).finished());
+  const Eigen::Isometry3d start = pose_from_xyzrpy(
+      (Vector6d() << 1, 2, 0.3, deg_to_rad(1.0), deg_to_rad(-2.0), 0.7).finished());
   Trajectory ref, est;
   for (std::size_t k = 0; k < planar.size(); ++k) {
     Eigen::Isometry3d level = Eigen::Isometry3d::Identity();
     level.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     level.translation() = start.translation();
-    ref.push_back(planar.stamps[k], level * planar.poses[k] * (planar.poses[0].inverse() * level.inverse() * start));
+    ref.push_back(planar.stamps[k],
+                  level * planar.poses[k] * (planar.poses[0].inverse() * level.inverse() * start));
     est.push_back(planar.stamps[k], planar.poses[k]);
   }
   const Alignment a = align_trajectories(est, ref, AlignmentMode::kFirstYaw);
@@ -174,7 +176,8 @@ TEST(Alignment, FirstYawKeepsAPlanarEstimateLevel) {
   for (std::size_t k = 0; k < est.size(); ++k) {
     const Eigen::Isometry3d e = a.apply(est.poses[k]);
     EXPECT_NEAR(e.translation().z(), 0.3, 1e-12);  // level: the start's height throughout
-    EXPECT_LT((e.translation() - ref.poses[k].translation()).norm(), 1e-9);  // the path itself is level here
+    EXPECT_LT((e.translation() - ref.poses[k].translation()).norm(),
+              1e-9);  // the path itself is level here
     EXPECT_NEAR(std::atan2(e.linear()(1, 0), e.linear()(0, 0)),
                 std::atan2(ref.poses[k].linear()(1, 0), ref.poses[k].linear()(0, 0)), 0.05);
   }

@@ -502,7 +502,8 @@ TEST(Ekf, IteratedUpdateEqualsTheEkfWhenTheModelIsLinear) {
               1e-9 * a.steps[i].covariance.cwiseAbs().maxCoeff() + 1e-15)
         << "step " << i;
   }
-  EXPECT_GT(std::abs(a.steps.back().state.x_m - run.truth.back().x_m), 1e-3);  // the residuals acted
+  EXPECT_GT(std::abs(a.steps.back().state.x_m - run.truth.back().x_m),
+            1e-3);  // the residuals acted
 }
 
 TEST(Ekf, IteratedUpdateAcceptsACorrectRowAfterTurnsWithAWrongTrackFactor) {
@@ -564,7 +565,8 @@ TEST(Ekf, IteratedUpdateEstimatesTheIntervalsSlip) {
   for (int i = 0; i < 3; ++i) point_turn(inc, -1.0);
   for (int i = 0; i < 60; ++i) inc.push_back({0.5, 0.5});
   const Drive run = drive(inc, slipping);
-  const std::vector<io::RegistrationRow> rows = {exact_row(run, 0, static_cast<long long>(inc.size()))};
+  const std::vector<io::RegistrationRow> rows = {
+      exact_row(run, 0, static_cast<long long>(inc.size()))};
   EkfOptions ekf;
   ekf.update_iterations = 1;
   ekf.slip_bias_sigma = 0.14;

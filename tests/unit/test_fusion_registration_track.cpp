@@ -105,7 +105,8 @@ TEST(RegistrationTrack, SpatialChainComposesTheWholeMotions) {
   ASSERT_EQ(t.registered, 2u);
   const Eigen::Isometry3d expected = a.T_from_to() * b.T_from_to();
   EXPECT_LT((t.trajectory.poses[2].matrix() - expected.matrix()).cwiseAbs().maxCoeff(), 1e-15);
-  const double planar_sum = planar_from_pose(a.T_from_to()).phi + planar_from_pose(b.T_from_to()).phi;
+  const double planar_sum =
+      planar_from_pose(a.T_from_to()).phi + planar_from_pose(b.T_from_to()).phi;
   EXPECT_GT(std::abs(planar_from_pose(expected).phi - planar_sum), 1e-3);
 }
 

@@ -102,14 +102,18 @@ TEST(StereoSigma, VerticalSymmetricMatchingRemovesTheGroundBias) {
     const StereoResult r = pipeline.process(pair.left.image, pair.right.image, "left", "right");
     std::vector<double> err;
     for (std::size_t i = 0; i < r.map.size(); ++i) {
-      const Eigen::Vector3d pc = T_cam_rover * r.map.points.col(static_cast<Eigen::Index>(i)).cast<double>();
+      const Eigen::Vector3d pc =
+          T_cam_rover * r.map.points.col(static_cast<Eigen::Index>(i)).cast<double>();
       Eigen::Vector2d px;
       if (!rig.left.model->project(pc, px)) continue;
       // Bilinear truth: on a plane, depth is smooth in the pixel.
       const int u = static_cast<int>(std::floor(px.x())), v = static_cast<int>(std::floor(px.y()));
-      if (u < 0 || v < 0 || u + 1 >= pair.left.depth.cols || v + 1 >= pair.left.depth.rows) continue;
+      if (u < 0 || v < 0 || u + 1 >= pair.left.depth.cols || v + 1 >= pair.left.depth.rows)
+        continue;
       const double a = px.x() - u, b = px.y() - v;
-      const auto z = [&](int vv, int uu) { return static_cast<double>(pair.left.depth.at<float>(vv, uu)); };
+      const auto z = [&](int vv, int uu) {
+        return static_cast<double>(pair.left.depth.at<float>(vv, uu));
+      };
       const double z_true = (1 - b) * ((1 - a) * z(v, u) + a * z(v, u + 1)) +
                             b * ((1 - a) * z(v + 1, u) + a * z(v + 1, u + 1));
       if (!std::isfinite(z_true) || z_true < 1.0 || z_true >= 2.0) continue;
@@ -122,8 +126,10 @@ TEST(StereoSigma, VerticalSymmetricMatchingRemovesTheGroundBias) {
   const double plain = median_far_error(false, n_plain), sym = median_far_error(true, n_sym);
   ASSERT_GT(n_plain, 3000u);
   ASSERT_GT(n_sym, 3000u);
-  std::printf("[ info ] depth error 1-2 m, median: sgbm_3way %.1f mm (%zu points), vertical-symmetric "
-              "%.1f mm (%zu points)\n", 1e3 * plain, n_plain, 1e3 * sym, n_sym);
+  std::printf(
+      "[ info ] depth error 1-2 m, median: sgbm_3way %.1f mm (%zu points), vertical-symmetric "
+      "%.1f mm (%zu points)\n",
+      1e3 * plain, n_plain, 1e3 * sym, n_sym);
   EXPECT_LT(std::abs(sym), 0.005);
   EXPECT_LT(std::abs(sym), 0.5 * std::abs(plain));
 }

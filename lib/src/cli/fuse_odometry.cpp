@@ -23,13 +23,14 @@ constexpr const char* kTool = "fuse-odometry";
 
 int fuse(int argc, char** argv) {
   FuseOdometryOptions o;
-  OptionSet opts(kTool,
-                 "The rover's trajectory from wheel odometry and range-map registration (methods.md §3); "
-                 "writes TUM.\nModes: ekf, the default (wheel odometry along exact arcs in the average "
-                 "wheel rotation alpha,\nfused with registration.csv by stochastic cloning, methods.md "
-                 "§3.4; also writes the covariance\nsidecar <output>.cov.csv); registration (the "
-                 "registration-only track: registration.csv chained,\nwheel odometry bridging steps "
-                 "with no row, not converged or degenerate); dead-reckoning.");
+  OptionSet opts(
+      kTool,
+      "The rover's trajectory from wheel odometry and range-map registration (methods.md §3); "
+      "writes TUM.\nModes: ekf, the default (wheel odometry along exact arcs in the average "
+      "wheel rotation alpha,\nfused with registration.csv by stochastic cloning, methods.md "
+      "§3.4; also writes the covariance\nsidecar <output>.cov.csv); registration (the "
+      "registration-only track: registration.csv chained,\nwheel odometry bridging steps "
+      "with no row, not converged or degenerate); dead-reckoning.");
   opts.add("dataset", &o.dataset, "dataset directory: reads odometry.csv, and the rover named in dataset.yaml");
   opts.add("odometry", &o.odometry, "odometry CSV step,time_s,left_rad,right_rad (instead of --dataset)");
   opts.add("rover", &o.rover, "rover YAML: wheel_radius, track_width, effective_track_factor");
@@ -50,10 +51,12 @@ int fuse(int argc, char** argv) {
   opts.add("registration-sigma-yaw", &f.registration_sigma_yaw_rad, "ekf: dphi 1-sigma of rows without covariance [rad]");
   opts.add("use-degenerate-observable", &f.use_degenerate_observable, "ekf: use degenerate rows in their observable directions");
   opts.add("estimate-slip-track", &f.estimate_slip_track, "ekf: augment with slip and track factors (methods.md §3.5)");
-  opts.add("update-iterations", &f.update_iterations,
-           "ekf: iterations of the clone update, relinearising the interval's propagation (1: the EKF)");
+  opts.add(
+      "update-iterations", &f.update_iterations,
+      "ekf: iterations of the clone update, relinearising the interval's propagation (1: the EKF)");
   opts.add("slip-bias-sigma", &f.slip_bias_sigma,
-           "ekf: 1-sigma of a slip constant over each interval, turns included (without --estimate-slip-track)");
+           "ekf: 1-sigma of a slip constant over each interval, turns included (without "
+           "--estimate-slip-track)");
   opts.add("spatial-chain", &o.track.spatial,
            "registration: chain each row's whole rigid motion (false: its planar part, the paper's "
            "flat-world chain)");
@@ -74,8 +77,10 @@ int fuse(int argc, char** argv) {
     if (by_registration && registration_path.empty()) {
       registration_path = d.registration_path().string();
       if (!std::filesystem::exists(registration_path)) {
-        throw InputError("no registration.csv in the dataset (run register --dataset first, or use "
-                         "--mode dead-reckoning)", registration_path);
+        throw InputError(
+            "no registration.csv in the dataset (run register --dataset first, or use "
+            "--mode dead-reckoning)",
+            registration_path);
       }
     }
     if (rover_path.empty()) rover_path = d.info().rover;

@@ -37,7 +37,8 @@ void bind_stereo_options(OptionSet& opts, stereo::StereoOptions& s) {
   opts.add("speckle-window", &m.speckle_window_size, "speckle filter: smallest kept region [px^2] (0: off)");
   opts.add("speckle-range", &m.speckle_range, "speckle filter: connected within this disparity [px]");
   opts.add("lr-check", &m.left_right_check, "explicit left-right check (methods.md §1.4; doubles the time)");
-  opts.add("lr-max-diff", &m.lr_max_diff, "explicit left-right check and vertical-symmetric tolerance [px]");
+  opts.add("lr-max-diff", &m.lr_max_diff,
+           "explicit left-right check and vertical-symmetric tolerance [px]");
   opts.add("vertical-symmetric", &m.vertical_symmetric,
            "also match the pair upside down and average (cancels SGBM's top-down path bias on the "
            "ground; doubles the matching time)");

@@ -20,7 +20,8 @@ std::string to_string(AlignmentMode mode) {
   switch (mode) {
     case AlignmentMode::kNone: return "none";
     case AlignmentMode::kFirst: return "first";
-    case AlignmentMode::kFirstYaw: return "first-yaw";
+    case AlignmentMode::kFirstYaw:
+      return "first-yaw";
     case AlignmentMode::kSE3: return "se3";
     case AlignmentMode::kSim3: return "sim3";
   }
@@ -73,12 +74,15 @@ Alignment align_trajectories(const Trajectory& est, const Trajectory& ref, Align
       break;
     case AlignmentMode::kFirstYaw: {
       if (est.empty()) throw ComputationError("no matched poses to align");
-      const auto yaw = [](const Eigen::Isometry3d& T) { return std::atan2(T.linear()(1, 0), T.linear()(0, 0)); };
-      const Eigen::Matrix3d Rz =
-          Eigen::AngleAxisd(yaw(ref.poses.front()) - yaw(est.poses.front()), Eigen::Vector3d::UnitZ())
-              .toRotationMatrix();
+      const auto yaw = [](const Eigen::Isometry3d& T) {
+        return std::atan2(T.linear()(1, 0), T.linear()(0, 0));
+      };
+      const Eigen::Matrix3d Rz = Eigen::AngleAxisd(yaw(ref.poses.front()) - yaw(est.poses.front()),
+                                                   Eigen::Vector3d::UnitZ())
+                                     .toRotationMatrix();
       a.T_ref_est.linear() = Rz;
-      a.T_ref_est.translation() = ref.poses.front().translation() - Rz * est.poses.front().translation();
+      a.T_ref_est.translation() =
+          ref.poses.front().translation() - Rz * est.poses.front().translation();
       break;
     }
     case AlignmentMode::kSE3:

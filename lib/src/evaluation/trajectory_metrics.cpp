@@ -298,9 +298,9 @@ std::string report_yaml(const EvaluationReport& r, const EvaluationOptions& opt)
     << "  rot_rmse_deg: " << num(r.rpe.rot_deg.rmse) << '\n'
     << "  rot_mean_deg: " << num(r.rpe.rot_deg.mean) << '\n'
     << "  rot_max_deg: " << num(r.rpe.rot_deg.max) << '\n';
-  o << "final:\n  position: " << num(r.final_position_m) << "\n  heading_deg: "
-    << num(r.final_heading_deg) << "\n  rotation_deg: " << num(r.final_rotation_deg)
-    << "\n  position_percent_of_path: "
+  o << "final:\n  position: " << num(r.final_position_m)
+    << "\n  heading_deg: " << num(r.final_heading_deg)
+    << "\n  rotation_deg: " << num(r.final_rotation_deg) << "\n  position_percent_of_path: "
     << num(r.reference_length_m > 0 ? 100.0 * r.final_position_m / r.reference_length_m : kNaN)
     << "\n  horizontal: " << num(r.final_horizontal_m) << '\n';
   o << "max_error: " << num(r.max_error_m) << '\n';

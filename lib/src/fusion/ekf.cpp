@@ -170,7 +170,8 @@ class Filter {
         core = core_substep(core, dl, dr, &Fc, &th, &radius);
         *A = Fc * *A;
         // d/ds of the sub-step at (1 - s)(dl, dr) is slip_sensitivity there over (1 - s).
-        if (slip_bias_on()) *b = Fc.topLeftCorner<3, 3>() * *b + slip_sensitivity(before, dl, dr) / k;
+        if (slip_bias_on())
+          *b = Fc.topLeftCorner<3, 3>() * *b + slip_sensitivity(before, dl, dr) / k;
       }
     }
     return core;
@@ -295,8 +296,9 @@ class Filter {
   /// linearisation's innovation (the MAP cost; the EKF's chi^2 on the first iteration). The
   /// state goes back through x = x(y_i) + M (y - y_i), M = dx/dy, and P = M P_y+ M^T, so one
   /// iteration is the EKF. False when gated (nothing changes).
-  bool update_clone_iterated(long long step, const Eigen::Vector3d& delta, const Eigen::Matrix3d& Rm,
-                             const Eigen::MatrixXd* project, double* chi2) {
+  bool update_clone_iterated(long long step, const Eigen::Vector3d& delta,
+                             const Eigen::Matrix3d& Rm, const Eigen::MatrixXd* project,
+                             double* chi2) {
     // With slip_bias_sigma the interval's slip is a variable of y too (the last entry, prior 0
     // and sigma^2), so its effect is relinearised with the rest.
     const int nb = slip_bias_on() ? 1 : 0;
@@ -464,7 +466,8 @@ class Filter {
   Eigen::MatrixXd cp_P_;
   std::vector<std::pair<double, double>> increments_;
   Eigen::MatrixXd A_, Qacc_;
-  Eigen::Vector3d bias_ = Eigen::Vector3d::Zero();  ///< d [X, Y, phi] / d slip since the last update
+  Eigen::Vector3d bias_ =
+      Eigen::Vector3d::Zero();  ///< d [X, Y, phi] / d slip since the last update
 };
 
 bool finite(double v) { return std::isfinite(v); }

@@ -48,7 +48,8 @@ RegistrationTrack registration_track(const std::vector<io::OdometryRow>& odometr
                        registration_file, r.line);
     }
     if (!r.converged || r.degenerate) continue;
-    const Eigen::Isometry3d d = options.spatial ? r.T_from_to() : pose_from_planar(planar_from_pose(r.T_from_to()));
+    const Eigen::Isometry3d d =
+        options.spatial ? r.T_from_to() : pose_from_planar(planar_from_pose(r.T_from_to()));
     usable.emplace(key, forward ? d : d.inverse());
   }
 
@@ -57,9 +58,9 @@ RegistrationTrack registration_track(const std::vector<io::OdometryRow>& odometr
   out.trajectory.push_back(odometry.front().time_s, pose);
   // Bridges index j -> j + 1 along the wheel-odometry arc (§3.2), in the rover's own plane.
   auto bridge = [&](std::size_t j, const Eigen::Isometry3d& from) {
-    const PlanarState s = propagate_arc(PlanarState{}, odometry[j + 1].left_rad - odometry[j].left_rad,
-                                        odometry[j + 1].right_rad - odometry[j].right_rad, geometry,
-                                        options.max_substep_rad);
+    const PlanarState s = propagate_arc(
+        PlanarState{}, odometry[j + 1].left_rad - odometry[j].left_rad,
+        odometry[j + 1].right_rad - odometry[j].right_rad, geometry, options.max_substep_rad);
     ++out.bridged;
     out.bridged_steps.push_back(odometry[j + 1].step);
     Eigen::Isometry3d to = from * pose_from_planar(to_pose2(s));

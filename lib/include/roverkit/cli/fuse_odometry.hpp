@@ -17,7 +17,7 @@ struct FuseOdometryOptions {
   std::string rover;                   ///< rover YAML: wheel radius, track, effective track factor
   std::string registration;            ///< registration CSV; default <dataset>/registration.csv
   std::string output;                  ///< trajectory TUM; default <dataset>/trajectory.tum
-  std::string mode = "ekf";            ///< ekf (the fusion), registration (chained alone) or dead-reckoning
+  std::string mode = "ekf";  ///< ekf (the fusion), registration (chained alone) or dead-reckoning
   std::string meas_mode = "clone";     ///< ekf: clone, rpe or naive (fusion::MeasurementMode)
   fusion::EkfOptions ekf;              ///< ekf: the filter's options (their defaults)
   fusion::RegistrationTrackOptions track;  ///< registration: the chain's options

@@ -15,10 +15,11 @@ enum class AlignmentMode {
   /// Move the first estimated pose onto the first reference position and turn it about the
   /// world z axis onto its yaw (atan2(R_10, R_00)), keeping the estimate's roll and pitch: for
   /// planar estimates in a level world (dead reckoning, the EKF), which `first` would tilt by
-  /// the reference's starting attitude (paper-35: 0.8 deg roll, 1 deg pitch, 4 cm in height at 2 m).
+  /// the reference's starting attitude (paper-35: 0.8 deg roll, 1 deg pitch, 4 cm in height at 2
+  /// m).
   kFirstYaw,
-  kSE3,    ///< rigid least-squares fit of the positions (Horn/Umeyama without scale), as evo -a
-  kSim3,   ///< similarity fit (Umeyama with scale), as evo -as, for monocular estimates
+  kSE3,   ///< rigid least-squares fit of the positions (Horn/Umeyama without scale), as evo -a
+  kSim3,  ///< similarity fit (Umeyama with scale), as evo -as, for monocular estimates
 };
 AlignmentMode parse_alignment_mode(const std::string& name);  ///< "none|first|first-yaw|se3|sim3"
 std::string to_string(AlignmentMode mode);

@@ -51,7 +51,7 @@ struct EkfOptions {
   /// accumulated process noise are variables) and relinearises h there; the gate then tests the
   /// last linearisation's innovation. 1: the EKF's single update. naive and rpe never iterate.
   int update_iterations = 10;
-  double iteration_tolerance = 1e-9;  ///< ... stop when no state entry moves more [m, rad, 1]
+  double iteration_tolerance = 1e-9;      ///< ... stop when no state entry moves more [m, rad, 1]
   bool use_degenerate_observable = true;  ///< use a degenerate row in its observable directions
   double observable_sigma_xy_m = 0.05;    ///< ... those with 1-sigma below this (methods.md §2.4) [m]
   double observable_sigma_yaw_rad = 0.017453292519943295;  ///< ... and this (1 deg) [rad]

@@ -37,7 +37,7 @@ struct OdometryScenarioOptions {
   double slip_segment_m = 10.0;      ///< slip redrawn after this much true travel [m]
   double wheel_noise = 0.02;         ///< per-wheel noise [rad/sqrt(rad)]
   double registration_every_m = 5.0; ///< an image every this much commanded travel [m]
-  bool image_at_end = true;          ///< also an image (a row) at the last step, where the run stops
+  bool image_at_end = true;  ///< also an image (a row) at the last step, where the run stops
   double registration_sigma_xy_m = 0.01;      ///< registration noise on dX, dY [m]
   double registration_sigma_yaw_rad = 0.0034906585039886592;  ///< on dphi (0.2 deg) [rad]
   std::uint64_t seed = 1;            ///< same seed, same rows (std::mt19937_64, own normals)

@@ -20,8 +20,7 @@ std::string to_string(AlignmentMode mode) {
   switch (mode) {
     case AlignmentMode::kNone: return "none";
     case AlignmentMode::kFirst: return "first";
-    case AlignmentMode::kFirstYaw:
-      return "first-yaw";
+    case AlignmentMode::kFirstYaw: return "first-yaw";
     case AlignmentMode::kSE3: return "se3";
     case AlignmentMode::kSim3: return "sim3";
   }

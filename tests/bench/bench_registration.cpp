@@ -42,6 +42,7 @@
 #include "roverkit/core/range_map.hpp"
 #include "roverkit/io/range_map_io.hpp"
 #include "roverkit/registration/icp.hpp"
+#include "roverkit/sim/seeded_random.hpp"
 #include "roverkit/stereo/triangulation.hpp"
 
 namespace {
@@ -73,18 +74,8 @@ Eigen::Isometry3d read_transform(const std::string& path) {
   return T;
 }
 
-/// Portable uniform in [0, 1): the top 53 bits of one draw.
-double uniform01(std::mt19937_64& rng) {
-  return static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0);
-}
-
-/// Uniform direction on the sphere (z uniform in [-1, 1], azimuth uniform).
-Eigen::Vector3d random_unit(std::mt19937_64& rng) {
-  const double z = 2.0 * uniform01(rng) - 1.0;
-  const double phi = 2.0 * M_PI * uniform01(rng);
-  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-  return {r * std::cos(phi), r * std::sin(phi), z};
-}
+using roverkit::sim::random_unit;  // portable draws (sim/seeded_random)
+using roverkit::sim::uniform01;
 
 struct Errors {
   double rot_deg;

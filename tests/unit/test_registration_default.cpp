@@ -20,6 +20,7 @@
 #include "roverkit/core/pose.hpp"
 #include "roverkit/io/range_map_io.hpp"
 #include "roverkit/registration/icp.hpp"
+#include "roverkit/sim/seeded_random.hpp"
 #include "roverkit/stereo/triangulation.hpp"
 #include "roverkit_test_config.hpp"
 
@@ -79,16 +80,11 @@ const RangeMap& bun045_3mm() {
 
 using test::T_bun000_bun045;
 
-// Portable draws as the benchmark makes them (53-bit uniforms, no std:: distributions).
-double uniform01(std::mt19937_64& rng) {
-  return static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0);
-}
-Eigen::Vector3d random_unit(std::mt19937_64& rng) {
-  const double z = 2.0 * uniform01(rng) - 1.0;
-  const double phi = 2.0 * kPi * uniform01(rng);
-  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-  return {r * std::cos(phi), r * std::sin(phi), z};
-}
+// Portable draws as the benchmark makes them (sim/seeded_random: 53-bit uniforms, no std::
+// distributions).
+using sim::random_unit;
+using sim::uniform01;
+
 // Box-Muller from the portable uniforms.
 double gaussian(std::mt19937_64& rng) {
   const double u1 = 1.0 - uniform01(rng), u2 = uniform01(rng);

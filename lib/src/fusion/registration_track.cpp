@@ -63,9 +63,7 @@ RegistrationTrack registration_track(const std::vector<io::OdometryRow>& odometr
         odometry[j + 1].right_rad - odometry[j].right_rad, geometry, options.max_substep_rad);
     ++out.bridged;
     out.bridged_steps.push_back(odometry[j + 1].step);
-    Eigen::Isometry3d to = from * pose_from_planar(to_pose2(s));
-    if (!options.spatial) to = pose_from_planar(planar_from_pose(to));
-    return to;
+    return Eigen::Isometry3d(from * pose_from_planar(to_pose2(s)));
   };
 
   std::size_t used = 0;
@@ -85,8 +83,7 @@ RegistrationTrack registration_track(const std::vector<io::OdometryRow>& odometr
       between = bridge(j, between);
       out.trajectory.push_back(odometry[j + 1].time_s, between);
     }
-    pose = pose * next->second;  // T_world_k = T_world_i * T_i_k
-    if (!options.spatial) pose = pose_from_planar(planar_from_pose(pose));
+    pose = pose * next->second;  // T_world_k = T_world_i * T_i_k (level pieces stay level)
     ++out.registered;
     ++used;
     i = k;

@@ -94,6 +94,16 @@ void CovarianceOptions::check() const {
     throw InputError("weak_direction_variance must be > 0 and finite");
 }
 
+TargetSpread target_spread(const std::vector<PairTerm>& pairs) {
+  TargetSpread out;
+  for (const PairTerm& pt : pairs) out.centre += pt.c;
+  out.centre /= static_cast<double>(pairs.size());
+  double sum_r2 = 0.0;
+  for (const PairTerm& pt : pairs) sum_r2 += (pt.c - out.centre).squaredNorm();
+  out.rms_m = std::sqrt(sum_r2 / static_cast<double>(pairs.size()));
+  return out;
+}
+
 RegistrationCovariance registration_covariance(const std::vector<PairTerm>& pairs,
                                                const Eigen::Isometry3d& T_fixed_moving,
                                                const CovarianceOptions& options) {
@@ -125,12 +135,9 @@ RegistrationCovariance registration_covariance(const std::vector<PairTerm>& pair
   RegistrationCovariance out;
 
   // 2. c_bar: mean of the matched targets; L = their RMS distance from it [m].
-  Eigen::Vector3d c_bar = Eigen::Vector3d::Zero();
-  for (const PairTerm& pt : pairs) c_bar += pt.c;
-  c_bar /= static_cast<double>(pairs.size());
-  double sum_r2 = 0.0;
-  for (const PairTerm& pt : pairs) sum_r2 += (pt.c - c_bar).squaredNorm();
-  const double L = std::sqrt(sum_r2 / static_cast<double>(pairs.size()));
+  const TargetSpread spread = target_spread(pairs);
+  const Eigen::Vector3d c_bar = spread.centre;
+  const double L = spread.rms_m;
   // Coincident up to the round-off of the mean (relative to |c_bar|, so the test scales).
   if (!(L > 0.0) || !(L > 1e-12 * c_bar.norm()))
     throw InputError("registration covariance: all matched targets coincide");

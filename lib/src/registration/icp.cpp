@@ -208,7 +208,7 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
 
   // Work about the fixed centroid (pcl#2403): T_c = Tr(-centroid) * T.
   const Eigen::Vector3d centroid = fixed_all.points.rowwise().mean();
-  const double r_rms = std::sqrt((fixed_all.points.colwise() - centroid).colwise().squaredNorm().mean());
+  const double r_rms = rms_radius(fixed_all.points.colwise() - centroid);
 
   // 2. The levels, finest first: level 0 the input (or voxel_m), level l voxel v_0 2^l, until
   //    the gate covers the initial error or the level gets too sparse.
@@ -335,13 +335,9 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
       Eigen::Isometry3d dT = Eigen::Isometry3d::Identity();
       const std::string& solver = l == 0 ? options.solver : options.coarse_solver;
       if (solver == "point_to_plane") {
-        Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-        for (const PairTerm& q : pairs) centre += q.c;
-        centre /= static_cast<double>(pairs.size());
-        double l2 = 0.0;
-        for (const PairTerm& q : pairs) l2 += (q.c - centre).squaredNorm();
-        const double length = std::sqrt(l2 / static_cast<double>(pairs.size()));
-        const PlaneStep step = point_to_plane_step(pairs, w, centre, length, options.weak_step_ratio);
+        const TargetSpread spread = target_spread(pairs);
+        const PlaneStep step =
+            point_to_plane_step(pairs, w, spread.centre, spread.rms_m, options.weak_step_ratio);
         if (!step.ok) break;
         dT = step.T;
       } else {

@@ -34,6 +34,14 @@ struct PairTerm {
   double sigma2 = std::numeric_limits<double>::quiet_NaN();
 };
 
+/// The pairs' targets c: their mean and their RMS distance from it [m], the centre and length
+/// that condition the point-to-plane step and the covariance (NaN for no pairs).
+struct TargetSpread {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  double rms_m = 0.0;
+};
+TargetSpread target_spread(const std::vector<PairTerm>& pairs);
+
 struct CovarianceOptions {
   /// Multiplies the covariance (methods.md 2.4 "Optimism": calibrated so that the simulated
   /// per-pair planar NEES averages 3). 1 = Censi's estimate as is.

@@ -3,6 +3,8 @@
 /// fixed by the standard) turned into numbers by our own functions, never std::*_distribution
 /// (whose output differs between standard libraries), so a seed gives the same world everywhere.
 
+#include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <random>
@@ -24,6 +26,14 @@ inline double uniform01(std::mt19937_64& rng) {
 
 /// Uniform in [lo, hi).
 inline double uniform(std::mt19937_64& rng, double lo, double hi) { return lo + (hi - lo) * uniform01(rng); }
+
+/// Uniform direction on the unit sphere (z uniform in [-1, 1], azimuth uniform).
+inline Eigen::Vector3d random_unit(std::mt19937_64& rng) {
+  const double z = 2.0 * uniform01(rng) - 1.0;
+  const double phi = 2.0 * 3.141592653589793 * uniform01(rng);
+  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+  return {r * std::cos(phi), r * std::sin(phi), z};
+}
 
 /// Standard normal by Box-Muller (one value per two draws).
 inline double standard_normal(std::mt19937_64& rng) {

@@ -182,6 +182,38 @@ TEST(RegisterDefault, KnownOffsetOnBumpyScene) {
   EXPECT_FALSE(r.degenerate) << r.covariance.weak_directions;
 }
 
+// The first level above the finest is at first_coarse_factor (4) x the spacing, or at 2x where
+// that would leave too few points: the 1 cm scene's 4 cm level keeps 225 points (under 300), so
+// its pyramid is the factor-2 pyramid, to the bit; a 2.5x larger scene keeps a 4 cm level.
+TEST(RegisterDefault, FirstCoarseLevelFallsBackToTwiceTheSpacing) {
+  const Eigen::Isometry3d T_true = Eigen::Translation3d(0.02, -0.01, 0.005) *
+                                   Eigen::AngleAxisd(deg_to_rad(3.0), Eigen::Vector3d::UnitZ());
+  RegistrationOptions two;
+  two.first_coarse_factor = 2.0;
+  {
+    const RangeMap fixed = bumpy_grid(60);
+    const RangeMap moving = transformed(fixed, T_true.inverse());
+    const RegistrationResult r4 = register_maps(fixed, moving, Eigen::Isometry3d::Identity());
+    const RegistrationResult r2 = register_maps(fixed, moving, Eigen::Isometry3d::Identity(), two);
+    EXPECT_TRUE(r4.converged) << r4.failure;
+    EXPECT_EQ(r4.levels, r2.levels);
+    EXPECT_EQ(r4.total_iterations, r2.total_iterations);
+    EXPECT_EQ(r4.T_fixed_moving.matrix(), r2.T_fixed_moving.matrix());
+  }
+  {
+    const RangeMap fixed = bumpy_grid(150);
+    const RangeMap moving = transformed(fixed, T_true.inverse());
+    const RegistrationResult r4 = register_maps(fixed, moving, Eigen::Isometry3d::Identity());
+    const RegistrationResult r2 = register_maps(fixed, moving, Eigen::Isometry3d::Identity(), two);
+    double dr = 0, dt = 0;
+    pose_error(r4.T_fixed_moving, T_true, dr, dt);
+    EXPECT_TRUE(r4.converged) << r4.failure;
+    EXPECT_LT(dt, 1e-6);
+    EXPECT_LT(dr, 1e-5);
+    EXPECT_EQ(r4.levels + 1, r2.levels);  // no 2 cm level
+  }
+}
+
 TEST(RegisterDefault, BestOfGuessesKeepsTheConvergedLowestRmse) {
   const RangeMap fixed = bumpy_grid();
   const Eigen::Isometry3d T_true =
@@ -686,6 +718,8 @@ TEST(RegisterDefault, BadOptionsNameTheKey) {
   bad("stop_factor", [](RegistrationOptions& o) { o.stop_factor = 1.0; });
   bad("voxel_m", [](RegistrationOptions& o) { o.voxel_m = -0.001; });
   bad("max_levels", [](RegistrationOptions& o) { o.max_levels = 17; });
+  bad("first_coarse_factor", [](RegistrationOptions& o) { o.first_coarse_factor = 1.0; });
+  bad("first_coarse_factor", [](RegistrationOptions& o) { o.first_coarse_factor = kNaN; });
   bad("threads", [](RegistrationOptions& o) { o.threads = -1; });
   bad("min_inliers", [](RegistrationOptions& o) { o.min_inliers = 5; });
   bad("normal_neighbours", [](RegistrationOptions& o) { o.normal_neighbours = 5; });

@@ -58,6 +58,11 @@ TEST(PointToTriangle, EachRegionAnalytic) {
     EXPECT_EQ(r.region, k.region) << to_string(r.region) << " vs " << to_string(k.region);
     EXPECT_LT((r.point - k.expected).norm(), 1e-12) << to_string(k.region);
     EXPECT_LT((r.normal - Eigen::Vector3d::UnitZ()).norm(), 1e-15);
+    // The fan search's variant: the same point and region, bit for bit, and no normal.
+    const TriangleClosestPoint q = closest_point_and_region(k.p, t.a, t.b, t.c);
+    EXPECT_EQ(q.region, r.region);
+    EXPECT_EQ(q.point, r.point);
+    EXPECT_EQ(q.normal, Eigen::Vector3d::Zero());
   }
 }
 

@@ -167,6 +167,8 @@ int run(int argc, char** argv) {
   opts.add("initial-error-m", &ro.initial_error_m, "largest initial translation error to recover from [m]");
   opts.add("initial-error-deg", &ro.initial_error_deg, "largest initial rotation error to recover from [deg]");
   opts.add("max-levels", &ro.max_levels, "coarse pyramid levels above the finest at most");
+  opts.add("first-coarse-factor", &ro.first_coarse_factor,
+           "voxel of the first level above the finest, x the finest spacing (the rest double)");
   opts.add("gate-factor", &ro.gate_factor, "gate of each level as a multiple of its voxel size");
   opts.add("stop-factor", &ro.stop_factor, "stop when the increment moves points by less than this x the spacing");
   opts.add("voxel", &ro.voxel_m, "voxel size of the finest level, 0 for the input points [m]");

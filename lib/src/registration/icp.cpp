@@ -170,6 +170,8 @@ void RegistrationOptions::check() const {
   need(initial_error_m >= 0.0 && std::isfinite(initial_error_m), "initial_error_m must be >= 0");
   need(initial_error_deg >= 0.0 && initial_error_deg <= 180.0, "initial_error_deg must be in [0, 180]");
   need(max_levels >= 0 && max_levels <= 16, "max_levels must be in [0, 16]");
+  need(first_coarse_factor >= 1.5 && first_coarse_factor <= 16.0,
+       "first_coarse_factor must be in [1.5, 16]");
   need(gate_factor > 0.0 && std::isfinite(gate_factor), "gate_factor must be > 0");
   need(stop_factor > 0.0 && stop_factor < 1.0, "stop_factor must be in (0, 1)");
   need(voxel_m >= 0.0 && std::isfinite(voxel_m), "voxel_m must be >= 0");
@@ -210,8 +212,9 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
   const Eigen::Vector3d centroid = fixed_all.points.rowwise().mean();
   const double r_rms = rms_radius(fixed_all.points.colwise() - centroid);
 
-  // 2. The levels, finest first: level 0 the input (or voxel_m), level l voxel v_0 2^l, until
-  //    the gate covers the initial error or the level gets too sparse.
+  // 2. The levels, finest first: level 0 the input (or voxel_m), level l >= 1 voxel
+  //    v_0 first_coarse_factor 2^(l-1), until the gate covers the initial error or the level
+  //    gets too sparse.
   // normal_neighbours at the finest level only: coarser levels need no better normals than
   // their fans' 6 neighbours give (and the larger k-NN query is the build's main cost).
   const auto make_level = [&](SigmaCloud f, SigmaCloud m, double voxel_m, bool finest) {
@@ -252,12 +255,23 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
   SigmaCloud f_below = fixed0;
   SigmaCloud m_below = levels[0].moving;
   bool sparse = false;
+  const auto too_sparse = [](const SigmaCloud& f, const SigmaCloud& m) {
+    return static_cast<std::size_t>(f.size()) < kMinLevelPoints ||
+           static_cast<std::size_t>(m.size()) < kMinLevelPoints;
+  };
   for (int l = 1; l <= options.max_levels && levels.back().gate_m < reach_m; ++l) {
     if (!sparse) {
-      const double v = v0 * std::ldexp(1.0, l);
+      double v = l == 1 ? v0 * options.first_coarse_factor : 2.0 * levels.back().voxel_m;
       SigmaCloud f = voxel_centroids(f_below, v), m = voxel_centroids(m_below, v);
-      sparse = static_cast<std::size_t>(f.size()) < kMinLevelPoints ||
-               static_cast<std::size_t>(m.size()) < kMinLevelPoints;
+      if (l == 1 && too_sparse(f, m) && options.first_coarse_factor > 2.0) {
+        // Clouds too small for a first level at first_coarse_factor still get one at 2 v_0
+        // (the bunny at --voxel 0.003: its 12 mm level would keep under kMinLevelPoints, and the
+        // whole descent from the start would run on the finest level: 70 against 39 ms).
+        v = 2.0 * v0;
+        f = voxel_centroids(f_below, v);
+        m = voxel_centroids(m_below, v);
+      }
+      sparse = too_sparse(f, m);
       if (!sparse) {
         f_below = f;
         m_below = m;

@@ -21,12 +21,18 @@ const char* to_string(TriangleRegion region) {
 TriangleClosestPoint closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                                const Eigen::Vector3d& b,
                                                const Eigen::Vector3d& c) {
+  TriangleClosestPoint out = closest_point_and_region(p, a, b, c);
+  const Eigen::Vector3d n = (b - a).cross(c - a);
+  const double nn = n.norm();
+  if (nn > 0.0) out.normal = n / nn;
+  return out;
+}
+
+TriangleClosestPoint closest_point_and_region(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                              const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   TriangleClosestPoint out;
   const Eigen::Vector3d ab = b - a;
   const Eigen::Vector3d ac = c - a;
-  const Eigen::Vector3d n = ab.cross(ac);
-  const double nn = n.norm();
-  if (nn > 0.0) out.normal = n / nn;
 
   // Vertex region A.
   const Eigen::Vector3d ap = p - a;

@@ -179,14 +179,15 @@ SurfaceMatch SurfaceFans::Impl::match_at(const Eigen::Vector3d& q, std::uint32_t
   out.normal = normals.col(i);
   out.distance_m = std::sqrt(d2);
   double best = std::numeric_limits<double>::infinity();
+  std::uint32_t best_face = 0;
   for (std::uint32_t f = offsets[i]; f < offsets[i + 1]; ++f) {
     const auto [a, b] = faces[f];
-    const TriangleClosestPoint c = closest_point_on_triangle(q, p, points.col(a), points.col(b));
+    const TriangleClosestPoint c = closest_point_and_region(q, p, points.col(a), points.col(b));
     const double e = (c.point - q).squaredNorm();
     if (e < best) {
       best = e;
+      best_face = f;
       out.point = c.point;
-      out.normal = c.normal;
       out.on_face = true;
       // At p2 itself (vertex A) the query is inside when p2's fan closes around it.
       out.interior = c.region == TriangleRegion::kFace || c.region == TriangleRegion::kEdgeAB ||
@@ -194,7 +195,14 @@ SurfaceMatch SurfaceFans::Impl::match_at(const Eigen::Vector3d& q, std::uint32_t
                      (c.region == TriangleRegion::kVertexA && offsets[i + 1] - offsets[i] == neighbour_count[i]);
     }
   }
-  if (out.on_face) out.distance_m = std::sqrt(best);
+  if (out.on_face) {
+    out.distance_m = std::sqrt(best);
+    // The face normal of the closest face only, as closest_point_on_triangle forms it.
+    const auto [a, b] = faces[best_face];
+    const Eigen::Vector3d n = (points.col(a) - p).cross(points.col(b) - p);
+    const double nn = n.norm();
+    out.normal = nn > 0.0 ? Eigen::Vector3d(n / nn) : Eigen::Vector3d::Zero();
+  }
   return out;
 }
 

@@ -57,6 +57,12 @@ struct RegistrationOptions {
   double initial_error_m = 0.1;
   double initial_error_deg = 10.0;
   int max_levels = 8;          ///< Coarse levels above the finest at most.
+  /// Voxel of the first level above the finest as a multiple of the finest spacing v_0; the
+  /// levels above it double (v_l = f v_0 2^(l-1)). 4 skips the 2 v_0 level, whose fans cost
+  /// nearly as much as the finest's and which the finest level does not need (bunny 3 mm:
+  /// 14.2 -> 11.4 ms and full resolution 249 -> 200 ms at the same errors; far starts 10/10
+  /// unchanged); 2 is a plain halving pyramid.
+  double first_coarse_factor = 4.0;
   double gate_factor = 3.0;    ///< Gate of level l: gate_factor * v_l (v_l its voxel size).
   /// Stop a level when |dt| < f v_l and |rotvec(dR)| r_rms < f v_l, f = stop_factor at the
   /// finest level and 30 stop_factor above it (2.3 item 3; v_0: the finest spacing), or when

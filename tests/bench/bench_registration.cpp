@@ -4,9 +4,11 @@
 // IterativeClosestPointWithNormals (point-to-plane, normals from NormalEstimation with 10
 // nearest neighbours, in the time) and GeneralizedIterativeClosestPoint. A plain program that
 // prints tables; it never asserts on time.
-//   bench_registration [full] [roverkit] [synthetic]
+//   bench_registration [full] [roverkit] [synthetic] [repeat=K]
 //     full: add the full-resolution rows, 3 seeds; PCL takes 7-20 s each there. roverkit: only
 //     roverkit's default mode in the bunny tables. synthetic: only the synthetic scaling rows.
+//     repeat=K (default 3): roverkit's two rows and PCL point-to-plane run K times per seed and
+//     keep the fastest; the seeds run in the outer loop, every method for each in turn.
 //     Other arguments, e.g. --benchmark_*, are ignored.
 // Scaling: roverkit default against N, on the bunny (voxelised, up to its 40k points) and on a
 // synthetic 1 m x 1 m terrain from 1k to 200k points per cloud (200k also at 2 threads).
@@ -19,25 +21,26 @@
 // origin, 11 cm from the bunny: PCL's protocol). Success per methods.md: < 1 deg and < 2 mm; the
 // issue's target: <= 0.10 deg and <= 0.1 mm.
 
-#include <algorithm>
-#include <chrono>
-#include <cmath>
-#include <cstdint>
-#include <cstdio>
-#include <cstring>
-#include <fstream>
-#include <random>
-#include <stdexcept>
-#include <string>
-#include <vector>
-
-#include <Eigen/Geometry>
 #include <pcl/features/normal_3d.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/gicp.h>
 #include <pcl/registration/icp.h>
 #include <pcl/search/kdtree.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "roverkit/core/range_map.hpp"
 #include "roverkit/io/range_map_io.hpp"
@@ -284,6 +287,9 @@ Eigen::Vector3d centroid(const RangeMap& m) {
 }
 
 bool g_roverkit_only = false;  ///< `roverkit`: only roverkit's default mode (while tuning).
+/// `repeat=K`: runs of roverkit (default, scan config) and PCL point-to-plane per seed, the
+/// fastest kept (their ratio is the target; the other methods run once).
+int g_repeats = 3;
 
 struct Summary {
   double t_med_s = NAN;
@@ -320,6 +326,11 @@ void table(const char* title, const Pair& pair, const Eigen::Isometry3d& T_gt, d
               "%d seeds\n",
               title, pair.fixed.size(), pair.moving.size(), angle_deg, trans_m * 1e3, gate_m * 1e3,
               seeds);
+  if (g_repeats > 1)
+    std::printf(
+        "(median over seeds; roverkit's rows and PCL point-to-plane: the fastest of %d runs "
+        "per seed)\n",
+        g_repeats);
   std::printf("%-20s %12s %10s %10s %10s %10s %12s\n", "method", "median ms", "rot deg",
               "trans mm", "max rot", "ok <1/2", "ok .1/.1");
   const Eigen::Vector3d pivot = centroid(pair.fixed);
@@ -334,19 +345,37 @@ void table(const char* title, const Pair& pair, const Eigen::Isometry3d& T_gt, d
   if (!g_roverkit_only)
     methods.insert(methods.end(), {Method::kRoverkitPaper, Method::kPclPoint, Method::kPclPlane,
                                    Method::kPclGicp, Method::kPclGicpX10});
-  for (Method m : methods) {
+  // Seeds outer, methods inner: a change of the machine's load during the table slows every
+  // method alike. The compared methods run g_repeats times per seed and keep the fastest run
+  // (the noise of a shared machine only ever slows a run); their results are deterministic.
+  struct Column {
     std::vector<double> ts, rs, tr, its;
     int ok = 0, ok_target = 0, levels = 0;
-    for (const auto& T_init : starts) {
-      const Run r = run_one(m, pair, T_init, T_gt, gate_m);
-      ts.push_back(r.seconds);
-      rs.push_back(r.err.rot_deg);
-      tr.push_back(r.err.trans_mm);
-      its.push_back(r.iterations);
-      levels = r.levels;
-      if (r.err.rot_deg < 1.0 && r.err.trans_mm < 2.0) ++ok;
-      if (r.err.rot_deg <= 0.10 && r.err.trans_mm <= 0.1) ++ok_target;
+  };
+  std::vector<Column> columns(methods.size());
+  for (const auto& T_init : starts) {
+    for (std::size_t k = 0; k < methods.size(); ++k) {
+      const Method m = methods[k];
+      const bool compared =
+          m == Method::kRoverkit || m == Method::kRoverkitScan || m == Method::kPclPlane;
+      Run r = run_one(m, pair, T_init, T_gt, gate_m);
+      for (int rep = 1; compared && rep < g_repeats; ++rep)
+        r.seconds = std::min(r.seconds, run_one(m, pair, T_init, T_gt, gate_m).seconds);
+      Column& c = columns[k];
+      c.ts.push_back(r.seconds);
+      c.rs.push_back(r.err.rot_deg);
+      c.tr.push_back(r.err.trans_mm);
+      c.its.push_back(r.iterations);
+      c.levels = r.levels;
+      if (r.err.rot_deg < 1.0 && r.err.trans_mm < 2.0) ++c.ok;
+      if (r.err.rot_deg <= 0.10 && r.err.trans_mm <= 0.1) ++c.ok_target;
     }
+  }
+  for (std::size_t k = 0; k < methods.size(); ++k) {
+    const Method m = methods[k];
+    const Column& c = columns[k];
+    const std::vector<double>&ts = c.ts, &rs = c.rs, &tr = c.tr, &its = c.its;
+    const int ok = c.ok, ok_target = c.ok_target, levels = c.levels;
     const double t_med = median(ts);
     const Stats st{t_med, median(rs), median(tr), *std::max_element(rs.begin(), rs.end()), ok,
                    ok_target};
@@ -551,6 +580,8 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "full") == 0) full = true;
     else if (std::strcmp(argv[i], "roverkit") == 0) g_roverkit_only = true;
     else if (std::strcmp(argv[i], "synthetic") == 0) synthetic_only = true;
+    else if (std::strncmp(argv[i], "repeat=", 7) == 0)
+      g_repeats = std::max(1, std::atoi(argv[i] + 7));
   try {
     if (synthetic_only) {
       std::printf("bench_registration synthetic: one thread unless said; times include set-up\n");

@@ -22,10 +22,15 @@ TriangleClosestPoint closest_point_on_triangle(const Eigen::Vector3d& p, const E
                                                const Eigen::Vector3d& b,
                                                const Eigen::Vector3d& c) {
   TriangleClosestPoint out = closest_point_and_region(p, a, b, c);
+  out.normal = triangle_normal(a, b, c);
+  return out;
+}
+
+Eigen::Vector3d triangle_normal(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                const Eigen::Vector3d& c) {
   const Eigen::Vector3d n = (b - a).cross(c - a);
   const double nn = n.norm();
-  if (nn > 0.0) out.normal = n / nn;
-  return out;
+  return nn > 0.0 ? Eigen::Vector3d(n / nn) : Eigen::Vector3d::Zero();
 }
 
 TriangleClosestPoint closest_point_and_region(const Eigen::Vector3d& p, const Eigen::Vector3d& a,

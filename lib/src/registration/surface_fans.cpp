@@ -197,11 +197,8 @@ SurfaceMatch SurfaceFans::Impl::match_at(const Eigen::Vector3d& q, std::uint32_t
   }
   if (out.on_face) {
     out.distance_m = std::sqrt(best);
-    // The face normal of the closest face only, as closest_point_on_triangle forms it.
     const auto [a, b] = faces[best_face];
-    const Eigen::Vector3d n = (points.col(a) - p).cross(points.col(b) - p);
-    const double nn = n.norm();
-    out.normal = nn > 0.0 ? Eigen::Vector3d(n / nn) : Eigen::Vector3d::Zero();
+    out.normal = triangle_normal(p, points.col(a), points.col(b));  // of the closest face only
   }
   return out;
 }

@@ -24,6 +24,10 @@ struct TriangleClosestPoint {
 TriangleClosestPoint closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                                const Eigen::Vector3d& b, const Eigen::Vector3d& c);
 
+/// Unit normal (b - a) x (c - a) / |...| of triangle (a, b, c); zero when it is degenerate.
+Eigen::Vector3d triangle_normal(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                const Eigen::Vector3d& c);
+
 /// The same point and region without the normal (left zero): the fan search's inner loop, which
 /// forms the normal of the closest face only (a cross product and a square root less per face).
 TriangleClosestPoint closest_point_and_region(const Eigen::Vector3d& p, const Eigen::Vector3d& a,

@@ -7,6 +7,7 @@
 
 #include <Eigen/Cholesky>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <random>
@@ -391,6 +392,49 @@ TEST(Ekf, ADegenerateRowIsUsedOnlyInItsObservableDirections) {
   r.degenerate = true;
   o.use_degenerate_observable = false;
   EXPECT_EQ(run_ekf(run.odometry, {r}, kGeom, o).degenerate, 1u);
+}
+
+// On tilted ground (roll and pitch changing along the way) the planar part of a row measures yaw
+// about the tilted rover axis; level_registration takes it in the level frame of the earlier step.
+// Point turns of 9 deg (world yaw, ZYX) with tilts of up to 6 deg, exact 6-DOF rows at tiny
+// covariance: leveled, the EKF ends at the true world yaw; with the planar parts it does not.
+TEST(Ekf, LevelledRowsMeasureWorldYawOnTiltedGround) {
+  const int n = 20;
+  const double turn = kPi / 20.0;  // 9 deg a step
+  const double diff = turn * kGeom.effective_track_m() / kGeom.wheel_radius_m;
+  std::vector<std::pair<double, double>> inc(n, {-0.5 * diff, 0.5 * diff});
+  const Drive run = drive(inc);
+  std::vector<Eigen::Isometry3d> T(n + 1, Eigen::Isometry3d::Identity());
+  for (int k = 1; k <= n; ++k) {
+    const double roll = deg_to_rad(6.0) * std::sin(0.7 * k),
+                 pitch = deg_to_rad(5.0) * std::sin(0.45 * k + 1.0);
+    T[k].linear() = (Eigen::AngleAxisd(turn * k, Eigen::Vector3d::UnitZ()) *
+                     Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                     Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+                        .toRotationMatrix();
+  }
+  std::vector<io::RegistrationRow> rows;
+  for (int k = 1; k <= n; ++k) {
+    io::RegistrationRow r;
+    r.from = k - 1;
+    r.to = k;
+    r.delta = xyzrpy_from_pose(T[k - 1].inverse() * T[k]);
+    r.converged = true;
+    r.line = k + 1;
+    r.covariance = Matrix6d(Vector6d::Constant(1e-12).asDiagonal());
+    rows.push_back(r);
+  }
+  EkfOptions o;
+  const EkfResult levelled = run_ekf(run.odometry, rows, kGeom, o);
+  o.level_registration = false;
+  const EkfResult planar = run_ekf(run.odometry, rows, kGeom, o);
+  const double truth = wrap_to_pi(turn * n);
+  std::printf("[ tilted turns ] final yaw error: levelled %.2e deg, planar parts %.3f deg\n",
+              rad_to_deg(wrap_to_pi(levelled.steps.back().state.phi_rad - truth)),
+              rad_to_deg(wrap_to_pi(planar.steps.back().state.phi_rad - truth)));
+  EXPECT_NEAR(wrap_to_pi(levelled.steps.back().state.phi_rad - truth), 0.0, 1e-6);
+  EXPECT_GT(std::abs(wrap_to_pi(planar.steps.back().state.phi_rad - truth)), deg_to_rad(0.1));
+  EXPECT_EQ(levelled.used, static_cast<std::size_t>(n));
 }
 
 TEST(Ekf, AnInvertedRowCountsLikeTheForwardOne) {

@@ -50,6 +50,9 @@ int fuse(int argc, char** argv) {
   opts.add("registration-sigma-xy", &f.registration_sigma_xy_m, "ekf: dX, dY 1-sigma of rows without covariance [m]");
   opts.add("registration-sigma-yaw", &f.registration_sigma_yaw_rad, "ekf: dphi 1-sigma of rows without covariance [rad]");
   opts.add("use-degenerate-observable", &f.use_degenerate_observable, "ekf: use degenerate rows in their observable directions");
+  opts.add("level-registration", &f.level_registration,
+           "ekf: take each registration row's x, y, yaw in the level frame of its earlier step "
+           "(roll, pitch chained from the rows)");
   opts.add("estimate-slip-track", &f.estimate_slip_track, "ekf: augment with slip and track factors (methods.md §3.5)");
   opts.add(
       "update-iterations", &f.update_iterations,

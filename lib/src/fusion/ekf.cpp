@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <utility>
 
 #include "roverkit/core/error.hpp"
@@ -688,6 +689,16 @@ EkfResult run_ekf(const std::vector<io::OdometryRow>& odometry,
 
   Filter f(geometry, options);
   std::map<std::size_t, std::pair<Eigen::Vector3d, Eigen::Matrix3d>> posterior;  // naive / rpe
+  // Roll and pitch of the rover at each step relative to the first (level_registration): set at
+  // the later step of each converged, non-degenerate row from its earlier step's; a step no such
+  // row reaches keeps the last tilt before it.
+  std::vector<std::optional<Eigen::Matrix3d>> tilt(odometry.size());
+  tilt[0] = Eigen::Matrix3d::Identity();
+  const auto tilt_at = [&](std::size_t i) {
+    for (std::size_t k = i + 1; k-- > 0;)
+      if (tilt[k]) return *tilt[k];
+    return Eigen::Matrix3d::Identity().eval();
+  };
   bool first_image = true;
   out.steps.reserve(odometry.size());
   for (std::size_t i = 0; i < odometry.size(); ++i) {
@@ -718,6 +729,23 @@ EkfResult run_ekf(const std::vector<io::OdometryRow>& odometry,
           Eigen::Matrix3d J;
           delta = invert_delta(delta, &J);
           Rm = J * Rm * J.transpose();
+        }
+        if (options.level_registration) {
+          // The motion earlier -> later in the earlier step's level frame; its planar part
+          // replaces the row's (the covariance keeps the row's axes: the tilt is a few degrees).
+          const Eigen::Isometry3d T_el = u.inverted ? r.T_from_to().inverse() : r.T_from_to();
+          const Eigen::Matrix3d L = tilt_at(u.earlier);
+          Eigen::Isometry3d T_level = Eigen::Isometry3d::Identity();
+          T_level.linear() = L * T_el.linear();
+          T_level.translation() = L * T_el.translation();
+          const Pose2 level = planar_from_pose(T_level);
+          delta = Eigen::Vector3d(level.x, level.y, level.phi);
+          if (!r.degenerate && !tilt[i]) {
+            // Tilt of the later step: its attitude with the yaw taken out (ZYX).
+            const double yaw = std::atan2(T_level.linear()(1, 0), T_level.linear()(0, 0));
+            tilt[i] = Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                      T_level.linear();
+          }
         }
         Eigen::MatrixXd project;
         if (r.degenerate) project = observable_directions(r, Rm, options);

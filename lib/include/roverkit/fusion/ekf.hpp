@@ -52,6 +52,12 @@ struct EkfOptions {
   /// last linearisation's innovation. 1: the EKF's single update. naive and rpe never iterate.
   int update_iterations = 10;
   double iteration_tolerance = 1e-9;      ///< ... stop when no state entry moves more [m, rad, 1]
+  /// Registration rows enter as motions in the level frame of their earlier step: each row's
+  /// rigid motion is turned by that step's tilt (roll and pitch relative to the first step, chained
+  /// from the converged rows' rotations) before its x, y and yaw are taken. On a slope the planar
+  /// part of a motion alone measures yaw about the tilted rover axis; a pitch change of b at a tilt
+  /// of t puts about b t of false yaw into every row (methods.md §2.5). false: the planar part.
+  bool level_registration = true;
   bool use_degenerate_observable = true;  ///< use a degenerate row in its observable directions
   double observable_sigma_xy_m = 0.05;    ///< ... those with 1-sigma below this (methods.md §2.4) [m]
   double observable_sigma_yaw_rad = 0.017453292519943295;  ///< ... and this (1 deg) [rad]

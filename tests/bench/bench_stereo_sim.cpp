@@ -97,9 +97,10 @@ int main(int argc, char** argv) {
   std::vector<double> normalised, abs_err, t_path, t_sgbm;
   // Per range bin [0,1), [1,2), ... m: errors and predicted sigmas.
   std::vector<std::vector<double>> bin_err(6), bin_sigma(6);
-  // At 1-2 m, per third of the image width (left, centre, right): a bias that changes across the
-  // image warps each map, and registration turns that into yaw and sideways errors.
-  std::vector<std::vector<double>> third_err(3);
+  // At 0-1 and 1-2 m, per third of the image width (left, centre, right): a bias that changes
+  // across the image warps each map, and registration turns that into yaw and sideways errors.
+  std::vector<std::vector<double>> third_err[2] = {std::vector<std::vector<double>>(3),
+                                                   std::vector<std::vector<double>>(3)};
   std::size_t points = 0, checked = 0, within2 = 0, gross = 0;
   double density_sum = 0.0;
   const std::filesystem::path tmp = std::filesystem::temp_directory_path() / "bench_stereo_sim";
@@ -174,10 +175,9 @@ int main(int argc, char** argv) {
       const std::size_t bin = std::min<std::size_t>(5, static_cast<std::size_t>(range_true));
       bin_err[bin].push_back(e);
       bin_sigma[bin].push_back(sigma_r);
-      if (bin == 1)
-        third_err[std::min<std::size_t>(
-                      2, static_cast<std::size_t>(3.0 * px.x() / pair.left.depth.cols))]
-            .push_back(e);
+      const std::size_t third =
+          std::min<std::size_t>(2, static_cast<std::size_t>(3.0 * px.x() / pair.left.depth.cols));
+      if (bin <= 1) third_err[bin][third].push_back(e);
     }
   }
   std::printf("\n%d simulated hazcam pairs (640x480, default pit): %zu points, %zu checked against the "
@@ -199,11 +199,14 @@ int main(int argc, char** argv) {
     std::printf("  %zu-%zu m%s | %6zu | %8.1f mm | %8.1f mm | %8.1f mm | %5.2f\n", b, b + 1,
                 b == 5 ? "+" : " ", bin_err[b].size(), 1e3 * med, 1e3 * rstd, 1e3 * ms, rstd / ms);
   }
-  std::printf(
-      "\n  1-2 m by image third (left | centre | right): median error %.1f | %.1f | %.1f mm "
-      "(%zu | %zu | %zu points)\n",
-      1e3 * median(third_err[0]), 1e3 * median(third_err[1]), 1e3 * median(third_err[2]),
-      third_err[0].size(), third_err[1].size(), third_err[2].size());
+  for (int b = 0; b < 2; ++b) {
+    const auto& t = third_err[b];
+    std::printf(
+        "%s  %d-%d m by image third (left | centre | right): median error %.2f | %.2f | %.2f "
+        "mm (%zu | %zu | %zu points)\n",
+        b == 0 ? "\n" : "", b, b + 1, 1e3 * median(t[0]), 1e3 * median(t[1]), 1e3 * median(t[2]),
+        t[0].size(), t[1].size(), t[2].size());
+  }
   const double path = median(t_path), raw = median(t_sgbm);
   std::printf("\n  time per pair (median of %d), one thread: whole path %.1f ms, raw SGBM %.1f ms, "
               "ratio %.2f   (target <= 1.3)\n", poses, path, raw, path / raw);

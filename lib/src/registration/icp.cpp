@@ -80,7 +80,7 @@ struct Level {
 // The pairs of the moving points under T_c within the gate; order and content do not depend on
 // the thread count (each thread fills its own contiguous chunk, joined in order).
 void match_all(Level& level, const Eigen::Isometry3d& T_c, int threads, bool reject_boundary,
-               bool face_normals, bool warm, std::vector<PairTerm>& pairs) {
+               bool boundary_margin, bool face_normals, bool warm, std::vector<PairTerm>& pairs) {
   if (level.hint.size() != static_cast<std::size_t>(level.moving.size())) {
     level.hint.assign(static_cast<std::size_t>(level.moving.size()), 0);
     warm = false;
@@ -98,6 +98,7 @@ void match_all(Level& level, const Eigen::Isometry3d& T_c, int threads, bool rej
       level.hint[ii] = static_cast<std::uint32_t>(c.nearest);
       if (!(c.distance_m < level.gate_m)) continue;
       if (reject_boundary && !c.interior) continue;
+      if (reject_boundary && boundary_margin && level.fans->near_open_fan(c.nearest)) continue;
       PairTerm t;
       t.p = p;
       t.c = c.point;
@@ -301,6 +302,20 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
   Eigen::Isometry3d T_c = Eigen::Translation3d(-centroid) * T_init;
   std::vector<PairTerm> pairs;
   std::vector<double> residuals, rho, w;
+  // Robust weights of a pair set (2.3 item 2): rho and its slope on each pair, and the step's
+  // weights w = rho / sigma^2 (rho where the maps carry no sigma).
+  const auto weigh = [&](std::vector<PairTerm>& set) {
+    residuals.resize(set.size());
+    for (std::size_t i = 0; i < set.size(); ++i) residuals[i] = set[i].n.dot(set[i].p - set[i].c);
+    const double scale = robust_scale(residuals, noise_floor);
+    robust_weights(kernel, residuals, scale, rho);
+    w.resize(set.size());
+    for (std::size_t i = 0; i < set.size(); ++i) {
+      set[i].rho = rho[i];
+      set[i].rho_slope = robust_weight_slope(kernel, residuals[i], scale);
+      w[i] = std::isfinite(set[i].sigma2) ? rho[i] / set[i].sigma2 : rho[i];
+    }
+  };
   bool started = false;
   for (int l = static_cast<int>(levels.size()) - 1; l >= 0; --l) {
     Level& level = levels[static_cast<std::size_t>(l)];
@@ -312,7 +327,8 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
     bool level_done = false;
     int it = 0;
     for (; it < options.max_iterations; ++it) {
-      match_all(level, T_c, threads, options.reject_boundary, options.normals == "face", warm, pairs);
+      match_all(level, T_c, threads, options.reject_boundary, options.boundary_margin && l == 0,
+                options.normals == "face", warm, pairs);
       if (!started) {
         // min_inliers, or a tenth of the top level's points where that level is sparse.
         const std::size_t need = std::max<std::size_t>(
@@ -327,8 +343,6 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
         started = true;
       }
       if (pairs.size() < 6) break;
-      residuals.resize(pairs.size());
-      for (std::size_t i = 0; i < pairs.size(); ++i) residuals[i] = pairs[i].n.dot(pairs[i].p - pairs[i].c);
       if (noise_floor == 0.0) {
         if (sigma) {
           std::vector<double> s(pairs.size());
@@ -338,14 +352,7 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
           noise_floor = 0.05 * spacing0;
         }
       }
-      const double scale = robust_scale(residuals, noise_floor);
-      robust_weights(kernel, residuals, scale, rho);
-      w.resize(pairs.size());
-      for (std::size_t i = 0; i < pairs.size(); ++i) {
-        pairs[i].rho = rho[i];
-        pairs[i].rho_slope = robust_weight_slope(kernel, residuals[i], scale);
-        w[i] = std::isfinite(pairs[i].sigma2) ? rho[i] / pairs[i].sigma2 : rho[i];
-      }
+      weigh(pairs);
       Eigen::Isometry3d dT = Eigen::Isometry3d::Identity();
       const std::string& solver = l == 0 ? options.solver : options.coarse_solver;
       if (solver == "point_to_plane") {
@@ -464,12 +471,26 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
         if (!levels[k].widened && std::abs(std::log(levels[k].voxel_m / options.degeneracy_scale_m)) <
                                       std::abs(std::log(levels[L].voxel_m / options.degeneracy_scale_m)))
           L = k;
-      for (PairTerm& q : fixed_frame) {
+      // The test asks what the terrain constrains, so it keeps the pairs that boundary_margin
+      // drops from the estimate (next to occlusion edges: most of a stereo map's relief).
+      std::vector<PairTerm> test_pairs;
+      if (options.boundary_margin) {
+        match_all(levels[0], T_c, threads, options.reject_boundary, false,
+                  options.normals == "face", false, test_pairs);
+        weigh(test_pairs);
+        for (PairTerm& q : test_pairs) {
+          q.p += centroid;
+          q.c += centroid;
+        }
+      } else {
+        test_pairs = fixed_frame;
+      }
+      for (PairTerm& q : test_pairs) {
         const SurfaceMatch m = levels[L].fans->closest(q.c - centroid);
         q.n = levels[L].fans->normals().col(static_cast<Eigen::Index>(m.nearest));
       }
       const RegistrationCovariance test =
-          registration_covariance(fixed_frame, result.T_fixed_moving, options.covariance);
+          registration_covariance(test_pairs, result.T_fixed_moving, options.covariance);
       if (test.degenerate) {
         result.covariance = test;  // its covariance is large along the weak directions
       } else {

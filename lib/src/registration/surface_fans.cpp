@@ -235,6 +235,18 @@ std::size_t SurfaceFans::size() const { return static_cast<std::size_t>(impl_->p
 const Eigen::Matrix3Xd& SurfaceFans::points() const { return impl_->points; }
 const Eigen::Matrix3Xd& SurfaceFans::normals() const { return impl_->normals; }
 std::size_t SurfaceFans::face_count() const { return impl_->faces.size(); }
+bool SurfaceFans::near_open_fan(std::size_t i) const {
+  const Impl& m = *impl_;
+  ROVERKIT_ASSERT(i < size(), "fan index out of range");
+  const auto open = [&](std::size_t j) {
+    return m.offsets[j + 1] - m.offsets[j] != m.neighbour_count[j];
+  };
+  if (open(i)) return true;
+  const std::uint32_t* nb = m.neighbours.data() + i * m.k;
+  for (std::uint8_t j = 0; j < m.neighbour_count[i]; ++j)
+    if (open(nb[j])) return true;
+  return false;
+}
 std::vector<std::pair<std::uint32_t, std::uint32_t>> SurfaceFans::fan(std::size_t i) const {
   ROVERKIT_ASSERT(i < size(), "fan index out of range");
   return {impl_->faces.begin() + impl_->offsets[i], impl_->faces.begin() + impl_->offsets[i + 1]};

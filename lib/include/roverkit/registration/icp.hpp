@@ -83,6 +83,12 @@ struct RegistrationOptions {
   /// Drop pairs whose closest point is not inside the fixed point's fan (on its rim, or the
   /// point itself): moving points beyond the fixed scan's boundary (Turk & Levoy 1994).
   bool reject_boundary = true;
+  /// With reject_boundary, at the finest level also drop pairs whose nearest fixed point has an
+  /// open fan or a fan neighbour with one: a margin of one ring inside the fixed scan's boundary,
+  /// holes and occlusion edges included, where stereo ranges are worst. The degeneracy test still
+  /// sees those pairs (they carry much of a map's relief). Coarser levels keep them: their
+  /// sparse fans are open nearly everywhere.
+  bool boundary_margin = true;
   /// The degeneracy test's surface scale [m]: > 0 takes each final pair's normal from the
   /// pyramid level whose voxel is nearest this (its PCA over 6 neighbours), so that the
   /// noise of a stereo map does not pass for terrain relief; 0 uses the finest level's

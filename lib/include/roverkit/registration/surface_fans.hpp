@@ -59,6 +59,9 @@ class SurfaceFans {
   const Eigen::Matrix3Xd& points() const;  ///< The fixed points [m].
   const Eigen::Matrix3Xd& normals() const; ///< Per-point unit PCA normals (sign arbitrary).
   std::size_t face_count() const;          ///< Total faces kept, over all fans.
+  /// Point i's fan does not close (a face missing between two angularly consecutive neighbours),
+  /// or one of its fan neighbours' does not: i lies on or next to the surface's boundary.
+  bool near_open_fan(std::size_t i) const;
   /// Faces (index pairs of neighbours, the third vertex being point i) of point i's fan.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> fan(std::size_t i) const;
   /// Median nearest-neighbour distance over the cloud [m].

@@ -8,8 +8,10 @@ mode: default
 # The robust scale's floor (Geman-McClure, c = max(3 x 1.4826 MAD, noise)). The default floor,
 # 5 % of the finest spacing, lets the kernel down-weight the scans' own misfit at full
 # resolution (overlap areas where the two scans' calibrations differ), and the estimate settles
-# on a subset: 0.080 deg / 0.108 mm from the reference pose. A 2 mm floor keeps every pair
-# within a few mm near full weight: 0.086 deg / 0.093 mm (tests/bench/bench_registration).
+# on a subset: 0.080 deg / 0.108 mm from the reference pose without boundary_margin. A 2 mm
+# floor keeps every pair within a few mm near full weight: 0.086 deg / 0.093 mm then. With the
+# boundary margin (default since 14 Dec 2026) the default options reach 0.050 deg / 0.073 mm and
+# this file 0.050 deg / 0.076 mm (tests/bench/bench_registration).
 noise: 0.002               # m
 # Gates of 8 voxels a level instead of 3: the finest level sees the whole overlap, not only the
 # pairs the coarse levels left within 3 spacings (the 2 mm floor with gates of 3: 0.107 mm).

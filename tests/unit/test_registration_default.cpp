@@ -409,9 +409,8 @@ TEST(RegisterDefault, Bun045OntoBun000At3mm) {
 }
 
 // The full-resolution pair with data/configs/register-scan.yaml's values (robust-scale floor
-// 2 mm, gates of 8 voxels): within issue 5's 0.10 deg / 0.1 mm of the reference (the default
-// options end 0.108 mm away; bench_registration prints both). One start: the result hardly
-// depends on it (0.0856-0.0862 deg, 0.0921-0.0928 mm over four seeds).
+// 2 mm, gates of 8 voxels): within issue 5's 0.10 deg / 0.1 mm of the reference
+// (bench_registration prints both configs). One start: the result hardly depends on it.
 TEST(RegisterDefault, ScanConfigPutsFullResolutionBun045WithinTheTarget) {
   const RangeMap& fixed = bun000();
   const RangeMap& moving = bun045();
@@ -429,6 +428,32 @@ TEST(RegisterDefault, ScanConfigPutsFullResolutionBun045WithinTheTarget) {
   EXPECT_TRUE(r.converged) << r.failure;
   EXPECT_LE(rad_to_deg(dr), 0.10);
   EXPECT_LE(dt, 0.1e-3);
+}
+
+// The default options at full resolution: the one-ring boundary margin (boundary_margin) keeps
+// the scans' ragged edges out of the estimate; without it the default ends 0.108 mm away.
+TEST(RegisterDefault, DefaultOptionsPutFullResolutionBun045WithinTheTarget) {
+  const RangeMap& fixed = bun000();
+  const RangeMap& moving = bun045();
+  const Eigen::Isometry3d& T_gt = T_bun000_bun045();
+  std::mt19937_64 rng(7);
+  const Eigen::Isometry3d T_init = perturbed_start(T_gt, centroid(fixed), 10.0, 0.01, rng);
+  const RegistrationResult r = register_maps(fixed, moving, T_init);
+  RegistrationOptions no_margin;
+  no_margin.boundary_margin = false;
+  const RegistrationResult r0 = register_maps(fixed, moving, T_init, no_margin);
+  double dr = 0, dt = 0, dr0 = 0, dt0 = 0;
+  pose_error(r.T_fixed_moving, T_gt, dr, dt);
+  pose_error(r0.T_fixed_moving, T_gt, dr0, dt0);
+  std::printf(
+      "[ bunny full, default ] %.4f deg, %.4f mm, %zu inliers (no margin: %.4f deg, %.4f mm, "
+      "%zu inliers)\n",
+      rad_to_deg(dr), dt * 1e3, r.inliers, rad_to_deg(dr0), dt0 * 1e3, r0.inliers);
+  EXPECT_TRUE(r.converged) << r.failure;
+  EXPECT_LE(rad_to_deg(dr), 0.10);
+  EXPECT_LE(dt, 0.1e-3);
+  EXPECT_LT(r.inliers, r0.inliers);  // the margin's pairs are gone
+  EXPECT_GT(dt0, 0.1e-3);            // ... and they are what put the default outside the target
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -54,6 +54,22 @@ TEST(SurfaceFans, PlaneGivesFacesAndProjections) {
   EXPECT_NEAR(std::abs(m.normal.z()), 1.0, 1e-9);
 }
 
+// boundary_margin's test: a point on the grid's edge has an open fan, the row inside it has an
+// open-fan neighbour, and the points from the second row in are clear of the boundary.
+TEST(SurfaceFans, NearOpenFanMarksTheBoundaryAndTheRingInsideIt) {
+  RangeMap flat = wavy_grid(20, 0.01);
+  flat.points.row(2).setZero();
+  const SurfaceFans fans(flat.points.cast<double>());
+  const auto at = [](int i, int j) { return static_cast<std::size_t>(i * 20 + j); };
+  EXPECT_TRUE(fans.near_open_fan(at(0, 0)));
+  EXPECT_TRUE(fans.near_open_fan(at(0, 10)));
+  EXPECT_TRUE(fans.near_open_fan(at(1, 10)));
+  EXPECT_TRUE(fans.near_open_fan(at(10, 18)));
+  EXPECT_FALSE(fans.near_open_fan(at(2, 10)));
+  EXPECT_FALSE(fans.near_open_fan(at(10, 10)));
+  EXPECT_FALSE(fans.near_open_fan(at(10, 17)));
+}
+
 TEST(SurfaceFans, IsolatedPointsHaveNoFaces) {
   // Seven points on a line far apart plus a cluster: collinear fans are slivers (IPM case).
   Eigen::Matrix3Xd pts(3, 8);

@@ -411,12 +411,17 @@ TEST(RegisterDefault, Bun045OntoBun000At3mm) {
 // The full-resolution pair with data/configs/register-scan.yaml's values (robust-scale floor
 // 2 mm, gates of 8 voxels): within issue 5's 0.10 deg / 0.1 mm of the reference
 // (bench_registration prints both configs). One start: the result hardly depends on it.
+/// The full-resolution tests' start: seed 7's 10 deg + 1 cm from the reference.
+Eigen::Isometry3d full_resolution_start() {
+  std::mt19937_64 rng(7);
+  return perturbed_start(T_bun000_bun045(), centroid(bun000()), 10.0, 0.01, rng);
+}
+
 TEST(RegisterDefault, ScanConfigPutsFullResolutionBun045WithinTheTarget) {
   const RangeMap& fixed = bun000();
   const RangeMap& moving = bun045();
   const Eigen::Isometry3d& T_gt = T_bun000_bun045();
-  std::mt19937_64 rng(7);
-  const Eigen::Isometry3d T_init = perturbed_start(T_gt, centroid(fixed), 10.0, 0.01, rng);
+  const Eigen::Isometry3d T_init = full_resolution_start();
   RegistrationOptions o;
   o.noise_m = 0.002;
   o.gate_factor = 8.0;
@@ -433,15 +438,12 @@ TEST(RegisterDefault, ScanConfigPutsFullResolutionBun045WithinTheTarget) {
 // The default options at full resolution: the one-ring boundary margin (boundary_margin) keeps
 // the scans' ragged edges out of the estimate; without it the default ends 0.108 mm away.
 TEST(RegisterDefault, DefaultOptionsPutFullResolutionBun045WithinTheTarget) {
-  const RangeMap& fixed = bun000();
-  const RangeMap& moving = bun045();
   const Eigen::Isometry3d& T_gt = T_bun000_bun045();
-  std::mt19937_64 rng(7);
-  const Eigen::Isometry3d T_init = perturbed_start(T_gt, centroid(fixed), 10.0, 0.01, rng);
-  const RegistrationResult r = register_maps(fixed, moving, T_init);
+  const Eigen::Isometry3d T_init = full_resolution_start();
+  const RegistrationResult r = register_maps(bun000(), bun045(), T_init);
   RegistrationOptions no_margin;
   no_margin.boundary_margin = false;
-  const RegistrationResult r0 = register_maps(fixed, moving, T_init, no_margin);
+  const RegistrationResult r0 = register_maps(bun000(), bun045(), T_init, no_margin);
   double dr = 0, dt = 0, dr0 = 0, dt0 = 0;
   pose_error(r.T_fixed_moving, T_gt, dr, dt);
   pose_error(r0.T_fixed_moving, T_gt, dr0, dt0);

@@ -178,7 +178,7 @@ int run(int argc, char** argv) {
   opts.add("min-inliers", &ro.min_inliers, "... and at least this many");
   opts.add("reject-boundary", &ro.reject_boundary, "drop pairs beyond the fixed scan's boundary");
   opts.add("boundary-margin", &ro.boundary_margin,
-           "with --reject-boundary, also drop pairs one ring inside the boundary (finest level)");
+           "with --reject-boundary, also drop pairs one ring inside the boundary");
   opts.add("weak-step-ratio", &ro.weak_step_ratio, "step directions weaker than this x the strongest are frozen");
   opts.add("threads", &ro.threads, "threads for the matching, 0 for all cores (same result)");
   opts.add("covariance-scale", &ro.covariance.covariance_scale, "multiplies the covariance (methods.md §2.4)");

@@ -327,8 +327,8 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
     bool level_done = false;
     int it = 0;
     for (; it < options.max_iterations; ++it) {
-      match_all(level, T_c, threads, options.reject_boundary, options.boundary_margin && l == 0,
-                options.normals == "face", warm, pairs);
+      match_all(level, T_c, threads, options.reject_boundary,
+                options.boundary_margin && !level.widened, options.normals == "face", warm, pairs);
       if (!started) {
         // min_inliers, or a tenth of the top level's points where that level is sparse.
         const std::size_t need = std::max<std::size_t>(

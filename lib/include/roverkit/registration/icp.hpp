@@ -83,11 +83,14 @@ struct RegistrationOptions {
   /// Drop pairs whose closest point is not inside the fixed point's fan (on its rim, or the
   /// point itself): moving points beyond the fixed scan's boundary (Turk & Levoy 1994).
   bool reject_boundary = true;
-  /// With reject_boundary, at the finest level also drop pairs whose nearest fixed point has an
-  /// open fan or a fan neighbour with one: a margin of one ring inside the fixed scan's boundary,
-  /// holes and occlusion edges included, where stereo ranges are worst. The degeneracy test still
-  /// sees those pairs (they carry much of a map's relief). Coarser levels keep them: their
-  /// sparse fans are open nearly everywhere.
+  /// With reject_boundary, also drop pairs whose nearest fixed point has an open fan or a fan
+  /// neighbour with one: a margin of one ring inside the fixed scan's boundary, holes and
+  /// occlusion edges included, where stereo ranges are worst. Every level but the widened copies
+  /// at the pyramid's top, whose sparse fans are open nearly everywhere (the bunny's far starts
+  /// found no pairs there); the coarse levels matter, because a stereo map's weak yaw settles
+  /// where they hand over (paper-35 chained heading rms 1.23 deg with the margin at the finest
+  /// level only, 0.60 at every level). The degeneracy test still sees those pairs (much of a
+  /// map's relief).
   bool boundary_margin = true;
   /// The degeneracy test's surface scale [m]: > 0 takes each final pair's normal from the
   /// pyramid level whose voxel is nearest this (its PCA over 6 neighbours), so that the

@@ -11,8 +11,8 @@ diagnostics:
   levels: 5
   converged: true
   degenerate: false
-  eigen_ratio: 0.10083212354912231
+  eigen_ratio: 0.11374292530472872
   weak_directions: none
   fixed_points: 40256
   moving_points: 40097
-  time_s: 0.038173927
+  time_s: 0.041705121

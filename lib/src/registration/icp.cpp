@@ -460,21 +460,13 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
       q.c += centroid;
     }
     result.covariance = registration_covariance(fixed_frame, result.T_fixed_moving, options.covariance);
-    if (options.degeneracy_scale_m > 0.0) {
-      // The degeneracy test on the surface at degeneracy_scale_m: each pair's normal from the
-      // level whose voxel is nearest that scale. Noisy maps' fine normals make stereo noise
-      // look like relief (simulated flat patch at 1 cm normals: eigen ratio up to 3.0e-3,
-      // against paper-35's 3.1e-3; at 8 cm: flat 1.8e-4..3.3e-4, paper-35 >= 8.0e-4, lsr-6m
-      // >= 1.3e-3; docs/decisions.md).
-      std::size_t L = 0;
-      for (std::size_t k = 1; k < levels.size(); ++k)
-        if (!levels[k].widened && std::abs(std::log(levels[k].voxel_m / options.degeneracy_scale_m)) <
-                                      std::abs(std::log(levels[L].voxel_m / options.degeneracy_scale_m)))
-          L = k;
-      // The test asks what the terrain constrains, so it keeps the pairs that boundary_margin
-      // drops from the estimate (next to occlusion edges: most of a stereo map's relief).
+    // The degeneracy test asks what the terrain constrains, so it keeps the pairs that
+    // boundary_margin drops from the estimate (next to occlusion edges: much of a stereo map's
+    // relief; without them 247 of 350 paper-35 pairs passed for degenerate).
+    const bool margin = options.reject_boundary && options.boundary_margin;
+    if (margin || options.degeneracy_scale_m > 0.0) {
       std::vector<PairTerm> test_pairs;
-      if (options.boundary_margin) {
+      if (margin) {
         match_all(levels[0], T_c, threads, options.reject_boundary, false,
                   options.normals == "face", false, test_pairs);
         weigh(test_pairs);
@@ -485,9 +477,22 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
       } else {
         test_pairs = fixed_frame;
       }
-      for (PairTerm& q : test_pairs) {
-        const SurfaceMatch m = levels[L].fans->closest(q.c - centroid);
-        q.n = levels[L].fans->normals().col(static_cast<Eigen::Index>(m.nearest));
+      if (options.degeneracy_scale_m > 0.0) {
+        // The test on the surface at degeneracy_scale_m: each pair's normal from the level whose
+        // voxel is nearest that scale. Noisy maps' fine normals make stereo noise look like
+        // relief (simulated flat patch at 1 cm normals: eigen ratio up to 3.0e-3, against
+        // paper-35's 3.1e-3; at 8 cm: flat 1.8e-4..3.3e-4, paper-35 >= 8.0e-4, lsr-6m >= 1.3e-3;
+        // docs/decisions.md).
+        std::size_t L = 0;
+        for (std::size_t k = 1; k < levels.size(); ++k)
+          if (!levels[k].widened &&
+              std::abs(std::log(levels[k].voxel_m / options.degeneracy_scale_m)) <
+                  std::abs(std::log(levels[L].voxel_m / options.degeneracy_scale_m)))
+            L = k;
+        for (PairTerm& q : test_pairs) {
+          const SurfaceMatch m = levels[L].fans->closest(q.c - centroid);
+          q.n = levels[L].fans->normals().col(static_cast<Eigen::Index>(m.nearest));
+        }
       }
       const RegistrationCovariance test =
           registration_covariance(test_pairs, result.T_fixed_moving, options.covariance);

@@ -144,6 +144,17 @@ Trajectory arc_track(int n, double step_m = 0.1) {
   return t;
 }
 
+/// `t` with every position moved by `offset` in the world frame [m].
+Trajectory translated(const Trajectory& t, const Eigen::Vector3d& offset) {
+  Trajectory out;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    Eigen::Isometry3d T = t.poses[k];
+    T.translation() += offset;
+    out.push_back(t.stamps[k], T);
+  }
+  return out;
+}
+
 TEST(Alignment, FirstMakesTheFirstPosesCoincide) {
   const Trajectory ref = arc_track(30);
   Trajectory est;
@@ -192,12 +203,7 @@ TEST(Evaluate, HorizontalErrorLeavesOutHeight) {
   // The estimate is the reference lifted by 3 cm and shifted 4 cm along x: 5 cm in all, 4 cm
   // in the x-y plane, at every pose.
   const Trajectory ref = arc_track(20);
-  Trajectory est;
-  for (std::size_t k = 0; k < ref.size(); ++k) {
-    Eigen::Isometry3d T = ref.poses[k];
-    T.translation() += Eigen::Vector3d(0.04, 0.0, 0.03);
-    est.push_back(ref.stamps[k], T);
-  }
+  const Trajectory est = translated(ref, Eigen::Vector3d(0.04, 0.0, 0.03));
   EvaluationOptions o;
   o.align = AlignmentMode::kNone;
   const EvaluationReport r = evaluate_trajectory(est, ref, o);
@@ -209,12 +215,7 @@ TEST(Evaluate, HorizontalErrorLeavesOutHeight) {
 
 TEST(Evaluate, RigidOffsetVanishesUnderSE3ButNotWithout) {
   const Trajectory ref = arc_track(40);
-  Trajectory est;
-  for (std::size_t k = 0; k < ref.size(); ++k) {
-    Eigen::Isometry3d T = ref.poses[k];
-    T.translation() += Eigen::Vector3d(1.0, 0.0, 0.0);
-    est.push_back(ref.stamps[k], T);
-  }
+  const Trajectory est = translated(ref, Eigen::Vector3d(1.0, 0.0, 0.0));
   EvaluationOptions o;
   const EvaluationReport se3 = evaluate_trajectory(est, ref, o);
   EXPECT_NEAR(se3.ate.rmse, 0.0, 1e-9);

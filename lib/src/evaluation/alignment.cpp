@@ -1,9 +1,9 @@
 #include "roverkit/evaluation/alignment.hpp"
 
 #include <Eigen/SVD>
-#include <cmath>
 
 #include "roverkit/core/error.hpp"
+#include "roverkit/core/pose.hpp"
 
 namespace roverkit::evaluation {
 
@@ -73,12 +73,10 @@ Alignment align_trajectories(const Trajectory& est, const Trajectory& ref, Align
       break;
     case AlignmentMode::kFirstYaw: {
       if (est.empty()) throw ComputationError("no matched poses to align");
-      const auto yaw = [](const Eigen::Isometry3d& T) {
-        return std::atan2(T.linear()(1, 0), T.linear()(0, 0));
-      };
-      const Eigen::Matrix3d Rz = Eigen::AngleAxisd(yaw(ref.poses.front()) - yaw(est.poses.front()),
-                                                   Eigen::Vector3d::UnitZ())
-                                     .toRotationMatrix();
+      const double dyaw =
+          planar_from_pose(ref.poses.front()).phi - planar_from_pose(est.poses.front()).phi;
+      const Eigen::Matrix3d Rz =
+          Eigen::AngleAxisd(dyaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
       a.T_ref_est.linear() = Rz;
       a.T_ref_est.translation() =
           ref.poses.front().translation() - Rz * est.poses.front().translation();

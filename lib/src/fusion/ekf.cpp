@@ -741,9 +741,8 @@ EkfResult run_ekf(const std::vector<io::OdometryRow>& odometry,
           const Pose2 level = planar_from_pose(T_level);
           delta = Eigen::Vector3d(level.x, level.y, level.phi);
           if (!r.degenerate && !tilt[i]) {
-            // Tilt of the later step: its attitude with the yaw taken out (ZYX).
-            const double yaw = std::atan2(T_level.linear()(1, 0), T_level.linear()(0, 0));
-            tilt[i] = Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+            // Tilt of the later step: its attitude with the yaw (level.phi, ZYX) taken out.
+            tilt[i] = Eigen::AngleAxisd(-level.phi, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
                       T_level.linear();
           }
         }

@@ -56,6 +56,8 @@ struct SurfaceFans::Impl {
   std::size_t k = 0;
   double median_spacing = 0.0;
   SurfaceMatch match_at(const Eigen::Vector3d& q, std::uint32_t i, double d2) const;
+  /// A face between every two angularly consecutive neighbours of point i.
+  bool fan_closed(std::size_t i) const { return offsets[i + 1] - offsets[i] == neighbour_count[i]; }
 };
 
 SurfaceFans::SurfaceFans(const Eigen::Matrix3Xd& points, const SurfaceFanOptions& options)
@@ -192,7 +194,7 @@ SurfaceMatch SurfaceFans::Impl::match_at(const Eigen::Vector3d& q, std::uint32_t
       // At p2 itself (vertex A) the query is inside when p2's fan closes around it.
       out.interior = c.region == TriangleRegion::kFace || c.region == TriangleRegion::kEdgeAB ||
                      c.region == TriangleRegion::kEdgeCA ||
-                     (c.region == TriangleRegion::kVertexA && offsets[i + 1] - offsets[i] == neighbour_count[i]);
+                     (c.region == TriangleRegion::kVertexA && fan_closed(i));
     }
   }
   if (out.on_face) {
@@ -238,13 +240,10 @@ std::size_t SurfaceFans::face_count() const { return impl_->faces.size(); }
 bool SurfaceFans::near_open_fan(std::size_t i) const {
   const Impl& m = *impl_;
   ROVERKIT_ASSERT(i < size(), "fan index out of range");
-  const auto open = [&](std::size_t j) {
-    return m.offsets[j + 1] - m.offsets[j] != m.neighbour_count[j];
-  };
-  if (open(i)) return true;
+  if (!m.fan_closed(i)) return true;
   const std::uint32_t* nb = m.neighbours.data() + i * m.k;
   for (std::uint8_t j = 0; j < m.neighbour_count[i]; ++j)
-    if (open(nb[j])) return true;
+    if (!m.fan_closed(nb[j])) return true;
   return false;
 }
 std::vector<std::pair<std::uint32_t, std::uint32_t>> SurfaceFans::fan(std::size_t i) const {

@@ -191,15 +191,20 @@ cv::Mat compute_disparity(const cv::Mat& left_rect, const cv::Mat& right_rect,
     }
     return raw;
   };
+  // SGBM on the pair (a, b) both flipped by cv::flip's `code`, the disparity flipped back.
+  const auto match_flipped = [&](const cv::Mat& a, const cv::Mat& b, int code) {
+    cv::Mat a_flip, b_flip, d;
+    cv::flip(a, a_flip, code);
+    cv::flip(b, b_flip, code);
+    cv::flip(to_float_disparity(match(a_flip, b_flip), o), d, code);
+    return d;
+  };
   cv::Mat disparity = to_float_disparity(match(left_rect, right_rect), o);
   constexpr float kInf = std::numeric_limits<float>::infinity();
   if (o.vertical_symmetric) {
     // The same pair upside down: SGBM's top-down paths become bottom-up; the mean of the two
     // cancels their vertical bias (MatcherOptions::vertical_symmetric).
-    cv::Mat left_up, right_up, disparity_up;
-    cv::flip(left_rect, left_up, 0);
-    cv::flip(right_rect, right_up, 0);
-    cv::flip(to_float_disparity(match(left_up, right_up), o), disparity_up, 0);
+    const cv::Mat disparity_up = match_flipped(left_rect, right_rect, 0);
     for (int v = 0; v < disparity.rows; ++v) {
       float* d = disparity.ptr<float>(v);
       const float* du = disparity_up.ptr<float>(v);
@@ -214,10 +219,7 @@ cv::Mat compute_disparity(const cv::Mat& left_rect, const cv::Mat& right_rect,
 
   // Right-to-left: SGBM on the mirrored, swapped pair gives positive right-view disparities
   // (x_left = x_right + d_R) in mirrored columns.
-  cv::Mat left_flip, right_flip, disparity_right;
-  cv::flip(left_rect, left_flip, 1);
-  cv::flip(right_rect, right_flip, 1);
-  cv::flip(to_float_disparity(match(right_flip, left_flip), o), disparity_right, 1);
+  const cv::Mat disparity_right = match_flipped(right_rect, left_rect, 1);
   for (int v = 0; v < disparity.rows; ++v) {
     float* dl = disparity.ptr<float>(v);
     const float* dr = disparity_right.ptr<float>(v);

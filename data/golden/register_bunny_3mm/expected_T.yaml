@@ -11,8 +11,8 @@ diagnostics:
   levels: 5
   converged: true
   degenerate: false
-  eigen_ratio: 0.11374292530472872
+  eigen_ratio: 0.11286597374194897
   weak_directions: none
   fixed_points: 40256
   moving_points: 40097
-  time_s: 0.041705121
+  time_s: 0.038181083

@@ -78,9 +78,12 @@ struct Level {
 };
 
 // The pairs of the moving points under T_c within the gate; order and content do not depend on
-// the thread count (each thread fills its own contiguous chunk, joined in order).
+// the thread count (each thread fills its own contiguous chunk, joined in order). The pairs that
+// boundary_margin drops go to `margin_pairs` (when given) instead of being lost: the degeneracy
+// test counts them.
 void match_all(Level& level, const Eigen::Isometry3d& T_c, int threads, bool reject_boundary,
-               bool boundary_margin, bool face_normals, bool warm, std::vector<PairTerm>& pairs) {
+               bool boundary_margin, bool face_normals, bool warm, std::vector<PairTerm>& pairs,
+               std::vector<PairTerm>* margin_pairs = nullptr) {
   if (level.hint.size() != static_cast<std::size_t>(level.moving.size())) {
     level.hint.assign(static_cast<std::size_t>(level.moving.size()), 0);
     warm = false;
@@ -88,8 +91,10 @@ void match_all(Level& level, const Eigen::Isometry3d& T_c, int threads, bool rej
   const Eigen::Index n = level.moving.size();
   const bool sigma = !level.fixed_sigma.empty() && !level.moving.sigma.empty();
   const double sampling_var = level.sampling_var_m2;
-  const auto work = [&](Eigen::Index begin, Eigen::Index end, std::vector<PairTerm>& out) {
+  const auto work = [&](Eigen::Index begin, Eigen::Index end, std::vector<PairTerm>& out,
+                        std::vector<PairTerm>* margin_out) {
     out.clear();
+    if (margin_out != nullptr) margin_out->clear();
     for (Eigen::Index i = begin; i < end; ++i) {
       const Eigen::Vector3d m = level.moving.points.col(i);
       const Eigen::Vector3d p = T_c * m;
@@ -98,7 +103,9 @@ void match_all(Level& level, const Eigen::Isometry3d& T_c, int threads, bool rej
       level.hint[ii] = static_cast<std::uint32_t>(c.nearest);
       if (!(c.distance_m < level.gate_m)) continue;
       if (reject_boundary && !c.interior) continue;
-      if (reject_boundary && boundary_margin && level.fans->near_open_fan(c.nearest)) continue;
+      const bool in_margin =
+          reject_boundary && boundary_margin && level.fans->near_open_fan(c.nearest);
+      if (in_margin && margin_out == nullptr) continue;
       PairTerm t;
       t.p = p;
       t.c = c.point;
@@ -121,23 +128,31 @@ void match_all(Level& level, const Eigen::Isometry3d& T_c, int threads, bool rej
         // covariance 100x less optimistic; the coarse levels' own v^2 / 12 was worse).
         t.sigma2 += sampling_var;
       }
-      out.push_back(t);
+      (in_margin ? *margin_out : out).push_back(t);
     }
   };
   const int nt = std::max(1, std::min<int>(threads, static_cast<int>(n / 256)));
   if (nt == 1) {
-    work(0, n, pairs);
+    work(0, n, pairs, margin_pairs);
     return;
   }
-  std::vector<std::vector<PairTerm>> parts(static_cast<std::size_t>(nt));
+  const std::size_t nparts = static_cast<std::size_t>(nt);
+  std::vector<std::vector<PairTerm>> parts(nparts), margin_parts(nparts);
   std::vector<std::thread> pool;
-  for (int k = 0; k < nt; ++k) {
-    const Eigen::Index b = n * k / nt, e = n * (k + 1) / nt;
-    pool.emplace_back(work, b, e, std::ref(parts[static_cast<std::size_t>(k)]));
+  for (std::size_t k = 0; k < nparts; ++k) {
+    const Eigen::Index b = n * static_cast<Eigen::Index>(k) / nt,
+                       e = n * static_cast<Eigen::Index>(k + 1) / nt;
+    pool.emplace_back(work, b, e, std::ref(parts[k]),
+                      margin_pairs != nullptr ? &margin_parts[k] : nullptr);
   }
   for (std::thread& t : pool) t.join();
   pairs.clear();
   for (const auto& part : parts) pairs.insert(pairs.end(), part.begin(), part.end());
+  if (margin_pairs != nullptr) {
+    margin_pairs->clear();
+    for (const auto& part : margin_parts)
+      margin_pairs->insert(margin_pairs->end(), part.begin(), part.end());
+  }
 }
 
 double rms_radius(const Eigen::Matrix3Xd& pts) {
@@ -317,6 +332,9 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
     }
   };
   bool started = false;
+  // The finest level's pairs that boundary_margin drops, kept for the degeneracy test.
+  const bool margin = options.reject_boundary && options.boundary_margin;
+  std::vector<PairTerm> margin_pairs;
   for (int l = static_cast<int>(levels.size()) - 1; l >= 0; --l) {
     Level& level = levels[static_cast<std::size_t>(l)];
     bool warm = false;  // the last step moved every point by well under the spacing
@@ -328,7 +346,8 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
     int it = 0;
     for (; it < options.max_iterations; ++it) {
       match_all(level, T_c, threads, options.reject_boundary,
-                options.boundary_margin && !level.widened, options.normals == "face", warm, pairs);
+                options.boundary_margin && !level.widened, options.normals == "face", warm, pairs,
+                l == 0 && margin ? &margin_pairs : nullptr);
       if (!started) {
         // min_inliers, or a tenth of the top level's points where that level is sparse.
         const std::size_t need = std::max<std::size_t>(
@@ -377,6 +396,7 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
       }
       T_c = dT * T_c;
       for (PairTerm& q : pairs) q.p = dT * q.p;  // the last pairs at the new estimate
+      for (PairTerm& q : margin_pairs) q.p = dT * q.p;
       ++result.total_iterations;
       const double dtheta = rotation_angle(dT.linear());
       warm = dT.translation().norm() + 2.0 * dtheta * r_rms < 0.5 * level.voxel_m;
@@ -462,13 +482,13 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
     result.covariance = registration_covariance(fixed_frame, result.T_fixed_moving, options.covariance);
     // The degeneracy test asks what the terrain constrains, so it keeps the pairs that
     // boundary_margin drops from the estimate (next to occlusion edges: much of a stereo map's
-    // relief; without them 247 of 350 paper-35 pairs passed for degenerate).
-    const bool margin = options.reject_boundary && options.boundary_margin;
+    // relief; without them 247 of 350 paper-35 pairs passed for degenerate): the last finest
+    // match's pairs with those of the margin, at the final estimate like the estimate's own.
     if (margin || options.degeneracy_scale_m > 0.0) {
       std::vector<PairTerm> test_pairs;
       if (margin) {
-        match_all(levels[0], T_c, threads, options.reject_boundary, false,
-                  options.normals == "face", false, test_pairs);
+        test_pairs = pairs;
+        test_pairs.insert(test_pairs.end(), margin_pairs.begin(), margin_pairs.end());
         weigh(test_pairs);
         for (PairTerm& q : test_pairs) {
           q.p += centroid;

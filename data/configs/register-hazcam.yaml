@@ -15,12 +15,21 @@ initial_error_deg: 10.0
 # Turns on soft soil converge slowly at the finest level (the pairs slide on rolling terrain):
 # 50 iterations left 2 of lsr-6m's 41 pairs unconverged; 150 converges them all (paper-35 alike).
 max_iterations: 150
-# The Censi covariance of 1 cm hazcam maps is optimistic: correlated stereo errors. Calibrated
-# (methods.md 2.4) so that the per-pair planar NEES averages 3: paper-35 (seed 1), 35 converged,
-# non-degenerate pairs gave a mean NEES of 238 at scale 1 (median 90): 238 / 3 ~ 80.
-covariance_scale: 80
+# The far returns go: beyond 2 m from the rover the hazcams see the ground at grazing angles, and
+# their errors (bench_stereo_sim: std / sigma 1.6 at 2-3 m, 2.1 at 3-4 m) are systematic rather
+# than noise, so weighting by sigma does not tame them (sigma grown with range made it worse).
+# Paper-35, 20 seeds (docs/registration.md): per-pair yaw rms on straight drives 0.25 -> 0.16 deg,
+# registration alone ends 1.40 -> 0.65 deg rms from the true heading, the EKF 0.71 -> 0.55 deg;
+# any limit from 2 to 3 m does about as well, 1.5 m worse. On maps rendered from the true depth
+# the registration itself errs by 0.006 deg a pair: the rest is the stereo's.
+max_range: 2.0             # m, from the rover frame's origin
+# Without the far returns the Censi covariance is about right as it is: per-pair planar NEES
+# (x, y, yaw against the truth) 2.7 on paper-35 (20 seeds) and 4.4 on lsr-6m (3 seeds), against 3.
+# (With the far returns it was 100-200x optimistic and needed a scale of 80.)
+covariance_scale: 1
 # Degeneracy on the terrain at 8 cm (the normals of the 8 cm level), where stereo noise no
-# longer passes for relief: eigen ratios on the flat patch (flat.yaml) 1.8e-4..3.3e-4, on
-# paper-35 >= 8.0e-4, lsr-6m >= 1.3e-3, the pit's example-4 >= 2.6e-3.
+# longer passes for relief. Eigen ratios with the 2 m limit: the flat patch (flat.yaml)
+# 0.5e-4..1.4e-4; paper-35 (5 of 20 seeds) 3.5e-4 and up, lsr-6m no pair flagged. The
+# threshold sits between them.
 degeneracy_scale: 0.08     # m
-degeneracy_ratio: 5.0e-4
+degeneracy_ratio: 2.2e-4

@@ -17,6 +17,8 @@ roverkit_add_cli_test(reg_not_converged EXIT 1 STDERR "did not converge: no conv
                       COMMAND ${REG} -q --fixed ${BUN} --moving ${BUN} --init ${RD}/shift_1cm.yaml --max-iterations 1 -o @W@/T.yaml)
 roverkit_add_cli_test(reg_nonrigid_init EXIT 2 STDERR "not a rotation|rigid|orthonormal" ABSENT "@W@/T.yaml*"
                       COMMAND ${REG} --fixed ${BUN} --moving ${BUN} --init ${RD}/nonrigid.yaml -o @W@/T.yaml)
+roverkit_add_cli_test(reg_negative_max_range EXIT 2 STDERR "max_range_m must be >= 0" ABSENT "@W@/T.yaml*"
+                      COMMAND ${REG} --fixed ${BUN} --moving ${BUN} --max-range -1 -o @W@/T.yaml)
 roverkit_add_cli_test(reg_missing_cloud EXIT 2 STDERR "no such file, in .*nosuch.pcd" ABSENT "@W@/T.yaml*"
                       COMMAND ${REG} --fixed @W@/nosuch.pcd --moving ${BUN} -o @W@/T.yaml)
 roverkit_add_cli_test(reg_too_few_points EXIT 2 STDERR "100" ABSENT "@W@/T.yaml*"

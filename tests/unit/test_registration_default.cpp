@@ -382,6 +382,41 @@ TEST(RegisterDefault, PointsAtTheSensorOriginAreDropped) {
   EXPECT_EQ(r.inliers, clean.inliers);
 }
 
+TEST(RegisterDefault, PointsBeyondMaxRangeAreDropped) {
+  // Far points added to both clouds (a shell 10 m out, farther than any bunny point) change
+  // nothing once max_range_m drops them: the same estimate, bit for bit, and the same counts.
+  const RangeMap& fixed = bun000_3mm();
+  const RangeMap& moving = bun045_3mm();
+  std::mt19937_64 rng(4);
+  const Eigen::Isometry3d T_init =
+      perturbed_start(T_bun000_bun045(), centroid(fixed), 5.0, 0.005, rng);
+  const RegistrationResult clean = register_maps(fixed, moving, T_init);
+  const auto with_far_points = [](const RangeMap& m) {
+    RangeMap out;
+    const Eigen::Index n = m.points.cols(), extra = 200;
+    out.points.resize(3, n + extra);
+    out.points.leftCols(n) = m.points;
+    for (Eigen::Index i = 0; i < extra; ++i) {
+      const double a = 0.1 * static_cast<double>(i);
+      out.points.col(n + i) = Eigen::Vector3f(static_cast<float>(10.0 * std::cos(a)),
+                                              static_cast<float>(10.0 * std::sin(a)), 0.5f);
+    }
+    return out;
+  };
+  RegistrationOptions o;
+  o.max_range_m = 5.0;
+  ASSERT_LT(fixed.points.colwise().norm().maxCoeff(), 5.0f);
+  const RegistrationResult r =
+      register_maps(with_far_points(fixed), with_far_points(moving), T_init, o);
+  EXPECT_TRUE(r.converged) << r.failure;
+  EXPECT_EQ(max_abs_diff(r.T_fixed_moving, clean.T_fixed_moving), 0.0);
+  EXPECT_EQ(r.fixed_points, clean.fixed_points);
+  EXPECT_EQ(r.moving_points, clean.moving_points);
+  // A limit inside every point leaves too few: the usual input error, not a crash.
+  o.max_range_m = 1e-3;
+  testing::expect_input_error([&] { register_maps(fixed, moving, T_init, o); });
+}
+
 // ---------------------------------------------------------------------------------------------
 // 6. bun045 onto bun000 at 3 mm from 10 deg + 1 cm (a regression guard; bench_registration
 //    measures the target).
@@ -749,6 +784,8 @@ TEST(RegisterDefault, BadOptionsNameTheKey) {
   bad("first_coarse_factor", [](RegistrationOptions& o) { o.first_coarse_factor = kNaN; });
   bad("threads", [](RegistrationOptions& o) { o.threads = -1; });
   bad("min_inliers", [](RegistrationOptions& o) { o.min_inliers = 5; });
+  bad("max_range_m", [](RegistrationOptions& o) { o.max_range_m = -1.0; });
+  bad("max_range_m", [](RegistrationOptions& o) { o.max_range_m = kNaN; });
   bad("normal_neighbours", [](RegistrationOptions& o) { o.normal_neighbours = 5; });
 }
 

@@ -173,6 +173,8 @@ int run(int argc, char** argv) {
   opts.add("stop-factor", &ro.stop_factor, "stop when the increment moves points by less than this x the spacing");
   opts.add("voxel", &ro.voxel_m, "voxel size of the finest level, 0 for the input points [m]");
   opts.add("min-range", &ro.min_range_m, "drop points closer than this to the sensor origin, e.g. (0,0,0) returns [m]");
+  opts.add("max-range", &ro.max_range_m,
+           "drop points farther than this from the map origin, 0 for no limit [m]");
   opts.add("noise", &ro.noise_m, "floor of the robust scale, 0 for automatic [m]");
   opts.add("min-inlier-fraction", &ro.min_inlier_fraction, "converged needs this fraction of the moving points as inliers");
   opts.add("min-inliers", &ro.min_inliers, "... and at least this many");

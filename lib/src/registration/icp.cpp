@@ -33,7 +33,7 @@ using Clock = std::chrono::steady_clock;
 
 // The usable points of a range map in doubles: finite, and at least min_range from the sensor
 // origin (the map's frame origin). Sigma is kept when every kept point has a finite one.
-SigmaCloud usable_points(const RangeMap& map, double min_range_m) {
+SigmaCloud usable_points(const RangeMap& map, double min_range_m, double max_range_m) {
   SigmaCloud out;
   out.points.resize(3, map.points.cols());
   const bool has_sigma = map.has_sigma();
@@ -41,6 +41,7 @@ SigmaCloud usable_points(const RangeMap& map, double min_range_m) {
   for (Eigen::Index i = 0; i < map.points.cols(); ++i) {
     const Eigen::Vector3d p = map.points.col(i).cast<double>();
     if (!p.allFinite() || !(p.norm() >= min_range_m)) continue;
+    if (max_range_m > 0.0 && !(p.norm() <= max_range_m)) continue;
     out.points.col(n++) = p;
     if (has_sigma) out.sigma.push_back(static_cast<double>(map.sigma[static_cast<std::size_t>(i)]));
   }
@@ -192,6 +193,7 @@ void RegistrationOptions::check() const {
   need(stop_factor > 0.0 && stop_factor < 1.0, "stop_factor must be in (0, 1)");
   need(voxel_m >= 0.0 && std::isfinite(voxel_m), "voxel_m must be >= 0");
   need(min_range_m >= 0.0 && std::isfinite(min_range_m), "min_range_m must be >= 0");
+  need(max_range_m >= 0.0 && std::isfinite(max_range_m), "max_range_m must be >= 0");
   need(noise_m >= 0.0 && std::isfinite(noise_m), "noise_m must be >= 0");
   need(min_inlier_fraction >= 0.0 && min_inlier_fraction <= 1.0, "min_inlier_fraction must be in [0, 1]");
   need(min_inliers >= 6, "min_inliers must be >= 6");
@@ -214,8 +216,10 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
   // 1. Usable points (2.3 item 4, the minimum-range filter), in doubles.
   // Morton order (spatially_ordered): on 200k-point clouds in random order the k-D tree
   // queries miss the cache; the result does not depend on the order beyond rounding.
-  SigmaCloud fixed_all = spatially_ordered(usable_points(fixed, options.min_range_m));
-  const SigmaCloud moving_all = spatially_ordered(usable_points(moving, options.min_range_m));
+  SigmaCloud fixed_all =
+      spatially_ordered(usable_points(fixed, options.min_range_m, options.max_range_m));
+  const SigmaCloud moving_all =
+      spatially_ordered(usable_points(moving, options.min_range_m, options.max_range_m));
   need_points(fixed_all, "fixed");
   need_points(moving_all, "moving");
   RegistrationResult result;
@@ -563,8 +567,8 @@ RegistrationResult register_paper(const RangeMap& fixed, const RangeMap& moving,
   if (!T_init.matrix().allFinite()) throw InputError("register: non-finite initial transform");
 
   // 1. Usable points, doubles, about the fixed centroid.
-  SigmaCloud fixed_pts = usable_points(fixed, options.min_range_m);
-  const SigmaCloud moving_pts = usable_points(moving, options.min_range_m);
+  SigmaCloud fixed_pts = usable_points(fixed, options.min_range_m, options.max_range_m);
+  const SigmaCloud moving_pts = usable_points(moving, options.min_range_m, options.max_range_m);
   need_points(fixed_pts, "fixed");
   need_points(moving_pts, "moving");
   const Eigen::Vector3d centroid = fixed_pts.points.rowwise().mean();

@@ -544,6 +544,9 @@ void synthetic_scaling(int seeds) {
       steps.push_back(r.total_iterations);
       levels = r.levels;
       if (r.converged) ++conv;
+      else
+        std::printf("  (N %zu, seed %d: not converged: %s; %zu inliers)\n", n, s + 1,
+                    r.failure.c_str(), r.inliers);
       if (last) {
         o.threads = 2;
         t0 = Clock::now();

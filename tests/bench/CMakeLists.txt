@@ -6,6 +6,13 @@ add_executable(bench_fusion_scenarios bench_fusion_scenarios.cpp)
 target_link_libraries(bench_fusion_scenarios PRIVATE roverkit)
 roverkit_warnings(bench_fusion_scenarios)
 
+# Range maps from the simulator's true depth for a simulated dataset: registration's share of the
+# error against the stereo's (scripts/experiments/registration_floor; a plain program).
+add_executable(bench_truth_maps bench_truth_maps.cpp)
+target_link_libraries(bench_truth_maps PRIVATE roverkit)
+target_compile_definitions(bench_truth_maps PRIVATE ROVERKIT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+roverkit_warnings(bench_truth_maps)
+
 if(NOT benchmark_FOUND)
   message(STATUS "Google Benchmark not found: benchmarks are skipped")
   return()

@@ -19,6 +19,13 @@ lr_check: false
 vertical_symmetric: true   # not the default: the upside-down second pass cancels SGBM's top-down path
                            # bias on the ground (1-2 m: 11 mm long -> -2.5 mm), at twice the matching time
 threads: 1
+# Subpixel refinement past SGBM's parabola (not the default): Gauss-Newton on a 9 px window slanted
+# by the disparity's slope across it. bench_stereo_sim 4 (the same run): robust range std 0-1 m
+# 0.8 -> 0.4 mm, 1-2 m 21.0 -> 18.1 mm, median error at 1-2 m -2.8 -> -1.1 mm (2-3 m 101 -> 114
+# mm: the far ground's texture is below the pixel); paper-35 over 20 seeds, registration alone
+# 0.65 -> 0.49 deg rms (docs/registration.md). About 0.28 s a pair more (36 pairs: 6.3 -> 16.3 s).
+subpixel_refinement: true
+refinement_window: 9
 
 # Rectification (methods.md §1.1-1.2)
 rectification: auto        # opencv for this pinhole rig

@@ -20,6 +20,10 @@ roverkit_add_cli_test(s2r_dataset EXIT 0 STDERR "0 maps written, 5 up to date, 0
                       PRESENT "@W@/ds/maps/000004.pcd" "@W@/ds/maps.config.yaml"
                       COMMAND sh -c "cp -r ${PROJECT_SOURCE_DIR}/data/datasets/example-4 ds && @BIN@/${S2R} -q --dataset ds && @BIN@/${S2R} -v --dataset ds")
 
+roverkit_add_cli_test(s2r_pair_refined EXIT 0 STDOUT "kind: range_map\npoints: [0-9][0-9][0-9][0-9][0-9]"
+                      COMMAND sh -c "@BIN@/${S2R} -q --rig ${EXRIG} --left ${EXF}/000000_left.png --right ${EXF}/000000_right.png --subpixel-refinement -o - | @BIN@/inspect-file -i - --kind pcd")
+roverkit_add_cli_test(s2r_bad_refinement_window EXIT 2 STDERR "refinement window must be odd" ABSENT "@W@/map.pcd*"
+                      COMMAND ${S2R} --rig ${EXRIG} ${PAIR} --subpixel-refinement --refinement-window 8 -o @W@/map.pcd)
 roverkit_add_cli_test(s2r_size_mismatch EXIT 2 STDERR "differ in size \\(640x480 and 450x375\\), in .*im6.png"
                       ABSENT "@W@/map.pcd*"
                       COMMAND ${S2R} --rig ${EXRIG} --left ${EXF}/000000_left.png --right ${SHARED}/middlebury/cones/im6.png -o @W@/map.pcd)

@@ -43,6 +43,13 @@ void bind_stereo_options(OptionSet& opts, stereo::StereoOptions& s) {
            "also match the pair upside down and average (cancels SGBM's top-down path bias on the "
            "ground; doubles the matching time)");
   opts.add("threads", &m.threads, "OpenCV threads while matching (1: single thread)");
+  stereo::RefinementOptions& f = s.refinement;
+  opts.add("subpixel-refinement", &f.enabled,
+           "refine each disparity by Gauss-Newton on a slanted zero-mean SSD window (past SGBM's "
+           "parabola)");
+  opts.add("refinement-window", &f.window, "subpixel refinement: window side [px], odd");
+  opts.add("refinement-iterations", &f.iterations,
+           "subpixel refinement: Gauss-Newton steps at most");
   stereo::RectificationOptions& r = s.rectification;
   opts.add_choice("rectification", &r.method, {"auto", "opencv", "generic"},
                   "rectification (auto: opencv for pinhole rigs, generic for CAHV/CAHVOR)");
@@ -149,6 +156,7 @@ int run(int argc, char** argv) {
       "-o map.pcd");
   if (!opts.parse(argc, argv)) return kExitOk;
   o.stereo.matcher.check();
+  o.stereo.refinement.check();
   o.stereo.rectification.check();
   o.stereo.range.check();
   const io::CloudFormat format = io::parse_cloud_format(o.format);

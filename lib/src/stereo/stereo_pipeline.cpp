@@ -21,6 +21,7 @@ StereoPipeline::StereoPipeline(RectifiedRig rig, StereoOptions options)
     : rig_(std::move(rig)), options_(std::move(options)) {
   options_.matcher.check();
   options_.range.check();
+  options_.refinement.check();
   if (options_.mask_near_ground && rig_.method != "rectified") {
     const double d_max = options_.matcher.min_disparity + options_.matcher.num_disparities - 1;
     const cv::Mat g = ground_disparity(rig_);
@@ -45,6 +46,8 @@ StereoResult StereoPipeline::process(const cv::Mat& left, const cv::Mat& right,
   rectify_pair(rig_, to_8bit(left, left_name), to_8bit(right, right_name), l, r, left_name, right_name);
   StereoResult out;
   out.disparity = compute_disparity(l, r, options_.matcher);
+  if (options_.refinement.enabled)
+    out.disparity = refine_disparity(out.disparity, l, r, options_.refinement);
   if (!unmatchable_.empty()) out.disparity.setTo(std::numeric_limits<float>::infinity(), unmatchable_);
   out.map = triangulate_disparity(out.disparity, l, rig_, options_.range);
   return out;

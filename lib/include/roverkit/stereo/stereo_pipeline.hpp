@@ -9,6 +9,7 @@
 #include "roverkit/core/range_map.hpp"
 #include "roverkit/stereo/matcher.hpp"
 #include "roverkit/stereo/rectification.hpp"
+#include "roverkit/stereo/subpixel_refinement.hpp"
 #include "roverkit/stereo/triangulation.hpp"
 
 namespace roverkit::stereo {
@@ -17,6 +18,7 @@ struct StereoOptions {
   MatcherOptions matcher;
   RectificationOptions rectification;
   RangeOptions range;
+  RefinementOptions refinement;  ///< subpixel refinement after matching (off by default)
   /// Rigs with a rover frame: invalidate pixels where level ground would already lie beyond the
   /// searched disparity range (nearer than f b / (min + num disparities)): SGBM can only give
   /// wrong matches there (they showed as a +2 cm range bias near the hazcams).

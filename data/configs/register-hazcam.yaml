@@ -24,7 +24,9 @@ max_iterations: 150
 # the registration itself errs by 0.006 deg a pair: the rest is the stereo's.
 max_range: 2.0             # m, from the rover frame's origin
 # Without the far returns the Censi covariance is about right as it is: per-pair planar NEES
-# (x, y, yaw against the truth) 2.7 on paper-35 (20 seeds) and 4.4 on lsr-6m (3 seeds), against 3.
+# (x, y, yaw against the truth) 2.7 on paper-35 (20 seeds) and 4.4 on lsr-6m (3 seeds), against 3;
+# on the subpixel-refined maps of stereo-hazcam.yaml 3.8 and 3.6-4.0 (registration alone then
+# 0.49 deg rms on paper-35).
 # (With the far returns it was 100-200x optimistic and needed a scale of 80.)
 covariance_scale: 1
 # Degeneracy on the terrain at 8 cm (the normals of the 8 cm level), where stereo noise no

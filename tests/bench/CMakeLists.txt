@@ -58,6 +58,7 @@ if(ROVERKIT_BUILD_PCL_ANCHORS)
   find_library(ROVERKIT_FLANN_CPP_LIB NAMES flann_cpp REQUIRED)
   find_library(ROVERKIT_LZ4_LIB NAMES lz4)
   add_executable(bench_registration bench_registration.cpp)
+  target_include_directories(bench_registration PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_link_libraries(bench_registration PRIVATE roverkit roverkit_pcl
     ${ROVERKIT_PCL_REGISTRATION_LIB} ${ROVERKIT_PCL_FEATURES_LIB} ${ROVERKIT_PCL_FILTERS_LIB}
     ${ROVERKIT_PCL_SEARCH_LIB} ${ROVERKIT_PCL_KDTREE_LIB} ${ROVERKIT_FLANN_CPP_LIB})

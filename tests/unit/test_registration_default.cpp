@@ -23,6 +23,7 @@
 #include "roverkit/sim/seeded_random.hpp"
 #include "roverkit/stereo/triangulation.hpp"
 #include "roverkit_test_config.hpp"
+#include "synthetic_terrain.hpp"
 
 namespace roverkit::registration {
 namespace {
@@ -85,11 +86,7 @@ using test::T_bun000_bun045;
 using sim::random_unit;
 using sim::uniform01;
 
-// Box-Muller from the portable uniforms.
-double gaussian(std::mt19937_64& rng) {
-  const double u1 = 1.0 - uniform01(rng), u2 = uniform01(rng);
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
-}
+using test::gaussian;  // Box-Muller from the portable uniforms (synthetic_terrain.hpp)
 
 // T_gt perturbed by angle_deg about a random axis through `pivot`, then trans_m in a random
 // direction (bench_registration's perturbed_start).
@@ -421,44 +418,15 @@ TEST(RegisterDefault, SparseTerrainCountsTheBoundaryMarginAsOverlap) {
   // 1000 random samples of a rolling terrain (bench_registration's synthetic scaling row, seed
   // 3): their fans lie near an open fan almost everywhere, so the boundary margin leaves fewer
   // pairs in the estimate than the inlier floor (0.1 N = 100), though most points overlap.
-  const auto height = [](double x, double y) {
-    const double k = 2.0 * kPi;
-    double z = 0.04 * std::sin(k * (1.3 * x + 0.4 * y) + 0.3) +
-               0.03 * std::sin(k * (-0.5 * x + 1.7 * y) + 1.1) +
-               0.02 * std::sin(k * (2.9 * x + 2.3 * y) + 2.0);
-    for (const Eigen::Vector4d& b :
-         {Eigen::Vector4d(0.20, 0.10, 0.06, 0.08), Eigen::Vector4d(-0.25, 0.30, 0.05, 0.06),
-          Eigen::Vector4d(0.10, -0.30, -0.04, 0.10), Eigen::Vector4d(-0.30, -0.20, 0.07, 0.05)})
-      z += b[2] *
-           std::exp(-((x - b[0]) * (x - b[0]) + (y - b[1]) * (y - b[1])) / (2.0 * b[3] * b[3]));
-    return z;
-  };
-  const auto sample = [&](const Eigen::Isometry3d& T_F_world, std::uint64_t seed) {
-    std::mt19937_64 rng(seed);
-    RangeMap m;
-    m.points.resize(3, 1000);
-    for (Eigen::Index i = 0; i < 1000; ++i) {
-      const double x = uniform01(rng) - 0.5, y = uniform01(rng) - 0.5;
-      Eigen::Vector3d p(x, y, height(x, y));
-      for (int c = 0; c < 3; ++c) p[c] += 0.0005 * gaussian(rng);
-      m.points.col(i) = (T_F_world * p).cast<float>();
-    }
-    return m;
-  };
-  std::mt19937_64 rng(7003);
-  const Eigen::Vector3d axis = random_unit(rng), dir = random_unit(rng);
-  Eigen::Isometry3d T_gt = Eigen::Isometry3d::Identity();
-  T_gt.linear() = Eigen::AngleAxisd(deg_to_rad(5.0), axis).toRotationMatrix();
-  T_gt.translation() = 0.05 * dir;
-  const RangeMap fixed = sample(Eigen::Isometry3d::Identity(), 106),
-                 moving = sample(T_gt.inverse(), 107);
+  const test::SyntheticPair pair = test::synthetic_pair(1000, 3);
   std::mt19937_64 start_rng(3);
-  const Eigen::Isometry3d T_init = perturbed_start(T_gt, centroid(fixed), 10.0, 0.01, start_rng);
-  const RegistrationResult r = register_maps(fixed, moving, T_init);
+  const Eigen::Isometry3d T_init =
+      perturbed_start(pair.T_gt, centroid(pair.fixed), 10.0, 0.01, start_rng);
+  const RegistrationResult r = register_maps(pair.fixed, pair.moving, T_init);
   EXPECT_TRUE(r.converged) << r.failure;
   EXPECT_LT(r.inliers, 100u);  // the case this guards: the estimate's own pairs under the floor
   double er = 0, et = 0;
-  pose_error(r.T_fixed_moving, T_gt, er, et);
+  pose_error(r.T_fixed_moving, pair.T_gt, er, et);
   EXPECT_LT(rad_to_deg(er), 0.2);
   EXPECT_LT(et, 0.002);
 }

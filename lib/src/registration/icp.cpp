@@ -31,8 +31,9 @@ constexpr double kBeyondInitialError = 1.5;  // estimates further from T_init th
 
 using Clock = std::chrono::steady_clock;
 
-// The usable points of a range map in doubles: finite, and at least min_range from the sensor
-// origin (the map's frame origin). Sigma is kept when every kept point has a finite one.
+// The usable points of a range map in doubles: finite, at least min_range from the sensor origin
+// (the map's frame origin) and, where max_range > 0, at most max_range from it. Sigma is kept
+// when every kept point has a finite one.
 SigmaCloud usable_points(const RangeMap& map, double min_range_m, double max_range_m) {
   SigmaCloud out;
   out.points.resize(3, map.points.cols());

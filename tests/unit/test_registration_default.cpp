@@ -344,14 +344,18 @@ TEST(RegisterDefault, ThreadsGiveTheSameResult) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// 5. The minimum-range filter drops (0, 0, 0) returns.
+// 5. The range filters: (0, 0, 0) returns and points beyond max_range_m are dropped.
+
+// bun045 onto bun000 at 3 mm from 5 deg + 5 mm off the reference (draws of `seed`).
+Eigen::Isometry3d bunny_3mm_start(unsigned seed) {
+  std::mt19937_64 rng(seed);
+  return perturbed_start(T_bun000_bun045(), centroid(bun000_3mm()), 5.0, 0.005, rng);
+}
 
 TEST(RegisterDefault, PointsAtTheSensorOriginAreDropped) {
   const RangeMap& fixed = bun000_3mm();
   const RangeMap& moving = bun045_3mm();
-  std::mt19937_64 rng(3);
-  const Eigen::Isometry3d T_init =
-      perturbed_start(T_bun000_bun045(), centroid(fixed), 5.0, 0.005, rng);
+  const Eigen::Isometry3d T_init = bunny_3mm_start(3);
   const RegistrationResult clean = register_maps(fixed, moving, T_init);
   // 5 % extra points at exactly (0, 0, 0), spread through the cloud.
   RangeMap dirty;
@@ -384,9 +388,7 @@ TEST(RegisterDefault, PointsBeyondMaxRangeAreDropped) {
   // nothing once max_range_m drops them: the same estimate, bit for bit, and the same counts.
   const RangeMap& fixed = bun000_3mm();
   const RangeMap& moving = bun045_3mm();
-  std::mt19937_64 rng(4);
-  const Eigen::Isometry3d T_init =
-      perturbed_start(T_bun000_bun045(), centroid(fixed), 5.0, 0.005, rng);
+  const Eigen::Isometry3d T_init = bunny_3mm_start(4);
   const RegistrationResult clean = register_maps(fixed, moving, T_init);
   const auto with_far_points = [](const RangeMap& m) {
     RangeMap out;

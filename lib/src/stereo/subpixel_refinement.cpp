@@ -73,13 +73,14 @@ cv::Mat refine_disparity(const cv::Mat& disparity, const cv::Mat& left_rect,
       std::size_t k = 0;
       for (int j = -h; j <= h; ++j) {
         const float* lrow = L.ptr<float>(v + j);
-        for (int i = -h; i <= h; ++i) ml += static_cast<double>(lrow[u + i]);
+        for (int i = -h; i <= h; ++i) {
+          lz[k] = static_cast<double>(lrow[u + i]);
+          ml += lz[k++];
+        }
       }
       ml /= n;
-      for (int j = -h; j <= h; ++j) {
-        const float* lrow = L.ptr<float>(v + j);
-        for (int i = -h; i <= h; ++i) lz[k++] = static_cast<double>(lrow[u + i]) - ml;
-      }
+      for (double& l : lz) l -= ml;
+      const double dx = 1.0 - gx;  // x advances by this per window column
       double d = d0;
       bool ok = true;
       for (int it = 0; it < options.iterations && ok; ++it) {
@@ -88,7 +89,6 @@ cv::Mat refine_disparity(const cv::Mat& disparity, const cv::Mat& left_rect,
         // (sum lz = 0), and its Gauss-Newton curvature sum g^2 - n mean g^2.
         double sr = 0.0, sg = 0.0, slg = 0.0, srg = 0.0, sgg = 0.0;
         k = 0;
-        const double dx = 1.0 - gx;  // x advances by this per window column
         for (int j = -h; j <= h; ++j) {
           const double x_row = u - d - gy * j;  // x = u + i - (d + gx i + gy j) at i = 0
           // The row's first and last samples inside the image, so none of its taps checks.

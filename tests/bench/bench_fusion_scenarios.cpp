@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,7 @@
 #include "roverkit/fusion/ekf.hpp"
 #include "roverkit/fusion/registration_track.hpp"
 #include "roverkit/sim/odometry_scenario.hpp"
+#include "roverkit/sim/seeded_random.hpp"
 
 namespace {
 
@@ -51,7 +53,13 @@ struct Stats {
   double nees_sum = 0.0;
   long long nees_count = 0;
   long long gated = 0, used = 0;
+  // Final position errors [% of distance] drawn from the filter's own final x-y covariance,
+  // kPredictedDraws per run: what the filter expects of itself (with ANEES near 3 the covariance
+  // is honest, and to first order no estimator on the same rows and odometry does better).
+  std::vector<double> predicted_pct;
 };
+
+constexpr int kPredictedDraws = 200;
 
 double percentile(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
@@ -163,6 +171,17 @@ int main(int argc, char** argv) {
         };
         EkfResult res;
         stats[mi].final_pct.push_back(final_error(s, &res));
+        if (!m.registration_only && !m.dead_reckoning) {
+          const Eigen::Matrix2d P = res.steps.back().covariance.topLeftCorner<2, 2>();
+          const Eigen::LLT<Eigen::Matrix2d> llt(P);
+          std::mt19937_64 rng(so.seed);
+          for (int k = 0; k < kPredictedDraws; ++k) {
+            const double z0 = roverkit::sim::standard_normal(rng),
+                         z1 = roverkit::sim::standard_normal(rng);
+            const Eigen::Vector2d e = llt.matrixL() * Eigen::Vector2d(z0, z1);
+            stats[mi].predicted_pct.push_back(100.0 * e.norm() / s.distance_m);
+          }
+        }
         stats[mi].no_end_image_pct.push_back(final_error(s_open, nullptr));
         if (m.registration_only) continue;
         stats[mi].gated += static_cast<long long>(res.gated);
@@ -207,7 +226,21 @@ int main(int argc, char** argv) {
       std::printf(" | %-27s", cell);
     }
     std::printf(" |\n");
+    std::printf("%-28s", "  its own covariance says");
+    for (std::size_t mi = 0; mi < methods.size(); ++mi) {
+      char cell[64] = "";
+      if (!stats[mi].predicted_pct.empty())
+        std::snprintf(cell, sizeof cell, "%.2f / %.2f", percentile(stats[mi].predicted_pct, 0.5),
+                      percentile(stats[mi].predicted_pct, 0.95));
+      std::printf(" | %-27s", cell);
+    }
+    std::printf(" |\n");
   }
+  std::printf(
+      "\n'its own covariance says': median / p95 of errors drawn from each filter's final x-y\n"
+      "covariance (%d draws a run). Where ANEES is near 3 that covariance is honest, and it is\n"
+      "what the rows and odometry allow: no estimator does better on them to first order.\n",
+      kPredictedDraws);
   std::printf("\nNaive mode target: ANEES > 100 (inconsistent; the reason the default is clone).\n");
   return 0;
 }

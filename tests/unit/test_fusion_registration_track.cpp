@@ -1,6 +1,7 @@
 // The registration-only track (methods.md §2.5, §3.2): a straight chain, a square of 90 deg turns
 // that closes exactly, a missing / failed / degenerate row bridged with the odometry arc, rows
-// spanning a gap, inverted rows, and rows that name steps odometry does not have.
+// spanning a gap, rows from one keyframe, inverted rows, and rows that name steps odometry does not
+// have.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -170,6 +171,34 @@ TEST(RegistrationTrack, RowAcrossAGapReanchorsAfterTheBridgedSteps) {
   const Pose2 p4 = planar_at(t, 4);
   EXPECT_NEAR(p4.x, 0.7 + 0.2 * std::cos(0.2), 1e-12);
   EXPECT_NEAR(p4.y, 0.1 + 0.2 * std::sin(0.2), 1e-12);
+}
+
+TEST(RegistrationTrack, RowsFromOneKeyframeAllHangFromIt) {
+  // Steps 1, 2 and 3 each registered onto step 0 (a keyframe), then 4 onto 3. Every row is
+  // used: each step takes its row from the step fewest links from the first; none is bridged.
+  const std::vector<io::RegistrationRow> regs = {
+      row(0, 1, 0.1, 0.0, 0.0), row(0, 2, 0.2, 0.01, 0.0), row(0, 3, 0.3, 0.02, 0.1),
+      row(3, 4, 0.1, 0.0, 0.0)};
+  const RegistrationTrack t = registration_track(straight_odometry(4), regs, kGeom, "r.csv");
+  EXPECT_EQ(t.registered, 4u);
+  EXPECT_EQ(t.bridged, 0u);
+  EXPECT_EQ(t.unused_rows, 0u);
+  EXPECT_NEAR(planar_at(t, 2).y, 0.01, 1e-12);
+  const Pose2 p4 = planar_at(t, 4);
+  EXPECT_NEAR(p4.x, 0.3 + 0.1 * std::cos(0.1), 1e-12);
+  EXPECT_NEAR(p4.y, 0.02 + 0.1 * std::sin(0.1), 1e-12);
+  EXPECT_NEAR(p4.phi, 0.1, 1e-12);
+}
+
+TEST(RegistrationTrack, OfTwoRowsToAStepTheOneFewerLinksFromTheStartIsTaken) {
+  // Step 2 is reached by 1 -> 2 (two links from step 0) and by 0 -> 2 (one): the chain takes
+  // 0 -> 2 and leaves 1 -> 2 unused.
+  const std::vector<io::RegistrationRow> regs = {
+      row(0, 1, 0.1, 0.0, 0.0), row(1, 2, 0.1, 0.05, 0.0), row(0, 2, 0.2, 0.0, 0.0)};
+  const RegistrationTrack t = registration_track(straight_odometry(2), regs, kGeom, "r.csv");
+  EXPECT_EQ(t.registered, 2u);
+  EXPECT_EQ(t.unused_rows, 1u);
+  EXPECT_NEAR(planar_at(t, 2).y, 0.0, 1e-12);
 }
 
 TEST(RegistrationTrack, BackwardRowIsInverted) {

@@ -1,5 +1,6 @@
 #include "roverkit/fusion/registration_track.hpp"
 
+#include <Eigen/StdVector>
 #include <map>
 #include <unordered_map>
 #include <utility>
@@ -66,28 +67,32 @@ RegistrationTrack registration_track(const std::vector<io::OdometryRow>& odometr
     return Eigen::Isometry3d(from * pose_from_planar(to_pose2(s)));
   };
 
+  // Step k's pose from the usable row (j, k), j < k, whose earlier step is the fewest hops from
+  // the first (ties: the earliest j, the longest baseline); a keyframe's rows all hang from it
+  // (register --keyframe-max-span). No row ends at k: bridged from k - 1.
+  std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> poses(
+      odometry.size());
+  std::vector<std::size_t> hops(odometry.size(), 0);
+  std::vector<std::vector<std::pair<std::size_t, const Eigen::Isometry3d*>>> ending(
+      odometry.size());
+  for (const auto& [key, T] : usable)
+    ending[key.second].emplace_back(key.first, &T);  // j ascending
+  poses[0] = pose;
   std::size_t used = 0;
-  std::size_t i = 0;
-  while (i + 1 < odometry.size()) {
-    const auto next = usable.lower_bound({i, i + 1});
-    if (next == usable.end() || next->first.first != i) {
-      pose = bridge(i, pose);
-      ++i;
-      out.trajectory.push_back(odometry[i].time_s, pose);
-      continue;
+  for (std::size_t k = 1; k < odometry.size(); ++k) {
+    const std::pair<std::size_t, const Eigen::Isometry3d*>* best = nullptr;
+    for (const auto& e : ending[k])
+      if (best == nullptr || hops[e.first] < hops[best->first]) best = &e;
+    if (best == nullptr) {
+      poses[k] = bridge(k - 1, poses[k - 1]);
+      hops[k] = hops[k - 1] + 1;
+    } else {
+      poses[k] = poses[best->first] * *best->second;  // T_world_k = T_world_j * T_j_k
+      hops[k] = hops[best->first] + 1;
+      ++out.registered;
+      ++used;
     }
-    // The nearest later step k that a row from i reaches; the steps between by odometry.
-    const std::size_t k = next->first.second;
-    Eigen::Isometry3d between = pose;
-    for (std::size_t j = i; j + 1 < k; ++j) {
-      between = bridge(j, between);
-      out.trajectory.push_back(odometry[j + 1].time_s, between);
-    }
-    pose = pose * next->second;  // T_world_k = T_world_i * T_i_k (level pieces stay level)
-    ++out.registered;
-    ++used;
-    i = k;
-    out.trajectory.push_back(odometry[i].time_s, pose);
+    out.trajectory.push_back(odometry[k].time_s, poses[k]);
   }
   out.unused_rows = usable.size() - used;
   return out;

@@ -34,11 +34,12 @@ struct RegistrationTrack {
 
 /// Chains the rows' motions T_from_to (options.spatial; else the planar deltas of methods.md
 /// §2.5: dX = t_x, dY = t_y, dphi = atan2(R_10, R_00)) from the first odometry row (world frame
-/// = that pose). At step s_i the chain takes
-/// the usable row (converged, not degenerate) from s_i to the nearest later step s_k; a row from
-/// s_k to s_i (k > i) counts too, inverted. The steps between are bridged with odometry, and
-/// s_k's pose comes from s_i's pose and the row. No usable row from s_i: the interval to
-/// s_{i+1} is bridged, along the odometry's arc in the rover's own plane. Planar output (z, roll,
+/// = that pose). Step s_k's pose comes from a usable row (converged, not degenerate) that ends
+/// at s_k from an earlier step s_j and s_j's pose; a row from s_k to s_j counts too, inverted.
+/// Of several, the row whose s_j is the fewest links from the first step (ties: the earliest
+/// s_j), so that the rows of a keyframe (register --keyframe-max-span) all hang from it. No
+/// usable row ends at s_k: the interval from s_{k-1} is bridged, along the odometry's arc in the
+/// rover's own plane. Planar output (z, roll,
 /// pitch 0, like dead_reckoning) when options.spatial is off.
 ///
 /// Throws InputError naming `registration_file` and the row's line when a row's from or to is

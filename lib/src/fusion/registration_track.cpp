@@ -55,8 +55,7 @@ RegistrationTrack registration_track(const std::vector<io::OdometryRow>& odometr
   }
 
   // T_world_rover at step index i; the world frame is the first step's pose.
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  out.trajectory.push_back(odometry.front().time_s, pose);
+  out.trajectory.push_back(odometry.front().time_s, Eigen::Isometry3d::Identity());
   // Bridges index j -> j + 1 along the wheel-odometry arc (§3.2), in the rover's own plane.
   auto bridge = [&](std::size_t j, const Eigen::Isometry3d& from) {
     const PlanarState s = propagate_arc(
@@ -67,9 +66,9 @@ RegistrationTrack registration_track(const std::vector<io::OdometryRow>& odometr
     return Eigen::Isometry3d(from * pose_from_planar(to_pose2(s)));
   };
 
-  // Step k's pose from the usable row (j, k), j < k, whose earlier step is the fewest hops from
-  // the first (ties: the earliest j, the longest baseline); a keyframe's rows all hang from it
-  // (register --keyframe-max-span). No row ends at k: bridged from k - 1.
+  // Step k's pose from the usable row (j, k), j < k, whose earlier step is the fewest links (rows
+  // or bridges) from the first (ties: the earliest j, the longest baseline), so that rows from
+  // one keyframe all hang from it. No row ends at k: bridged from k - 1.
   std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> poses(
       odometry.size());
   std::vector<std::size_t> hops(odometry.size(), 0);
@@ -77,7 +76,7 @@ RegistrationTrack registration_track(const std::vector<io::OdometryRow>& odometr
       odometry.size());
   for (const auto& [key, T] : usable)
     ending[key.second].emplace_back(key.first, &T);  // j ascending
-  poses[0] = pose;
+  poses[0] = Eigen::Isometry3d::Identity();
   std::size_t used = 0;
   for (std::size_t k = 1; k < odometry.size(); ++k) {
     const std::pair<std::size_t, const Eigen::Isometry3d*>* best = nullptr;

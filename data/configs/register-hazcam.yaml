@@ -5,6 +5,12 @@
 # Values not listed are the tool's defaults (register --help).
 
 mode: default
+# Each map onto the two before it (register --dataset): the row from two steps back measures the
+# same motion as the two consecutive rows with an error they only partly share (paper-35 yaw
+# errors correlate by 0.43), and the registration-only pose graph and the EKF fuse all three.
+# Paper-35, 20 seeds: registration alone 0.49 -> 0.35 deg rms (14 -> 17 of 20 within 0.5 deg),
+# the EKF 0.45 -> 0.32 deg; 3 back gives the same at 1.5x the time. Twice the registrations.
+pairs_back: 2
 # The raw maps (about 190k points, dense near the rover, noisy far out) at 1 cm voxels: the raw
 # near-field spacing makes the stop rule chase stereo noise (5 s a pair), and their noise
 # fools the degeneracy test on a flat patch (eigen ratio 3.8e-4 raw, 4e-6..7e-6 at 1 cm).

@@ -41,6 +41,8 @@ roverkit_add_cli_test(reg_bad_stop_factor EXIT 2 STDERR "stop_factor" ABSENT "@W
                       COMMAND ${REG} --fixed ${BUN} --moving ${BUN} --stop-factor 0 -o @W@/T.yaml)
 roverkit_add_cli_test(reg_bad_xyzrpy EXIT 2 STDERR "init-xyzrpy" ABSENT "@W@/T.yaml*"
                       COMMAND ${REG} --fixed ${BUN} --moving ${BUN} --init-xyzrpy 1,2,3 -o @W@/T.yaml)
+roverkit_add_cli_test(reg_bad_pairs_back EXIT 2 STDERR "--pairs-back must be in \\[1, 16\\]"
+                      COMMAND ${REG} --dataset ${PROJECT_SOURCE_DIR}/data/datasets/example-4 --pairs-back 0)
 roverkit_add_cli_test(reg_dataset_without_maps EXIT 2 STDERR "at least two range maps"
                       COMMAND ${REG} --dataset ${PROJECT_SOURCE_DIR}/data/datasets/example-4)
 # A flat, featureless patch: every registration.csv row flagged degenerate (tests/cli/register_flat.sh).

@@ -2,7 +2,8 @@
 # register on a flat, featureless patch (methods.md §2.4, "Flat terrain"): drive-rover on
 # data/rovers/srr-flat.yaml with data/plans/flat-3.yaml into a temp dir, stereo2range and
 # register --dataset, then every row of registration.csv must be flagged degenerate (x, y and
-# yaw are free on a plane). Needs register's default mode with the degeneracy test (issue 5).
+# yaw are free on a plane). The hazcam config registers each map onto the two before it
+# (pairs_back 2): the rows must be 0->1, 0->2, 1->2, 1->3, 2->3, in that order. Needs register's default mode with the degeneracy test (issue 5).
 #   register_flat.sh BIN SOURCE_DIR [DIR]      (DIR: keep the dataset there)
 set -u
 bin=$1 src=$2
@@ -31,4 +32,6 @@ awk -F, '
     # the y variance (the weak variance leaks into z through the coupling, far below it).
     if (!($20 > 1 && $34 > 1 && $25 < 1e-3 * $20)) { print "row " $1 " -> " $2 ": var y " $20 " yaw " $34 " z " $25; bad = 1 } }
   END { if (rows == 0) { print "no rows"; bad = 1 }; exit bad }' "$csv" >&2 || exit 15
+pairs=$(awk -F, '/^#/ { next } !h { h = 1; next } { printf "%s%s->%s", sep, $1, $2; sep = " " }' "$csv")
+[ "$pairs" = "0->1 0->2 1->2 1->3 2->3" ] || { echo "register_flat: rows $pairs" >&2; exit 16; }
 echo "register_flat: every row of $(($(grep -vc '^#' "$csv") - 1)) degenerate, with large y and yaw variances"

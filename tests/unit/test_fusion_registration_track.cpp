@@ -190,15 +190,50 @@ TEST(RegistrationTrack, RowsFromOneKeyframeAllHangFromIt) {
   EXPECT_NEAR(p4.phi, 0.1, 1e-12);
 }
 
-TEST(RegistrationTrack, OfTwoRowsToAStepTheOneFewerLinksFromTheStartIsTaken) {
-  // Step 2 is reached by 1 -> 2 (two links from step 0) and by 0 -> 2 (one): the chain takes
-  // 0 -> 2 and leaves 1 -> 2 unused.
-  const std::vector<io::RegistrationRow> regs = {
-      row(0, 1, 0.1, 0.0, 0.0), row(1, 2, 0.1, 0.05, 0.0), row(0, 2, 0.2, 0.0, 0.0)};
-  const RegistrationTrack t = registration_track(straight_odometry(2), regs, kGeom, "r.csv");
-  EXPECT_EQ(t.registered, 2u);
-  EXPECT_EQ(t.unused_rows, 1u);
-  EXPECT_NEAR(planar_at(t, 2).y, 0.0, 1e-12);
+// Covariance over x y z roll pitch yaw: sigma_m on the translation, sigma_rad on the rotation.
+Matrix6d covariance(double sigma_m, double sigma_rad) {
+  Vector6d d;
+  d << sigma_m, sigma_m, sigma_m, sigma_rad, sigma_rad, sigma_rad;
+  return d.cwiseAbs2().asDiagonal();
+}
+
+TEST(RegistrationTrack, TwoRowsToAStepAreFusedInAPoseGraph) {
+  // Step 2 is reached by 1 -> 2 (0.05 m to the left of 0 -> 2's claim) and by 0 -> 2 directly.
+  std::vector<io::RegistrationRow> regs = {row(0, 1, 0.1, 0.0, 0.0), row(1, 2, 0.1, 0.05, 0.0),
+                                           row(0, 2, 0.2, 0.0, 0.0)};
+  // Equal translation sigmas, the headings held: the 5 cm misclosure splits in three.
+  for (auto& r : regs) r.covariance = covariance(0.01, 1e-6);
+  RegistrationTrack t = registration_track(straight_odometry(2), regs, kGeom, "r.csv");
+  EXPECT_EQ(t.graph_rows, 3u);
+  EXPECT_EQ(t.unused_rows, 0u);
+  EXPECT_EQ(t.bridged, 0u);
+  EXPECT_NEAR(planar_at(t, 1).y, -0.05 / 3.0, 1e-6);
+  EXPECT_NEAR(planar_at(t, 2).y, 0.05 / 3.0, 1e-6);
+  EXPECT_NEAR(planar_at(t, 2).x, 0.2, 1e-6);
+  // A far surer direct row wins: step 2 stays at its claim, step 1 takes the misclosure.
+  regs[2].covariance = covariance(1e-4, 1e-6);
+  t = registration_track(straight_odometry(2), regs, kGeom, "r.csv");
+  EXPECT_NEAR(planar_at(t, 2).y, 0.0, 1e-5);  // 0.05 x 1e-8 / (1e-8 + 2e-4) = 2.5e-6
+  EXPECT_NEAR(planar_at(t, 1).y, -0.025, 1e-5);
+}
+
+TEST(RegistrationTrack, ConsistentExtraRowsLeaveTheChainWhereItWas) {
+  // Rows 0 -> 2 and 1 -> 3 that agree with the consecutive rows, with a bridged step 4.
+  const Pose2 a{0.1, 0.01, 0.05}, b{0.12, -0.02, -0.1}, c{0.08, 0.0, 0.2};
+  const Pose2 ab = compose(a, b), bc = compose(b, c);
+  std::vector<io::RegistrationRow> regs = {
+      row(0, 1, a.x, a.y, a.phi), row(1, 2, b.x, b.y, b.phi), row(0, 2, ab.x, ab.y, ab.phi),
+      row(2, 3, c.x, c.y, c.phi), row(1, 3, bc.x, bc.y, bc.phi)};
+  for (auto& r : regs) r.covariance = covariance(0.005, 0.002);
+  const RegistrationTrack graphed = registration_track(straight_odometry(4), regs, kGeom, "r.csv");
+  regs.erase(regs.begin() + 4);
+  regs.erase(regs.begin() + 2);
+  const RegistrationTrack chained = registration_track(straight_odometry(4), regs, kGeom, "r.csv");
+  EXPECT_EQ(graphed.graph_rows, 5u);
+  EXPECT_EQ(chained.graph_rows, 0u);
+  EXPECT_EQ(graphed.bridged, 1u);
+  for (std::size_t i = 0; i <= 4; ++i)
+    EXPECT_TRUE(graphed.trajectory.poses[i].isApprox(chained.trajectory.poses[i], 1e-9)) << i;
 }
 
 TEST(RegistrationTrack, BackwardRowIsInverted) {

@@ -69,8 +69,9 @@ io::TransformRecord to_record(const registration::RegistrationResult& r, const s
   return rec;
 }
 
-/// Each map onto the previous one (from = j fixed, to = k moving: T_j_k directly, methods.md
-/// §2.1), the initial guess from the wheel odometry between the two steps (§2.3 item 7).
+/// Each map onto the previous one, and with pairs_back > 1 onto the ones before it too (from = j
+/// fixed, to = k moving: T_j_k directly, methods.md §2.1), the initial guess from the wheel
+/// odometry between the two steps (§2.3 item 7).
 int run_dataset(const RegisterOptions& o, const registration::RegistrationOptions& ro,
                 const OptionSet& opts) {
   const io::Dataset d = io::Dataset::open(o.dataset);
@@ -84,14 +85,11 @@ int run_dataset(const RegisterOptions& o, const registration::RegistrationOption
       if (r.step == step) return r;
     throw InputError("no odometry row for step " + std::to_string(step), d.odometry_path().string());
   };
-  std::vector<io::RegistrationRow> rows;
-  ProgressBar progress("pairs", steps.size() - 1);
-  std::size_t failed = 0, degenerate = 0;
-  RangeMap fixed = io::read_range_map(d.map_path(steps.front()).string());
-  for (std::size_t i = 1; i < steps.size(); ++i) {
-    const RangeMap moving = io::read_range_map(d.map_path(steps[i]).string());
-    const io::OdometryRow& a = odometry_of(steps[i - 1]);
-    const io::OdometryRow& b = odometry_of(steps[i]);
+  // One pair from the odometry guess between its two steps.
+  const auto register_pair = [&](const RangeMap& fixed, long long from, const RangeMap& moving,
+                                 long long to) {
+    const io::OdometryRow& a = odometry_of(from);
+    const io::OdometryRow& b = odometry_of(to);
     const fusion::PlanarState delta =
         fusion::propagate_arc({}, b.left_rad - a.left_rad, b.right_rad - a.right_rad, geometry);
     // A turn's odometry is off by the track factor and the slip (soft soil: by a quarter), so
@@ -107,10 +105,12 @@ int run_dataset(const RegisterOptions& o, const registration::RegistrationOption
     }
     std::size_t chosen = 0;
     const registration::RegistrationResult r = registration::register_best_of(fixed, moving, guesses, ro, &chosen);
-    if (chosen != 0) log_info("pair ", steps[i - 1], " -> ", steps[i], ": kept the guess with the turn x", chosen == 1 ? "0.75" : "1.25");
+    if (chosen != 0)
+      log_info("pair ", from, " -> ", to, ": kept the guess with the turn x",
+               chosen == 1 ? "0.75" : "1.25");
     io::RegistrationRow row;
-    row.from = steps[i - 1];
-    row.to = steps[i];
+    row.from = from;
+    row.to = to;
     row.delta = xyzrpy_from_pose(r.T_fixed_moving);
     row.rmse_m = r.rmse_m;
     row.inliers = static_cast<long long>(r.inliers);
@@ -118,12 +118,30 @@ int run_dataset(const RegisterOptions& o, const registration::RegistrationOption
     row.converged = r.converged;
     row.degenerate = r.degenerate;  // the paper mode has no test: 0 there
     if (r.has_covariance) row.covariance = r.covariance.xyzrpy;
-    rows.push_back(row);
-    failed += r.converged ? 0 : 1;
-    degenerate += r.degenerate ? 1 : 0;
-    if (!r.converged) log_warning("pair ", row.from, " -> ", row.to, ": not converged (", r.failure, ")");
+    if (!r.converged) log_warning("pair ", from, " -> ", to, ": not converged (", r.failure, ")");
+    return row;
+  };
+  std::vector<io::RegistrationRow> rows;
+  ProgressBar progress("pairs", steps.size() - 1);
+  // The step without a converged row onto any earlier map is a failure (its motion is unmeasured);
+  // a row from further back that does not converge is written (converged 0) and only logged.
+  std::size_t failed = 0, degenerate = 0;
+  const std::size_t back = static_cast<std::size_t>(o.pairs_back);
+  std::vector<RangeMap> earlier;  // the last `back` maps, oldest first
+  earlier.push_back(io::read_range_map(d.map_path(steps.front()).string()));
+  for (std::size_t i = 1; i < steps.size(); ++i) {
+    const RangeMap moving = io::read_range_map(d.map_path(steps[i]).string());
+    bool measured = false;
+    for (std::size_t k = 0; k < earlier.size(); ++k) {  // from the oldest: rows ordered by from
+      const std::size_t j = i - earlier.size() + k;
+      rows.push_back(register_pair(earlier[k], steps[j], moving, steps[i]));
+      measured = measured || rows.back().converged;
+      degenerate += rows.back().degenerate ? 1 : 0;
+    }
+    failed += measured ? 0 : 1;
     progress.tick(io::step_stem(steps[i]));
-    fixed = moving;
+    earlier.push_back(moving);
+    if (earlier.size() > back) earlier.erase(earlier.begin());
   }
   progress.finish();
   if (degenerate > 0)
@@ -132,9 +150,11 @@ int run_dataset(const RegisterOptions& o, const registration::RegistrationOption
   io::write_registration_csv(rows, out);
   opts.write_resolved_config(out);
   if (failed > 0) {
-    throw ComputationError(std::to_string(failed) + " of " + std::to_string(rows.size()) +
-                               " registrations did not converge (rows written, converged 0)",
-                           out);
+    throw ComputationError(
+        std::to_string(failed) + " of " + std::to_string(steps.size() - 1) +
+            (back == 1 ? " registrations did not converge (rows written, converged 0)"
+                       : " maps registered onto no earlier map (rows written, converged 0)"),
+        out);
   }
   return kExitOk;
 }
@@ -158,6 +178,9 @@ int run(int argc, char** argv) {
   opts.add("rover", &o.rover, "--dataset: rover YAML for the odometry guess (default: dataset.yaml's)");
   opts.add("turn-guesses-above-deg", &o.turn_guesses_above_deg,
            "--dataset: turns over this are also tried from 0.75x and 1.25x the odometry's [deg]; 0: off");
+  opts.add("pairs-back", &o.pairs_back,
+           "--dataset: register each map onto the maps up to this many steps back (1: the previous "
+           "only)");
   opts.add_choice("mode", &ro.mode, {"default", "paper"}, "default (methods.md §2.3) or the paper's algorithm (§2.1)");
   opts.add_choice("solver", &ro.solver, {"point_to_plane", "dual_quaternion"}, "step at the finest level");
   opts.add_choice("coarse-solver", &ro.coarse_solver, {"point_to_plane", "dual_quaternion"}, "step above the finest level");
@@ -194,6 +217,7 @@ int run(int argc, char** argv) {
   opts.set_example("register --fixed maps/000000.pcd --moving maps/000001.pcd -o T.yaml");
   if (!opts.parse(argc, argv)) return kExitOk;
   ro.check();
+  if (o.pairs_back < 1 || o.pairs_back > 16) throw UsageError("--pairs-back must be in [1, 16]");
   if (!o.dataset.empty()) {
     if (!o.fixed.empty() || !o.moving.empty() || !o.init.empty() || !o.init_xyzrpy.empty()) {
       throw UsageError("--dataset registers its own maps: no --fixed, --moving or --init");

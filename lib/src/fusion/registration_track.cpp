@@ -7,6 +7,7 @@
 
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/pose.hpp"
+#include "roverkit/fusion/pose_graph.hpp"
 
 namespace roverkit::fusion {
 namespace {
@@ -30,6 +31,9 @@ RegistrationTrack registration_track(const std::vector<io::OdometryRow>& odometr
   // Usable rows by (earlier index, later index), as T_earlier_later: the whole rigid motion, or
   // its planar projection (§2.5) when options.spatial is off.
   std::map<std::pair<std::size_t, std::size_t>, Eigen::Isometry3d> usable;
+  // The usable rows as measured (from -> to, their covariance), for the pose graph.
+  std::vector<PoseGraphEdge, Eigen::aligned_allocator<PoseGraphEdge>> measured;
+  bool all_covariances = true;
   std::map<std::pair<std::size_t, std::size_t>, int> seen;  // pair -> line of its first row
   for (const io::RegistrationRow& r : registrations) {
     const auto from = index.find(r.from), to = index.find(r.to);
@@ -52,6 +56,13 @@ RegistrationTrack registration_track(const std::vector<io::OdometryRow>& odometr
     const Eigen::Isometry3d d =
         options.spatial ? r.T_from_to() : pose_from_planar(planar_from_pose(r.T_from_to()));
     usable.emplace(key, forward ? d : d.inverse());
+    PoseGraphEdge e;
+    e.from = from->second;
+    e.to = to->second;
+    e.T = d;
+    if (r.covariance) e.covariance = *r.covariance;
+    all_covariances = all_covariances && r.covariance.has_value();
+    measured.push_back(e);
   }
 
   // T_world_rover at step index i; the world frame is the first step's pose.
@@ -94,6 +105,27 @@ RegistrationTrack registration_track(const std::vector<io::OdometryRow>& odometr
     out.trajectory.push_back(odometry[k].time_s, poses[k]);
   }
   out.unused_rows = usable.size() - used;
+  if (out.unused_rows == 0) return out;
+
+  // Rows the chain left unused (several rows end at one step: register --pairs-back 2): every
+  // row enters a pose graph started from the chain, weighted by its covariance (all rows alike
+  // when some row has none), the bridged intervals held at their odometry arcs.
+  std::vector<PoseGraphEdge, Eigen::aligned_allocator<PoseGraphEdge>> edges = measured;
+  if (!all_covariances)
+    for (PoseGraphEdge& e : edges) e.covariance = Matrix6d::Identity() * 1e-6;  // 1 mm, 1 mrad
+  for (std::size_t k = 1; k < odometry.size(); ++k) {
+    if (!ending[k].empty()) continue;
+    PoseGraphEdge e;  // the bridge k - 1 -> k, rigid beside any row
+    e.from = k - 1;
+    e.to = k;
+    e.T = poses[k - 1].inverse() * poses[k];
+    e.covariance = Matrix6d::Identity() * 1e-12;
+    edges.push_back(e);
+  }
+  const PoseGraphResult graph = optimise_pose_graph(poses, edges);
+  for (std::size_t k = 0; k < odometry.size(); ++k) out.trajectory.poses[k] = graph.poses[k];
+  out.graph_rows = measured.size();
+  out.unused_rows = 0;
   return out;
 }
 

@@ -22,6 +22,11 @@ struct RegisterOptions {
   /// seeds 1-3, against 7.9-36.7 cm), but on paper-35 the lowest-rmse rule picked wrong basins
   /// (registration-only heading 0.08 -> 1.93 deg on seed 1). docs/decisions.md.
   double turn_guesses_above_deg = 0.0;
+  /// --dataset: each map is registered onto the maps this many steps back and nearer: 1, the
+  /// previous map only (the paper); 2 also the one before it, a second measurement of each
+  /// motion whose error is only partly shared with the two consecutive rows (paper-35: their yaw
+  /// errors correlate by 0.43), which the registration-only pose graph and the EKF fuse.
+  int pairs_back = 1;
   registration::RegistrationOptions registration;
 };
 

@@ -29,7 +29,9 @@ struct RegistrationTrack {
   std::size_t registered = 0;       ///< step intervals measured by a registration row
   std::size_t bridged = 0;          ///< step intervals bridged with wheel odometry
   std::vector<long long> bridged_steps;  ///< the `to` step of each bridged interval
-  std::size_t unused_rows = 0;      ///< usable rows the chain did not take (e.g. loop closures)
+  std::size_t unused_rows = 0;           ///< usable rows the chain did not take (none once graphed)
+  /// Usable rows fused in the pose graph; 0 when each step had at most one (the plain chain).
+  std::size_t graph_rows = 0;
 };
 
 /// Chains the rows' motions T_from_to (options.spatial; else the planar deltas of methods.md
@@ -39,8 +41,10 @@ struct RegistrationTrack {
 /// Of several, the row whose s_j is the fewest links from the first step (ties: the earliest
 /// s_j), so that the rows of a keyframe (register --keyframe-max-span) all hang from it. No
 /// usable row ends at s_k: the interval from s_{k-1} is bridged, along the odometry's arc in the
-/// rover's own plane. Planar output (z, roll,
-/// pitch 0, like dead_reckoning) when options.spatial is off.
+/// rover's own plane. When the chain leaves usable rows unused (several rows end at one step,
+/// e.g. `register --dataset --pairs-back 2`), every row enters a pose graph (fusion/pose_graph)
+/// started from the chain and weighted by the rows' covariances, the bridges held rigid. Planar
+/// output (z, roll, pitch 0, like dead_reckoning) when options.spatial is off.
 ///
 /// Throws InputError naming `registration_file` and the row's line when a row's from or to is
 /// not an odometry step, or when two rows measure the same step pair.

@@ -365,6 +365,32 @@ TEST(Ekf, MissingFailedAndDegenerateRowsJustPropagate) {
   EXPECT_LT(res.steps[40].covariance.trace(), res.steps[39].covariance.trace());
 }
 
+TEST(Ekf, RowsEndingAtOneStepEnterByCovarianceIntersection) {
+  // Rows 0 -> 10, 10 -> 20 and 0 -> 20 (register --pairs-back 2): two rows end at step 20. By
+  // default each enters with twice its covariance (covariance intersection): the heading variance
+  // stays above the one the filter claims when it takes them as independent, and above half the
+  // one the consecutive rows alone leave. Every mean stays on the exact truth.
+  const Drive run = drive(std::vector<std::pair<double, double>>(20, {0.5, 0.53}));
+  const std::vector<io::RegistrationRow> chain = {exact_row(run, 0, 10, 2),
+                                                  exact_row(run, 10, 20, 3)};
+  std::vector<io::RegistrationRow> both = chain;
+  both.push_back(exact_row(run, 0, 20, 4));
+  EkfOptions independent;
+  independent.intersect_shared_rows = false;
+  const EkfResult alone = run_ekf(run.odometry, chain, kGeom, EkfOptions{});
+  const EkfResult shared = run_ekf(run.odometry, both, kGeom, EkfOptions{});
+  const EkfResult naive = run_ekf(run.odometry, both, kGeom, independent);
+  for (const EkfResult* r : {&alone, &shared, &naive}) expect_equals_truth(*r, run, 1e-9);
+  EXPECT_EQ(shared.used, 3u);
+  const double var_alone = alone.steps[20].covariance(2, 2),
+               var_shared = shared.steps[20].covariance(2, 2),
+               var_naive = naive.steps[20].covariance(2, 2);
+  EXPECT_LT(var_naive, var_shared);
+  EXPECT_GT(var_shared, 0.5 * var_alone);  // two halved rows, not two full ones
+  // The step before the shared one is untouched by the intersection.
+  EXPECT_DOUBLE_EQ(shared.steps[10].covariance(2, 2), alone.steps[10].covariance(2, 2));
+}
+
 TEST(Ekf, ADegenerateRowIsUsedOnlyInItsObservableDirections) {
   // A corridor along x: registration fixes y and yaw but not x. The row's x is 3 m off (and
   // would be gated); its y is 0.2 m off, which the filter takes.

@@ -53,6 +53,9 @@ int fuse(int argc, char** argv) {
   opts.add("level-registration", &f.level_registration,
            "ekf: take each registration row's x, y, yaw in the level frame of its earlier step "
            "(roll, pitch chained from the rows)");
+  opts.add(
+      "intersect-shared-rows", &f.intersect_shared_rows,
+      "ekf: n rows ending at one step each enter with n times their covariance (correlated maps)");
   opts.add("estimate-slip-track", &f.estimate_slip_track, "ekf: augment with slip and track factors (methods.md §3.5)");
   opts.add(
       "update-iterations", &f.update_iterations,

@@ -714,6 +714,10 @@ EkfResult run_ekf(const std::vector<io::OdometryRow>& odometry,
       first_image = false;
     }
     // One row's update (or the reason it was not used).
+    // Covariance intersection over the rows ending here (intersect_shared_rows).
+    const double shared_scale = options.intersect_shared_rows
+                                    ? static_cast<double>(std::max<std::size_t>(1, at[i].size()))
+                                    : 1.0;
     auto use_row = [&](const Use& u) {
       const io::RegistrationRow& r = registrations[u.row];
       const long long earlier_step = odometry[u.earlier].step;
@@ -724,7 +728,7 @@ EkfResult run_ekf(const std::vector<io::OdometryRow>& odometry,
       }
       {
         Eigen::Vector3d delta = planar_delta(r);
-        Eigen::Matrix3d Rm = planar_delta_covariance(r, options);
+        Eigen::Matrix3d Rm = shared_scale * planar_delta_covariance(r, options);
         if (u.inverted) {
           Eigen::Matrix3d J;
           delta = invert_delta(delta, &J);

@@ -389,6 +389,10 @@ TEST(Ekf, RowsEndingAtOneStepEnterByCovarianceIntersection) {
   EXPECT_GT(var_shared, 0.5 * var_alone);  // two halved rows, not two full ones
   // The step before the shared one is untouched by the intersection.
   EXPECT_DOUBLE_EQ(shared.steps[10].covariance(2, 2), alone.steps[10].covariance(2, 2));
+  // A row that did not converge shares nothing: the other enters whole.
+  both[2].converged = false;
+  EXPECT_DOUBLE_EQ(run_ekf(run.odometry, both, kGeom, EkfOptions{}).steps[20].covariance(2, 2),
+                   var_alone);
 }
 
 TEST(Ekf, ADegenerateRowIsUsedOnlyInItsObservableDirections) {

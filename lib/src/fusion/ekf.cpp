@@ -713,11 +713,14 @@ EkfResult run_ekf(const std::vector<io::OdometryRow>& odometry,
       }
       first_image = false;
     }
+    // Covariance intersection over the converged rows ending here (intersect_shared_rows).
+    const auto converged_here = std::count_if(
+        at[i].begin(), at[i].end(), [&](const Use& u) { return registrations[u.row].converged; });
+    const double shared_scale =
+        options.intersect_shared_rows
+            ? static_cast<double>(std::max<std::ptrdiff_t>(1, converged_here))
+            : 1.0;
     // One row's update (or the reason it was not used).
-    // Covariance intersection over the rows ending here (intersect_shared_rows).
-    const double shared_scale = options.intersect_shared_rows
-                                    ? static_cast<double>(std::max<std::size_t>(1, at[i].size()))
-                                    : 1.0;
     auto use_row = [&](const Use& u) {
       const io::RegistrationRow& r = registrations[u.row];
       const long long earlier_step = odometry[u.earlier].step;

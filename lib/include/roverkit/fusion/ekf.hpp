@@ -60,9 +60,9 @@ struct EkfOptions {
   bool level_registration = true;
   /// Rows that end at the same step (register --pairs-back 2) share that step's map, so their
   /// errors correlate (paper-35: 0.43 between a row from two steps back and the two consecutive
-  /// rows); each of n such rows enters with its covariance times n, covariance intersection's
-  /// bound for an unknown correlation (paper-35 EKF ANEES 11.5 -> 6.0 with 2 back, 5.3 with 1
-  /// back). false: the rows as independent.
+  /// rows); each of n such converged rows enters with its covariance times n, covariance
+  /// intersection's bound for an unknown correlation (paper-35 EKF ANEES 11.5 -> 6.0 with 2 back,
+  /// 5.3 with 1 back). false: the rows as independent.
   bool intersect_shared_rows = true;
   bool use_degenerate_observable = true;  ///< use a degenerate row in its observable directions
   double observable_sigma_xy_m = 0.05;    ///< ... those with 1-sigma below this (methods.md §2.4) [m]

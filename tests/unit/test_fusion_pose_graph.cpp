@@ -43,13 +43,17 @@ Poses true_path(int n) {
   return p;
 }
 
+// Appends the exact edges k -> k + span of a path, each with sigma.
+void add_exact_edges(const Poses& truth, std::size_t span, double sigma, Edges& edges) {
+  for (std::size_t k = 0; k + span < truth.size(); ++k)
+    edges.push_back(edge(k, k + span, truth[k].inverse() * truth[k + span], sigma));
+}
+
 TEST(PoseGraph, ConsistentEdgesLeaveTheStartWhereItIs) {
   const Poses truth = true_path(6);
   Edges edges;
-  for (std::size_t k = 0; k + 1 < truth.size(); ++k)
-    edges.push_back(edge(k, k + 1, truth[k].inverse() * truth[k + 1]));
-  for (std::size_t k = 0; k + 2 < truth.size(); ++k)
-    edges.push_back(edge(k, k + 2, truth[k].inverse() * truth[k + 2]));
+  add_exact_edges(truth, 1, 0.01, edges);
+  add_exact_edges(truth, 2, 0.01, edges);
   const PoseGraphResult r = optimise_pose_graph(truth, edges);
   EXPECT_LT(r.cost, 1e-16);
   for (std::size_t k = 0; k < truth.size(); ++k)
@@ -59,10 +63,8 @@ TEST(PoseGraph, ConsistentEdgesLeaveTheStartWhereItIs) {
 TEST(PoseGraph, PerturbedStartReturnsToTheTruthWithNoiseFreeEdges) {
   const Poses truth = true_path(8);
   Edges edges;
-  for (std::size_t k = 0; k + 1 < truth.size(); ++k)
-    edges.push_back(edge(k, k + 1, truth[k].inverse() * truth[k + 1]));
-  for (std::size_t k = 0; k + 3 < truth.size(); ++k)
-    edges.push_back(edge(k, k + 3, truth[k].inverse() * truth[k + 3], 0.03));
+  add_exact_edges(truth, 1, 0.01, edges);
+  add_exact_edges(truth, 3, 0.03, edges);
   Poses start = truth;
   for (std::size_t k = 1; k < start.size(); ++k)
     start[k] = start[k] * xyzrpy(0.02, -0.03, 0.01, 0.02, 0.01, -0.05);  // cm and degrees off

@@ -161,7 +161,9 @@ int fuse(int argc, char** argv) {
   log_info("registration track over ", rows.size(), " steps: ", track.registered,
            " intervals registered, ", track.bridged,
            " bridged with wheel odometry (no row, not converged or degenerate)",
-           track.unused_rows ? ", " + std::to_string(track.unused_rows) + " rows not on the chain" : "",
+           track.graph_rows
+               ? ", " + std::to_string(track.graph_rows) + " rows fused in a pose graph"
+               : "",
            "; written to ", output);
   return kExitOk;
 }

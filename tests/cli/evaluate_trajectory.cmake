@@ -68,3 +68,13 @@ roverkit_add_cli_test(et_unwritable_plot_writes_nothing EXIT 1 STDERR "nodir/plo
                       ABSENT "@W@/report.yaml*"
                       COMMAND ${ET} --estimate ${GOOD} --reference ${GOOD} -o @W@/report.yaml
                               --plot @W@/nodir/plot.png)
+# NEES from the estimate's covariance sidecar (shifted.tum: good.tum 10 cm along x; its
+# shifted.cov.csv puts 0.01 m^2 there: NEES 1 at the 9 poses after the first).
+roverkit_add_cli_test(et_nees_from_sidecar EXIT 0 STDOUT "consistency:\n  nees_count: 9\n  anees: 1(\\.0+[0-9]*)?\n"
+                      COMMAND ${ET} --estimate ${CLI_DATA}/shifted.tum --reference ${GOOD} --align none)
+roverkit_add_cli_test(et_nees_none EXIT 0 STDOUT "max_horizontal_error: [^\n]*\n$"
+                      COMMAND ${ET} --estimate ${CLI_DATA}/shifted.tum --reference ${GOOD} --align none --covariance none)
+roverkit_add_cli_test(et_nees_wrong_rows EXIT 2 STDERR "2 covariance rows for 10 estimated poses, in .*short.cov.csv"
+                      ABSENT "@W@/r.yaml*"
+                      COMMAND ${ET} --estimate ${CLI_DATA}/shifted.tum --reference ${GOOD} --align none
+                              --covariance ${CLI_DATA}/short.cov.csv -o @W@/r.yaml)

@@ -213,6 +213,34 @@ TEST(Evaluate, HorizontalErrorLeavesOutHeight) {
   EXPECT_NEAR(r.max_horizontal_error_m, 0.04, 1e-12);
 }
 
+TEST(Evaluate, NeesTurnsTheCovarianceWithTheAlignment) {
+  // A straight reference along world x. The estimate is the same path written in a frame turned
+  // by 90 deg, each pose but the first 10 cm off along that frame's x, where its covariance puts
+  // 0.01 m^2 (0.04 m^2 along its y). Aligned on the first pose, the error lies along the
+  // reference's y, and so must the 0.01 m^2: NEES 1 at every pose. Unturned it would be 0.25.
+  constexpr double kPi = 3.14159265358979323846;
+  Trajectory ref, est;
+  const Eigen::Isometry3d T_est_ref(Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitZ()));
+  std::vector<Eigen::Matrix3d> P;
+  for (int k = 0; k < 6; ++k) {
+    const Eigen::Isometry3d T_ref(Eigen::Translation3d(0.2 * k, 0.0, 0.0));
+    ref.push_back(k, T_ref);
+    est.push_back(k, Eigen::Translation3d(k > 0 ? 0.1 : 0.0, 0.0, 0.0) * T_est_ref * T_ref);
+    P.push_back(Eigen::Vector3d(0.01, 0.04, 1e-4).asDiagonal());
+  }
+  EvaluationOptions o;
+  o.align = AlignmentMode::kFirst;
+  const EvaluationReport r = evaluate_trajectory(est, ref, o, &P);
+  EXPECT_TRUE(r.has_covariance);
+  EXPECT_EQ(r.nees_count, 5u);  // the first estimate pose left out
+  EXPECT_NEAR(r.anees, 1.0, 1e-9);
+  EXPECT_NEAR(r.nees_median, 1.0, 1e-9);
+  // Without a covariance there is no NEES; with the wrong number of rows, an InputError.
+  EXPECT_FALSE(evaluate_trajectory(est, ref, o).has_covariance);
+  P.pop_back();
+  EXPECT_THROW(evaluate_trajectory(est, ref, o, &P), InputError);
+}
+
 TEST(Evaluate, RigidOffsetVanishesUnderSE3ButNotWithout) {
   const Trajectory ref = arc_track(40);
   const Trajectory est = translated(ref, Eigen::Vector3d(1.0, 0.0, 0.0));

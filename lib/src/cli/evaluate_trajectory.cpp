@@ -1,5 +1,6 @@
 #include "roverkit/cli/evaluate_trajectory.hpp"
 
+#include <filesystem>
 #include <sstream>
 
 #include "roverkit/cli/options.hpp"
@@ -69,6 +70,10 @@ int evaluate(int argc, char** argv) {
   opts.add("kitti-lengths", &o.kitti_lengths, "KITTI metric: segment lengths [m], comma-separated");
   opts.add("plot", &o.plot, "write a PNG plot: paths from above, error over time");
   opts.add_choice("plot-plane", &o.plot_plane, {"xy", "xz", "yz"}, "plot: the top view's axes");
+  opts.add(
+      "covariance", &o.covariance,
+      "planar covariance sidecar of the estimate, for the NEES (default: <estimate>.cov.csv if "
+      "it exists; none: skip)");
   opts.require("estimate");
   opts.require("reference");
   opts.set_example(
@@ -97,8 +102,26 @@ int evaluate(int argc, char** argv) {
   if (reference.size() < 2) throw InputError("needs at least 2 poses", io::display_name(o.reference));
   log_info("read ", estimate.size(), " estimated and ", reference.size(), " reference poses");
 
-  const evaluation::EvaluationReport report =
-      evaluation::evaluate_trajectory(estimate, reference, eo);
+  // The estimate's covariance sidecar (fuse-odometry's <output>.cov.csv), for the NEES.
+  std::string covariance_path = o.covariance;
+  if (covariance_path.empty() && !io::is_stdio(o.estimate)) {
+    const std::filesystem::path side = io::covariance_sidecar_path(o.estimate);
+    if (std::filesystem::exists(side)) covariance_path = side.string();
+  }
+  std::vector<Eigen::Matrix3d> covariance;
+  if (!covariance_path.empty() && covariance_path != "none") {
+    for (const io::PlanarCovarianceRow& r : io::read_planar_covariance(covariance_path))
+      covariance.push_back(r.covariance);
+    if (covariance.size() != estimate.size()) {
+      throw InputError(std::to_string(covariance.size()) + " covariance rows for " +
+                           std::to_string(estimate.size()) + " estimated poses",
+                       io::display_name(covariance_path));
+    }
+    log_info("covariance for the NEES from ", covariance_path);
+  }
+  const bool with_covariance = !covariance_path.empty() && covariance_path != "none";
+  const evaluation::EvaluationReport report = evaluation::evaluate_trajectory(
+      estimate, reference, eo, with_covariance ? &covariance : nullptr);
   log_info("matched ", report.matched, " poses; ATE rmse ", report.ate.rmse, " m");
   if (report.matched < std::min(estimate.size(), reference.size()) / 2) {
     log_warning("only ", report.matched, " of ", estimate.size(),

@@ -1,5 +1,7 @@
 #include "roverkit/evaluation/trajectory_metrics.hpp"
 
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -180,7 +182,12 @@ KittiResult kitti_metric(const Trajectory& est, const Trajectory& ref,
 }
 
 EvaluationReport evaluate_trajectory(const Trajectory& estimate, const Trajectory& reference,
-                                     const EvaluationOptions& opt) {
+                                     const EvaluationOptions& opt,
+                                     const std::vector<Eigen::Matrix3d>* covariance) {
+  if (covariance != nullptr && covariance->size() != estimate.size()) {
+    throw InputError("the covariance has " + std::to_string(covariance->size()) +
+                     " rows for an estimate of " + std::to_string(estimate.size()) + " poses");
+  }
   EvaluationReport rep;
   rep.estimate_poses = estimate.size();
   rep.reference_poses = reference.size();
@@ -243,6 +250,31 @@ EvaluationReport evaluate_trajectory(const Trajectory& estimate, const Trajector
   rep.rpe = relative_pose_error(aligned, ref, pairs);
 
   if (opt.kitti) rep.kitti = kitti_metric(aligned, ref, opt.kitti_lengths_m);
+
+  // NEES of the planar state (methods.md §3.6), the covariance turned into the reference frame by
+  // the alignment's yaw; the estimate's first pose (P about 0) is left out.
+  if (covariance != nullptr) {
+    rep.has_covariance = true;
+    const double yaw = planar_from_pose(rep.alignment.T_ref_est).phi;
+    Eigen::Matrix3d J = Eigen::Matrix3d::Identity();
+    J.topLeftCorner<2, 2>() = Eigen::Rotation2Dd(yaw).toRotationMatrix();
+    std::vector<double> nees;
+    for (std::size_t k = 0; k < assoc.size(); ++k) {
+      if (assoc.est_index[k] == 0) continue;
+      const Eigen::Matrix3d P = J * (*covariance)[assoc.est_index[k]] * J.transpose();
+      const Pose2 a = planar_from_pose(aligned.poses[k]), r = planar_from_pose(ref.poses[k]);
+      const Eigen::Vector3d e(r.x - a.x, r.y - a.y, wrap_to_pi(r.phi - a.phi));
+      const Eigen::LDLT<Eigen::Matrix3d> ldlt(P);
+      if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || !(ldlt.vectorD().minCoeff() > 0.0))
+        continue;
+      nees.push_back(e.dot(ldlt.solve(e)));
+    }
+    rep.nees_count = nees.size();
+    if (!nees.empty()) {
+      rep.anees = std::accumulate(nees.begin(), nees.end(), 0.0) / static_cast<double>(nees.size());
+      rep.nees_median = error_stats(nees).median;
+    }
+  }
   return rep;
 }
 
@@ -306,6 +338,10 @@ std::string report_yaml(const EvaluationReport& r, const EvaluationOptions& opt)
   o << "max_error: " << num(r.max_error_m) << '\n';
   o << "max_error_stamp: " << num(r.max_error_stamp) << '\n';
   o << "max_horizontal_error: " << num(r.max_horizontal_error_m) << '\n';
+  if (r.has_covariance) {
+    o << "consistency:\n  nees_count: " << r.nees_count << "\n  anees: " << num(r.anees)
+      << "\n  nees_median: " << num(r.nees_median) << '\n';
+  }
   if (r.kitti) {
     o << "kitti:\n  segments: " << r.kitti->segments
       << "\n  trans_percent: " << num(r.kitti->trans_percent)

@@ -25,6 +25,9 @@ struct EvaluateTrajectoryOptions {
   std::string kitti_lengths = "100,200,300,400,500,600,700,800";  ///< segment lengths [m]
   std::string plot;                  ///< PNG: paths from above and error over time
   std::string plot_plane = "xy";     ///< xy | xz | yz
+  /// Planar covariance sidecar of the estimate (step,alpha,cov00..cov22) for the NEES: empty
+  /// takes `<estimate>.cov.csv` where it exists (fuse-odometry writes it); `none` skips it.
+  std::string covariance;
 };
 
 /// The tool: parses argv, evaluates, writes the report; returns the exit code (design.md).

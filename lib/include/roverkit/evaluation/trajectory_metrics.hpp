@@ -9,6 +9,7 @@
 /// - Final position and heading error, and the maximum position error along the path.
 
 #include <Eigen/Core>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -92,6 +93,13 @@ struct EvaluationReport {
   double max_horizontal_error_m = 0;  ///< maximum of the error's world x-y part along the path [m]
   double reference_length_m = 0;   ///< path length of the matched reference [m]
   std::optional<KittiResult> kitti;
+  /// With a planar covariance per estimate pose (fuse-odometry's sidecar): the NEES
+  /// e^T P^-1 e of (x, y, yaw) at each matched pose but the estimate's first (methods.md §3.6),
+  /// P turned by the alignment's yaw; ANEES is their mean (not divided by the dimension: ideal 3).
+  bool has_covariance = false;
+  std::size_t nees_count = 0;
+  double anees = std::numeric_limits<double>::quiet_NaN();
+  double nees_median = std::numeric_limits<double>::quiet_NaN();
   /// Per matched pose, for plots: reference stamp, position error [m], aligned estimate and
   /// reference positions.
   std::vector<double> stamps, errors_m;
@@ -99,9 +107,12 @@ struct EvaluationReport {
 };
 
 /// Associates, aligns and measures. Throws ComputationError when fewer than 2 poses match
-/// (or fewer than 3 for se3/sim3 alignment).
+/// (or fewer than 3 for se3/sim3 alignment). `covariance`, when given, holds the planar
+/// (x, y, phi) covariance of every estimate pose in order (the report's NEES); InputError when
+/// its size differs from the estimate's.
 EvaluationReport evaluate_trajectory(const Trajectory& estimate, const Trajectory& reference,
-                                     const EvaluationOptions& options);
+                                     const EvaluationOptions& options,
+                                     const std::vector<Eigen::Matrix3d>* covariance = nullptr);
 
 /// The report as YAML (keys ate, rpe, final, max_error, ...; numbers to 17 digits).
 std::string report_yaml(const EvaluationReport& report, const EvaluationOptions& options);

@@ -108,8 +108,9 @@ int evaluate(int argc, char** argv) {
     const std::filesystem::path side = io::covariance_sidecar_path(o.estimate);
     if (std::filesystem::exists(side)) covariance_path = side.string();
   }
+  const bool with_covariance = !covariance_path.empty() && covariance_path != "none";
   std::vector<Eigen::Matrix3d> covariance;
-  if (!covariance_path.empty() && covariance_path != "none") {
+  if (with_covariance) {
     for (const io::PlanarCovarianceRow& r : io::read_planar_covariance(covariance_path))
       covariance.push_back(r.covariance);
     if (covariance.size() != estimate.size()) {
@@ -119,7 +120,6 @@ int evaluate(int argc, char** argv) {
     }
     log_info("covariance for the NEES from ", covariance_path);
   }
-  const bool with_covariance = !covariance_path.empty() && covariance_path != "none";
   const evaluation::EvaluationReport report = evaluation::evaluate_trajectory(
       estimate, reference, eo, with_covariance ? &covariance : nullptr);
   log_info("matched ", report.matched, " poses; ATE rmse ", report.ate.rmse, " m");

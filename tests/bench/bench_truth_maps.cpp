@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "roverkit/camera/stereo_rig.hpp"
+#include "roverkit/io/dataset.hpp"
 #include "roverkit/io/range_map_io.hpp"
 #include "roverkit/io/trajectory_io.hpp"
 #include "roverkit/sim/stereo_renderer.hpp"
@@ -116,9 +117,8 @@ int main(int argc, char** argv) {
       for (std::size_t i = 0; i < points.size(); ++i)
         map.points.col(static_cast<Eigen::Index>(i)) = points[i];
       map.sigma = std::move(sigma);
-      char name[32];
-      std::snprintf(name, sizeof name, "%06zu.pcd", k);
-      io::write_range_map(map, (out / "maps" / name).string());
+      io::write_range_map(
+          map, (out / "maps" / (io::step_stem(static_cast<long long>(k)) + ".pcd")).string());
       total += points.size();
     }
     std::printf(

@@ -33,7 +33,9 @@ inline double terrain_height(double x, double y) {
   return z;
 }
 
-/// Standard normal by Box-Muller on the portable uniforms (no std:: distributions).
+/// Standard normal by Box-Muller on the portable uniforms (no std:: distributions). Not
+/// sim::standard_normal, which draws u1 by rejecting 0 rather than as 1 - u: the clouds (and the
+/// bench's published scaling table) stay those of the draws made so far.
 inline double gaussian(std::mt19937_64& rng) {
   const double u1 = 1.0 - sim::uniform01(rng);  // (0, 1]
   const double u2 = sim::uniform01(rng);

@@ -1,6 +1,7 @@
 #include "roverkit/fusion/registration_track.hpp"
 
 #include <Eigen/StdVector>
+#include <algorithm>
 #include <map>
 #include <unordered_map>
 #include <utility>
@@ -28,10 +29,9 @@ RegistrationTrack registration_track(const std::vector<io::OdometryRow>& odometr
   std::unordered_map<long long, std::size_t> index;
   for (std::size_t i = 0; i < odometry.size(); ++i) index.emplace(odometry[i].step, i);
 
-  // Usable rows by (earlier index, later index), as T_earlier_later: the whole rigid motion, or
-  // its planar projection (§2.5) when options.spatial is off.
-  std::map<std::pair<std::size_t, std::size_t>, Eigen::Isometry3d> usable;
-  // The usable rows as measured (from -> to, their covariance), for the pose graph.
+  // The usable rows as measured (from -> to as odometry indices, the whole rigid motion or its
+  // planar projection (§2.5) when options.spatial is off, their covariance): the pose graph's
+  // edges, and the chain's links below.
   std::vector<PoseGraphEdge, Eigen::aligned_allocator<PoseGraphEdge>> measured;
   bool all_covariances = true;
   std::map<std::pair<std::size_t, std::size_t>, int> seen;  // pair -> line of its first row
@@ -55,7 +55,6 @@ RegistrationTrack registration_track(const std::vector<io::OdometryRow>& odometr
     if (!r.converged || r.degenerate) continue;
     const Eigen::Isometry3d d =
         options.spatial ? r.T_from_to() : pose_from_planar(planar_from_pose(r.T_from_to()));
-    usable.emplace(key, forward ? d : d.inverse());
     PoseGraphEdge e;
     e.from = from->second;
     e.to = to->second;
@@ -83,28 +82,36 @@ RegistrationTrack registration_track(const std::vector<io::OdometryRow>& odometr
   std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> poses(
       odometry.size());
   std::vector<std::size_t> hops(odometry.size(), 0);
-  std::vector<std::vector<std::pair<std::size_t, const Eigen::Isometry3d*>>> ending(
-      odometry.size());
-  for (const auto& [key, T] : usable)
-    ending[key.second].emplace_back(key.first, &T);  // j ascending
+  // Per later step k: (earlier step j, T_j_k) of each usable row joining them, j ascending.
+  using Link = std::pair<std::size_t, Eigen::Isometry3d>;
+  std::vector<std::vector<Link, Eigen::aligned_allocator<Link>>> ending(odometry.size());
+  for (const PoseGraphEdge& e : measured) {
+    if (e.from < e.to)
+      ending[e.to].emplace_back(e.from, e.T);
+    else
+      ending[e.from].emplace_back(e.to, e.T.inverse());
+  }
+  for (auto& rows : ending)
+    std::stable_sort(rows.begin(), rows.end(),
+                     [](const Link& a, const Link& b) { return a.first < b.first; });
   poses[0] = Eigen::Isometry3d::Identity();
   std::size_t used = 0;
   for (std::size_t k = 1; k < odometry.size(); ++k) {
-    const std::pair<std::size_t, const Eigen::Isometry3d*>* best = nullptr;
+    const Link* best = nullptr;
     for (const auto& e : ending[k])
       if (best == nullptr || hops[e.first] < hops[best->first]) best = &e;
     if (best == nullptr) {
       poses[k] = bridge(k - 1, poses[k - 1]);
       hops[k] = hops[k - 1] + 1;
     } else {
-      poses[k] = poses[best->first] * *best->second;  // T_world_k = T_world_j * T_j_k
+      poses[k] = poses[best->first] * best->second;  // T_world_k = T_world_j * T_j_k
       hops[k] = hops[best->first] + 1;
       ++out.registered;
       ++used;
     }
     out.trajectory.push_back(odometry[k].time_s, poses[k]);
   }
-  out.unused_rows = usable.size() - used;
+  out.unused_rows = measured.size() - used;
   if (out.unused_rows == 0) return out;
 
   // Rows the chain left unused (several rows end at one step: register --pairs-back 2): every

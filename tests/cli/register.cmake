@@ -43,8 +43,10 @@ roverkit_add_cli_test(reg_bad_xyzrpy EXIT 2 STDERR "init-xyzrpy" ABSENT "@W@/T.y
                       COMMAND ${REG} --fixed ${BUN} --moving ${BUN} --init-xyzrpy 1,2,3 -o @W@/T.yaml)
 roverkit_add_cli_test(reg_bad_pairs_back EXIT 2 STDERR "--pairs-back must be in \\[1, 16\\]"
                       COMMAND ${REG} --dataset ${PROJECT_SOURCE_DIR}/data/datasets/example-4 --pairs-back 0)
+roverkit_add_cli_test(reg_bad_jobs EXIT 2 STDERR "--jobs must be in \\[0, 256\\]"
+                      COMMAND ${REG} --dataset ${PROJECT_SOURCE_DIR}/data/datasets/example-4 --jobs -1)
 roverkit_add_cli_test(reg_dataset_without_maps EXIT 2 STDERR "at least two range maps"
                       COMMAND ${REG} --dataset ${PROJECT_SOURCE_DIR}/data/datasets/example-4)
 # A flat, featureless patch: every registration.csv row flagged degenerate (tests/cli/register_flat.sh).
-roverkit_add_cli_test(reg_flat_degenerate EXIT 0 STDOUT "every row of [0-9]+ degenerate, with large y and yaw"
+roverkit_add_cli_test(reg_flat_degenerate EXIT 0 STDOUT "every row of [0-9]+ degenerate, with large y and yaw variances; the same rows with --jobs 1"
                       COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/register_flat.sh @BIN@ ${PROJECT_SOURCE_DIR})

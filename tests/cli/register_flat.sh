@@ -3,7 +3,10 @@
 # data/rovers/srr-flat.yaml with data/plans/flat-3.yaml into a temp dir, stereo2range and
 # register --dataset, then every row of registration.csv must be flagged degenerate (x, y and
 # yaw are free on a plane). The hazcam config registers each map onto the two before it
-# (pairs_back 2): the rows must be 0->1, 0->2, 1->2, 1->3, 2->3, in that order. Needs register's default mode with the degeneracy test (issue 5).
+# (pairs_back 2): the rows must be 0->1, 0->2, 1->2, 1->3, 2->3, in that order, and the same
+# file again with --jobs 1 (the default registers pairs on every core at once); a garbled map
+# part-way through is exit 2 with nothing written. Needs
+# register's default mode with the degeneracy test (issue 5).
 #   register_flat.sh BIN SOURCE_DIR [DIR]      (DIR: keep the dataset there)
 set -u
 bin=$1 src=$2
@@ -34,4 +37,16 @@ awk -F, '
   END { if (rows == 0) { print "no rows"; bad = 1 }; exit bad }' "$csv" >&2 || exit 15
 pairs=$(awk -F, '/^#/ { next } !h { h = 1; next } { printf "%s%s->%s", sep, $1, $2; sep = " " }' "$csv")
 [ "$pairs" = "0->1 0->2 1->2 1->3 2->3" ] || { echo "register_flat: rows $pairs" >&2; exit 16; }
-echo "register_flat: every row of $(($(grep -vc '^#' "$csv") - 1)) degenerate, with large y and yaw variances"
+"$bin/register" -q --config "$src/data/configs/register-hazcam.yaml" --dataset "$d/ds" --jobs 1 \
+  -o "$d/one_job.csv"
+[ "$?" -eq "$rc" ] || { echo "register_flat: --jobs 1 exit code differs" >&2; exit 17; }
+cmp -s "$csv" "$d/one_job.csv" || { echo "register_flat: --jobs 1 wrote other rows" >&2; exit 18; }
+# A bad map part-way through, two pairs at once: exit 2 naming it, and no registration.csv.
+cp -r "$d/ds" "$d/bad" && rm -f "$d/bad/registration.csv" && echo garbage > "$d/bad/maps/000002.pcd"
+"$bin/register" -q --config "$src/data/configs/register-hazcam.yaml" --dataset "$d/bad" --jobs 2 \
+  2> "$d/bad.err"
+rc_bad=$?
+[ "$rc_bad" -eq 2 ] || { echo "register_flat: bad map exit $rc_bad" >&2; exit 19; }
+grep -q "000002.pcd" "$d/bad.err" || { echo "register_flat: bad map not named" >&2; exit 20; }
+[ ! -e "$d/bad/registration.csv" ] || { echo "register_flat: rows written despite a bad map" >&2; exit 21; }
+echo "register_flat: every row of $(($(grep -vc '^#' "$csv") - 1)) degenerate, with large y and yaw variances; the same rows with --jobs 1"

@@ -5,15 +5,21 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <locale>
 #include <random>
+#include <stdexcept>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "pose_matchers.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/log.hpp"
+#include "roverkit/core/ordered_parallel.hpp"
 #include "roverkit/core/pose.hpp"
 #include "roverkit/core/progress.hpp"
 #include "roverkit/core/range_map.hpp"
@@ -673,6 +679,97 @@ TEST(RangeMap, InconsistentFieldsAreAnInternalError) {
   RangeMap s = numbered_map(4);
   s.sigma.push_back(1.f);
   EXPECT_THROW(s.check_consistent(), InternalError);
+}
+
+// ---- ordered_parallel: results in task order, exceptions as in a plain loop ----
+
+TEST(OrderedParallel, TakesResultsInTaskOrderWhateverTheJobs) {
+  for (const int jobs : {1, 2, 4, 0}) {
+    std::vector<std::size_t> taken;
+    ordered_parallel(
+        50, jobs,
+        [](std::size_t i) {
+          // Later tasks finish first: the order must come from ordered_parallel, not the timing.
+          std::this_thread::sleep_for(std::chrono::microseconds(50 * (i % 7)));
+          return 3 * i;
+        },
+        [&](std::size_t i, std::size_t r) {
+          EXPECT_EQ(r, 3 * i);
+          taken.push_back(i);
+        });
+    ASSERT_EQ(taken.size(), 50u) << "jobs " << jobs;
+    for (std::size_t i = 0; i < taken.size(); ++i) EXPECT_EQ(taken[i], i) << "jobs " << jobs;
+  }
+}
+
+TEST(OrderedParallel, RunsTasksConcurrently) {
+  std::atomic<int> running{0}, most{0};
+  ordered_parallel(
+      8, 4,
+      [&](std::size_t) {
+        const int now = ++running;
+        int seen = most.load();
+        while (now > seen && !most.compare_exchange_weak(seen, now)) {
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        --running;
+        return 0;
+      },
+      [](std::size_t, int) {});
+  EXPECT_GT(most.load(), 1);
+}
+
+TEST(OrderedParallel, FirstFailureIsRethrownAfterTheTasksBeforeIt) {
+  for (const int jobs : {1, 3}) {
+    std::vector<std::size_t> taken;
+    std::atomic<std::size_t> started_after{0};
+    try {
+      ordered_parallel(
+          40, jobs,
+          [&](std::size_t i) {
+            if (i > 12) ++started_after;
+            if (i == 12) {
+              // Later than task 20's failure where both run at once: the lower index still wins.
+              if (jobs > 1) std::this_thread::sleep_for(std::chrono::milliseconds(30));
+              throw std::runtime_error("task 12");
+            }
+            if (i == 20) throw std::runtime_error("task 20");
+            return i;
+          },
+          [&](std::size_t i, std::size_t) { taken.push_back(i); });
+      FAIL() << "no exception, jobs " << jobs;
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "task 12") << "jobs " << jobs;
+    }
+    ASSERT_EQ(taken.size(), 12u) << "jobs " << jobs;  // 0 .. 11, in order
+    for (std::size_t i = 0; i < taken.size(); ++i) EXPECT_EQ(taken[i], i);
+    // One job: a plain loop, nothing after the failure starts. (With several, the tasks already
+    // taken finish, which timing decides.)
+    if (jobs == 1) {
+      EXPECT_EQ(started_after.load(), 0u);
+    }
+  }
+}
+
+TEST(OrderedParallel, AFailureInTakeStopsTheRest) {
+  std::vector<std::size_t> taken;
+  EXPECT_THROW(ordered_parallel(
+                   30, 2, [](std::size_t i) { return i; },
+                   [&](std::size_t i, std::size_t) {
+                     if (i == 5) throw std::runtime_error("take 5");
+                     taken.push_back(i);
+                   }),
+               std::runtime_error);
+  EXPECT_EQ(taken.size(), 5u);
+}
+
+TEST(OrderedParallel, NoTasks) {
+  int calls = 0;
+  ordered_parallel(
+      0, 4, [&](std::size_t) { return ++calls; }, [&](std::size_t, int) { ++calls; });
+  EXPECT_EQ(calls, 0);
+  EXPECT_GE(worker_count(0), 1);
+  EXPECT_EQ(worker_count(3), 3);
 }
 
 }  // namespace

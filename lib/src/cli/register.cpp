@@ -1,13 +1,18 @@
 #include "roverkit/cli/register.hpp"
 
 #include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <sstream>
+#include <utility>
 #include <vector>
 
 #include "roverkit/cli/options.hpp"
 #include "roverkit/cli/tool.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/log.hpp"
+#include "roverkit/core/ordered_parallel.hpp"
 #include "roverkit/core/pose.hpp"
 #include "roverkit/core/progress.hpp"
 #include "roverkit/fusion/wheel_odometry.hpp"
@@ -85,7 +90,13 @@ int run_dataset(const RegisterOptions& o, const registration::RegistrationOption
       if (r.step == step) return r;
     throw InputError("no odometry row for step " + std::to_string(step), d.odometry_path().string());
   };
-  // One pair from the odometry guess between its two steps.
+  // One pair from the odometry guess between its two steps; what it logs is returned, so that
+  // the log keeps the rows' order whatever the number of jobs.
+  struct PairOutcome {
+    io::RegistrationRow row;
+    std::size_t chosen = 0;  // the guess kept (register_best_of)
+    std::string failure;     // why it did not converge
+  };
   const auto register_pair = [&](const RangeMap& fixed, long long from, const RangeMap& moving,
                                  long long to) {
     const io::OdometryRow& a = odometry_of(from);
@@ -103,12 +114,10 @@ int run_dataset(const RegisterOptions& o, const registration::RegistrationOption
         guesses.push_back(fusion::planar_to_pose(guess));
       }
     }
-    std::size_t chosen = 0;
-    const registration::RegistrationResult r = registration::register_best_of(fixed, moving, guesses, ro, &chosen);
-    if (chosen != 0)
-      log_info("pair ", from, " -> ", to, ": kept the guess with the turn x",
-               chosen == 1 ? "0.75" : "1.25");
-    io::RegistrationRow row;
+    PairOutcome out;
+    const registration::RegistrationResult r =
+        registration::register_best_of(fixed, moving, guesses, ro, &out.chosen);
+    io::RegistrationRow& row = out.row;
     row.from = from;
     row.to = to;
     row.delta = xyzrpy_from_pose(r.T_fixed_moving);
@@ -118,31 +127,58 @@ int run_dataset(const RegisterOptions& o, const registration::RegistrationOption
     row.converged = r.converged;
     row.degenerate = r.degenerate;  // the paper mode has no test: 0 there
     if (r.has_covariance) row.covariance = r.covariance.xyzrpy;
-    if (!r.converged) log_warning("pair ", from, " -> ", to, ": not converged (", r.failure, ")");
-    return row;
+    out.failure = r.failure;
+    return out;
   };
+  // The pairs in row order (by the moving map, then from the oldest fixed one).
+  const std::size_t back = static_cast<std::size_t>(o.pairs_back);
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;  // (fixed, moving) indices into steps
+  for (std::size_t i = 1; i < steps.size(); ++i)
+    for (std::size_t j = i > back ? i - back : 0; j < i; ++j) pairs.emplace_back(j, i);
+  // Maps are read once and dropped when no pair still to start needs them: pairs start in row
+  // order, so once pair (j, i) starts no later one needs a map before i - back.
+  std::mutex maps_mutex;
+  std::map<std::size_t, std::shared_ptr<const RangeMap>> maps;
+  const auto map_for = [&](std::size_t k, std::size_t moving) {
+    std::lock_guard<std::mutex> lock(maps_mutex);
+    maps.erase(maps.begin(), maps.lower_bound(moving > back ? moving - back : 0));
+    auto& m = maps[k];
+    if (!m) m = std::make_shared<const RangeMap>(io::read_range_map(d.map_path(steps[k]).string()));
+    return m;
+  };
+
   std::vector<io::RegistrationRow> rows;
+  rows.reserve(pairs.size());
   ProgressBar progress("pairs", steps.size() - 1);
   // The step without a converged row onto any earlier map is a failure (its motion is unmeasured);
   // a row from further back that does not converge is written (converged 0) and only logged.
   std::size_t failed = 0, degenerate = 0;
-  const std::size_t back = static_cast<std::size_t>(o.pairs_back);
-  std::vector<RangeMap> earlier;  // the last `back` maps, oldest first
-  earlier.push_back(io::read_range_map(d.map_path(steps.front()).string()));
-  for (std::size_t i = 1; i < steps.size(); ++i) {
-    const RangeMap moving = io::read_range_map(d.map_path(steps[i]).string());
-    bool measured = false;
-    for (std::size_t k = 0; k < earlier.size(); ++k) {  // from the oldest: rows ordered by from
-      const std::size_t j = i - earlier.size() + k;
-      rows.push_back(register_pair(earlier[k], steps[j], moving, steps[i]));
-      measured = measured || rows.back().converged;
-      degenerate += rows.back().degenerate ? 1 : 0;
-    }
-    failed += measured ? 0 : 1;
-    progress.tick(io::step_stem(steps[i]));
-    earlier.push_back(moving);
-    if (earlier.size() > back) earlier.erase(earlier.begin());
-  }
+  bool measured = false;  // the current moving map has a converged row
+  ordered_parallel(
+      pairs.size(), o.jobs,
+      [&](std::size_t t) {
+        const auto [j, i] = pairs[t];
+        const std::shared_ptr<const RangeMap> moving = map_for(i, i);
+        const std::shared_ptr<const RangeMap> fixed = map_for(j, i);
+        return register_pair(*fixed, steps[j], *moving, steps[i]);
+      },
+      [&](std::size_t t, PairOutcome&& p) {
+        const io::RegistrationRow& row = p.row;
+        if (p.chosen != 0)
+          log_info("pair ", row.from, " -> ", row.to, ": kept the guess with the turn x",
+                   p.chosen == 1 ? "0.75" : "1.25");
+        if (!row.converged)
+          log_warning("pair ", row.from, " -> ", row.to, ": not converged (", p.failure, ")");
+        measured = measured || row.converged;
+        degenerate += row.degenerate ? 1 : 0;
+        rows.push_back(std::move(p.row));
+        const bool last_of_step = t + 1 == pairs.size() || pairs[t + 1].second != pairs[t].second;
+        if (last_of_step) {
+          failed += measured ? 0 : 1;
+          measured = false;
+          progress.tick(io::step_stem(steps[pairs[t].second]));
+        }
+      });
   progress.finish();
   if (degenerate > 0)
     log_info(degenerate, " of ", rows.size(), " pairs degenerate (flagged; the fusion uses odometry there)");
@@ -181,6 +217,8 @@ int run(int argc, char** argv) {
   opts.add("pairs-back", &o.pairs_back,
            "--dataset: register each map onto the maps up to this many steps back (1: the previous "
            "only)");
+  opts.add("jobs", &o.jobs,
+           "--dataset: pairs registered at once, 0 for all cores (same rows and log)");
   opts.add_choice("mode", &ro.mode, {"default", "paper"}, "default (methods.md §2.3) or the paper's algorithm (§2.1)");
   opts.add_choice("solver", &ro.solver, {"point_to_plane", "dual_quaternion"}, "step at the finest level");
   opts.add_choice("coarse-solver", &ro.coarse_solver, {"point_to_plane", "dual_quaternion"}, "step above the finest level");
@@ -218,6 +256,7 @@ int run(int argc, char** argv) {
   if (!opts.parse(argc, argv)) return kExitOk;
   ro.check();
   if (o.pairs_back < 1 || o.pairs_back > 16) throw UsageError("--pairs-back must be in [1, 16]");
+  if (o.jobs < 0 || o.jobs > 256) throw UsageError("--jobs must be in [0, 256]");
   if (!o.dataset.empty()) {
     if (!o.fixed.empty() || !o.moving.empty() || !o.init.empty() || !o.init_xyzrpy.empty()) {
       throw UsageError("--dataset registers its own maps: no --fixed, --moving or --init");

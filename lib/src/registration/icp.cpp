@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "roverkit/core/error.hpp"
+#include "roverkit/core/ordered_parallel.hpp"
 #include "roverkit/core/pose.hpp"
 #include "roverkit/registration/dual_quaternion.hpp"
 #include "roverkit/registration/point_to_plane.hpp"
@@ -58,12 +59,6 @@ void need_points(const SigmaCloud& c, const char* which) {
     throw InputError(std::string("register: ") + std::to_string(c.size()) + " usable points in the " +
                      which + " map (finite, not at the sensor origin); at least 100 are needed");
   }
-}
-
-int thread_count(int requested) {
-  if (requested > 0) return requested;
-  const unsigned hw = std::thread::hardware_concurrency();
-  return hw == 0 ? 1 : static_cast<int>(hw);
 }
 
 // One level of the pyramid: the fixed cloud's surface and the moving points at voxel v.
@@ -212,7 +207,7 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
   const auto start = Clock::now();
   if (!T_init.matrix().allFinite()) throw InputError("register: non-finite initial transform");
   const RobustKernel kernel = parse_robust_kernel(options.robust);
-  const int threads = thread_count(options.threads);
+  const int threads = worker_count(options.threads);
 
   // 1. Usable points (2.3 item 4, the minimum-range filter), in doubles.
   // Morton order (spatially_ordered): on 200k-point clouds in random order the k-D tree

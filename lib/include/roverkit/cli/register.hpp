@@ -27,6 +27,9 @@ struct RegisterOptions {
   /// motion whose error is only partly shared with the two consecutive rows (paper-35: their yaw
   /// errors correlate by 0.43), which the registration-only pose graph and the EKF fuse.
   int pairs_back = 1;
+  /// --dataset: pairs registered at once, each on its own thread (0: every core). The rows, the
+  /// log and the exit code do not depend on it; memory holds about pairs_back + jobs maps.
+  int jobs = 0;
   registration::RegistrationOptions registration;
 };
 

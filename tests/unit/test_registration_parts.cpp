@@ -1,13 +1,16 @@
 // The parts of the default registration mode (methods.md 2.3-2.4): robust kernels and their
-// scale, voxel centroids, the Gauss-Newton point-to-plane step and the perturbation it returns.
+// scale, voxel centroids and the Morton order, the Gauss-Newton point-to-plane step and the
+// perturbation it returns.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "expect_error.hpp"
@@ -16,6 +19,7 @@
 #include "roverkit/registration/point_to_plane.hpp"
 #include "roverkit/registration/robust_kernel.hpp"
 #include "roverkit/registration/voxel_pyramid.hpp"
+#include "roverkit/sim/seeded_random.hpp"
 
 namespace roverkit::registration {
 namespace {
@@ -194,6 +198,47 @@ TEST(RegistrationPartsVoxel, CentroidMeanSigmaOrderAndCount) {
   d.sigma.clear();
   EXPECT_TRUE(voxel_centroids(d, v).sigma.empty());
   EXPECT_EQ(voxel_centroids(SigmaCloud{}, v).size(), 0);
+}
+
+// The Morton order of a cloud large enough for the radix sort (over 512 points), against the
+// plain definition: each point's cell key, sorted with std::sort on (key, index). Clumps of
+// points share cells, so equal keys must keep their input order.
+TEST(RegistrationPartsVoxel, MortonOrderMatchesASortOnKeyAndIndex) {
+  std::mt19937_64 rng(11);
+  SigmaCloud c;
+  const int n = 5000;
+  c.points.resize(3, n);
+  for (int i = 0; i < n; ++i) {
+    // Half the points on a coarse lattice (many share a cell), half anywhere in 2 x 1 x 0.5 m.
+    const bool lattice = i % 2 == 0;
+    for (int a = 0; a < 3; ++a) {
+      const double u = sim::uniform01(rng) * (a == 0 ? 2.0 : a == 1 ? 1.0 : 0.5);
+      c.points(a, i) = lattice ? std::floor(u * 8.0) / 8.0 : u;
+    }
+    c.sigma.push_back(0.001 * (1 + i % 7));
+  }
+  // The reference: spatially_ordered's grid (1024 cells over the largest extent).
+  const Eigen::Vector3d lo = c.points.rowwise().minCoeff();
+  const double inv = 1.0 / ((c.points.rowwise().maxCoeff() - lo).maxCoeff() / 1024.0);
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed;
+  for (int i = 0; i < n; ++i) {
+    std::uint64_t key = 0;
+    for (int a = 0; a < 3; ++a) {
+      const auto q = static_cast<std::uint64_t>(
+          std::min(std::max(std::floor((c.points(a, i) - lo[a]) * inv), 0.0), 2097151.0));
+      for (int b = 0; b < 21; ++b) key |= ((q >> b) & 1ULL) << (3 * b + a);
+    }
+    keyed.emplace_back(key, static_cast<std::uint32_t>(i));
+  }
+  std::sort(keyed.begin(), keyed.end());
+  const SigmaCloud out = spatially_ordered(c);
+  ASSERT_EQ(out.size(), n);
+  ASSERT_EQ(out.sigma.size(), static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) {
+    const Eigen::Index i = keyed[static_cast<std::size_t>(k)].second;
+    ASSERT_EQ(out.points.col(k), c.points.col(i)) << "position " << k;
+    ASSERT_EQ(out.sigma[static_cast<std::size_t>(k)], c.sigma[static_cast<std::size_t>(i)]);
+  }
 }
 
 TEST(RegistrationPartsVoxel, CountOnAJitteredGrid) {

@@ -23,6 +23,7 @@
 #include "roverkit/io/text_format.hpp"
 #include "roverkit/io/transform_yaml.hpp"
 #include "roverkit/registration/icp.hpp"
+#include "roverkit/registration/prepared_map.hpp"
 #include "roverkit/registration/robust_kernel.hpp"
 #include "roverkit/sim/rover_config.hpp"
 
@@ -97,8 +98,8 @@ int run_dataset(const RegisterOptions& o, const registration::RegistrationOption
     std::size_t chosen = 0;  // the guess kept (register_best_of)
     std::string failure;     // why it did not converge
   };
-  const auto register_pair = [&](const RangeMap& fixed, long long from, const RangeMap& moving,
-                                 long long to) {
+  const auto register_pair = [&](const registration::PreparedMap& fixed, long long from,
+                                 const registration::PreparedMap& moving, long long to) {
     const io::OdometryRow& a = odometry_of(from);
     const io::OdometryRow& b = odometry_of(to);
     const fusion::PlanarState delta =
@@ -135,16 +136,23 @@ int run_dataset(const RegisterOptions& o, const registration::RegistrationOption
   std::vector<std::pair<std::size_t, std::size_t>> pairs;  // (fixed, moving) indices into steps
   for (std::size_t i = 1; i < steps.size(); ++i)
     for (std::size_t j = i > back ? i - back : 0; j < i; ++j) pairs.emplace_back(j, i);
-  // Maps are read once and dropped when no pair still to start needs them: pairs start in row
-  // order, so once pair (j, i) starts no later one needs a map before i - back.
+  // Maps are read and prepared once (registration::PreparedMap: the pyramid's clouds, and the
+  // fans of a fixed map, serve all its pairs) and dropped when no pair still to start needs them:
+  // pairs start in row order, so once pair (j, i) starts no later one needs a map before
+  // i - back. A map two pairs ask for at once may be read twice; either copy serves.
   std::mutex maps_mutex;
-  std::map<std::size_t, std::shared_ptr<const RangeMap>> maps;
+  std::map<std::size_t, std::shared_ptr<const registration::PreparedMap>> maps;
   const auto map_for = [&](std::size_t k, std::size_t moving) {
+    {
+      std::lock_guard<std::mutex> lock(maps_mutex);
+      maps.erase(maps.begin(), maps.lower_bound(moving > back ? moving - back : 0));
+      const auto found = maps.find(k);
+      if (found != maps.end()) return found->second;
+    }
+    auto prepared = std::make_shared<const registration::PreparedMap>(
+        std::make_shared<const RangeMap>(io::read_range_map(d.map_path(steps[k]).string())), ro);
     std::lock_guard<std::mutex> lock(maps_mutex);
-    maps.erase(maps.begin(), maps.lower_bound(moving > back ? moving - back : 0));
-    auto& m = maps[k];
-    if (!m) m = std::make_shared<const RangeMap>(io::read_range_map(d.map_path(steps[k]).string()));
-    return m;
+    return maps.emplace(k, std::move(prepared)).first->second;
   };
 
   std::vector<io::RegistrationRow> rows;
@@ -158,8 +166,8 @@ int run_dataset(const RegisterOptions& o, const registration::RegistrationOption
       pairs.size(), o.jobs,
       [&](std::size_t t) {
         const auto [j, i] = pairs[t];
-        const std::shared_ptr<const RangeMap> moving = map_for(i, i);
-        const std::shared_ptr<const RangeMap> fixed = map_for(j, i);
+        const auto moving = map_for(i, i);
+        const auto fixed = map_for(j, i);
         return register_pair(*fixed, steps[j], *moving, steps[i]);
       },
       [&](std::size_t t, PairOutcome&& p) {

@@ -9,11 +9,13 @@
 #include <thread>
 #include <vector>
 
+#include "prepared_map_impl.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/ordered_parallel.hpp"
 #include "roverkit/core/pose.hpp"
 #include "roverkit/registration/dual_quaternion.hpp"
 #include "roverkit/registration/point_to_plane.hpp"
+#include "roverkit/registration/prepared_map.hpp"
 #include "roverkit/registration/robust_kernel.hpp"
 #include "roverkit/registration/surface_fans.hpp"
 #include "roverkit/registration/voxel_pyramid.hpp"
@@ -31,28 +33,6 @@ constexpr double kCoarseStopMultiple = 30.0;
 constexpr double kBeyondInitialError = 1.5;  // estimates further from T_init than 1.5x the reach fail
 
 using Clock = std::chrono::steady_clock;
-
-// The usable points of a range map in doubles: finite, at least min_range from the sensor origin
-// (the map's frame origin) and, where max_range > 0, at most max_range from it. Sigma is kept
-// when every kept point has a finite one.
-SigmaCloud usable_points(const RangeMap& map, double min_range_m, double max_range_m) {
-  SigmaCloud out;
-  out.points.resize(3, map.points.cols());
-  const bool has_sigma = map.has_sigma();
-  Eigen::Index n = 0;
-  for (Eigen::Index i = 0; i < map.points.cols(); ++i) {
-    const Eigen::Vector3d p = map.points.col(i).cast<double>();
-    if (!p.allFinite() || !(p.norm() >= min_range_m)) continue;
-    if (max_range_m > 0.0 && !(p.norm() <= max_range_m)) continue;
-    out.points.col(n++) = p;
-    if (has_sigma) out.sigma.push_back(static_cast<double>(map.sigma[static_cast<std::size_t>(i)]));
-  }
-  out.points.conservativeResize(3, n);
-  const bool sigma_ok = std::all_of(out.sigma.begin(), out.sigma.end(),
-                                    [](double s) { return std::isfinite(s) && s > 0.0; });
-  if (!sigma_ok) out.sigma.clear();
-  return out;
-}
 
 void need_points(const SigmaCloud& c, const char* which) {
   if (static_cast<std::size_t>(c.size()) < kMinPoints) {
@@ -96,7 +76,8 @@ void match_all(Level& level, const Eigen::Isometry3d& T_c, int threads, bool rej
       const Eigen::Vector3d m = level.moving.points.col(i);
       const Eigen::Vector3d p = T_c * m;
       const std::size_t ii = static_cast<std::size_t>(i);
-      const SurfaceMatch c = warm ? level.fans->closest_from(p, level.hint[ii]) : level.fans->closest(p);
+      const SurfaceMatch c = warm ? level.fans->closest_from(p, level.hint[ii], face_normals)
+                                  : level.fans->closest(p, face_normals);
       level.hint[ii] = static_cast<std::uint32_t>(c.nearest);
       if (!(c.distance_m < level.gate_m)) continue;
       if (reject_boundary && !c.interior) continue;
@@ -152,10 +133,6 @@ void match_all(Level& level, const Eigen::Isometry3d& T_c, int threads, bool rej
   }
 }
 
-double rms_radius(const Eigen::Matrix3Xd& pts) {
-  return pts.cols() == 0 ? 0.0 : std::sqrt(pts.colwise().squaredNorm().mean());
-}
-
 double median_of(std::vector<double> v) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
   const auto mid = v.begin() + static_cast<long>(v.size() / 2);
@@ -205,17 +182,41 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
   options.check();
   if (options.mode == "paper") return register_paper(fixed, moving, T_init, options);
   const auto start = Clock::now();
+  // Prepared for this call only: the maps are borrowed (aliasing pointers that own nothing).
+  const PreparedMap f(std::shared_ptr<const RangeMap>(std::shared_ptr<const RangeMap>(), &fixed),
+                      options);
+  const PreparedMap m(std::shared_ptr<const RangeMap>(std::shared_ptr<const RangeMap>(), &moving),
+                      options);
+  RegistrationResult result = register_maps(f, m, T_init, options);
+  result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return result;
+}
+
+RegistrationResult register_maps(const PreparedMap& fixed_map, const PreparedMap& moving_map,
+                                 const Eigen::Isometry3d& T_init,
+                                 const RegistrationOptions& options) {
+  options.check();
+  const PreparedMap::Impl& F = fixed_map.impl();
+  const PreparedMap::Impl& M = moving_map.impl();
+  for (const PreparedMap::Impl* p : {&F, &M}) {
+    if (p->min_range_m != options.min_range_m || p->max_range_m != options.max_range_m ||
+        p->voxel_m != options.voxel_m || p->normal_neighbours != options.normal_neighbours) {
+      throw InputError(
+          "register: a map was prepared with other min_range_m, max_range_m, voxel_m or "
+          "normal_neighbours than the registration's options");
+    }
+  }
+  if (options.mode == "paper")
+    return register_paper(fixed_map.map(), moving_map.map(), T_init, options);
+  const auto start = Clock::now();
   if (!T_init.matrix().allFinite()) throw InputError("register: non-finite initial transform");
   const RobustKernel kernel = parse_robust_kernel(options.robust);
   const int threads = worker_count(options.threads);
 
-  // 1. Usable points (2.3 item 4, the minimum-range filter), in doubles.
-  // Morton order (spatially_ordered): on 200k-point clouds in random order the k-D tree
-  // queries miss the cache; the result does not depend on the order beyond rounding.
-  SigmaCloud fixed_all =
-      spatially_ordered(usable_points(fixed, options.min_range_m, options.max_range_m));
-  const SigmaCloud moving_all =
-      spatially_ordered(usable_points(moving, options.min_range_m, options.max_range_m));
+  // 1. Usable points (2.3 item 4, the minimum-range filter), in doubles, Morton order
+  //    (PreparedMap).
+  const SigmaCloud& fixed_all = *F.all;
+  const SigmaCloud& moving_all = *M.all;
   need_points(fixed_all, "fixed");
   need_points(moving_all, "moving");
   RegistrationResult result;
@@ -225,40 +226,32 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
   const bool sigma = !fixed_all.sigma.empty() && !moving_all.sigma.empty();
 
   // Work about the fixed centroid (pcl#2403): T_c = Tr(-centroid) * T.
-  const Eigen::Vector3d centroid = fixed_all.points.rowwise().mean();
-  const double r_rms = rms_radius(fixed_all.points.colwise() - centroid);
+  const Eigen::Vector3d centroid = F.centroid;
+  const double r_rms = F.r_rms;
 
   // 2. The levels, finest first: level 0 the input (or voxel_m), level l >= 1 voxel
   //    v_0 first_coarse_factor 2^(l-1), until the gate covers the initial error or the level
-  //    gets too sparse.
-  // normal_neighbours at the finest level only: coarser levels need no better normals than
-  // their fans' 6 neighbours give (and the larger k-NN query is the build's main cost).
-  const auto make_level = [&](SigmaCloud f, SigmaCloud m, double voxel_m, bool finest) {
+  //    gets too sparse. A level is named by its chain of coarse voxels (empty: the finest);
+  //    each map builds a level's cloud, and the fixed map its fans, once (PreparedMap).
+  const auto make_level = [&](const std::vector<double>& chain, double voxel_m) {
     Level level;
-    level.moving = std::move(m);
+    level.moving = *M.cloud(chain);
     if (sigma) {
-      level.fixed_sigma = f.sigma;
-      level.fixed_rays = f.points.colwise().normalized();
+      const std::shared_ptr<const SigmaCloud> f = F.cloud(chain);
+      level.fixed_sigma = f->sigma;
+      level.fixed_rays = f->points.colwise().normalized();
     }
-    f.points.colwise() -= centroid;
-    SurfaceFanOptions fo;
-    fo.normal_neighbours = finest ? options.normal_neighbours : fo.neighbours;
-    level.fans = std::make_shared<const SurfaceFans>(f.points, fo);
+    level.fans = F.fans(chain);
     level.voxel_m = voxel_m;
     return level;
   };
   std::vector<Level> levels;
   const bool raw0 = options.voxel_m == 0.0;
-  // The finest fixed cloud, kept: the first coarser level is made from it.
-  const SigmaCloud fixed0 = raw0 ? fixed_all : voxel_centroids(fixed_all, options.voxel_m);
-  if (raw0) {
-    levels.push_back(make_level(fixed0, moving_all, 0.0, true));
-  } else {
-    SigmaCloud m = voxel_centroids(moving_all, options.voxel_m);
-    need_points(fixed0, "fixed (after the voxel filter)");
-    need_points(m, "moving (after the voxel filter)");
-    levels.push_back(make_level(fixed0, std::move(m), options.voxel_m, true));
+  if (!raw0) {
+    need_points(*F.finest, "fixed (after the voxel filter)");
+    need_points(*M.finest, "moving (after the voxel filter)");
   }
+  levels.push_back(make_level({}, raw0 ? 0.0 : options.voxel_m));
   const double spacing0 = levels[0].fans->median_spacing_m();
   const double v0 = raw0 ? spacing0 : std::max(options.voxel_m, spacing0);
   levels[0].voxel_m = v0;
@@ -268,30 +261,30 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
   // per level, instead of sorting every input point again). Once a coarser voxel would leave
   // too few points, the levels above keep the sparsest clouds and only double the gate, so that
   // the gate still shrinks by halves from the initial error down (bunny from 10 deg + 10 cm).
-  SigmaCloud f_below = fixed0;
-  SigmaCloud m_below = levels[0].moving;
+  std::vector<double> chain;  // the coarse voxels of the levels made so far
   bool sparse = false;
-  const auto too_sparse = [](const SigmaCloud& f, const SigmaCloud& m) {
-    return static_cast<std::size_t>(f.size()) < kMinLevelPoints ||
-           static_cast<std::size_t>(m.size()) < kMinLevelPoints;
+  const auto too_sparse = [&](const std::vector<double>& c) {
+    return static_cast<std::size_t>(F.cloud(c)->size()) < kMinLevelPoints ||
+           static_cast<std::size_t>(M.cloud(c)->size()) < kMinLevelPoints;
+  };
+  const auto with = [&](double v) {
+    std::vector<double> c = chain;
+    c.push_back(v);
+    return c;
   };
   for (int l = 1; l <= options.max_levels && levels.back().gate_m < reach_m; ++l) {
     if (!sparse) {
       double v = l == 1 ? v0 * options.first_coarse_factor : 2.0 * levels.back().voxel_m;
-      SigmaCloud f = voxel_centroids(f_below, v), m = voxel_centroids(m_below, v);
-      if (l == 1 && too_sparse(f, m) && options.first_coarse_factor > 2.0) {
+      if (l == 1 && too_sparse(with(v)) && options.first_coarse_factor > 2.0) {
         // Clouds too small for a first level at first_coarse_factor still get one at 2 v_0
         // (the bunny at --voxel 0.003: its 12 mm level would keep under kMinLevelPoints, and the
         // whole descent from the start would run on the finest level: 70 against 39 ms).
         v = 2.0 * v0;
-        f = voxel_centroids(f_below, v);
-        m = voxel_centroids(m_below, v);
       }
-      sparse = too_sparse(f, m);
+      sparse = too_sparse(with(v));
       if (!sparse) {
-        f_below = f;
-        m_below = m;
-        levels.push_back(make_level(std::move(f), std::move(m), v, false));
+        chain.push_back(v);
+        levels.push_back(make_level(chain, v));
         levels.back().gate_m = options.gate_factor * v;
         continue;
       }
@@ -516,7 +509,7 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
                   std::abs(std::log(levels[L].voxel_m / options.degeneracy_scale_m)))
             L = k;
         for (PairTerm& q : test_pairs) {
-          const SurfaceMatch m = levels[L].fans->closest(q.c - centroid);
+          const SurfaceMatch m = levels[L].fans->closest(q.c - centroid, false);
           q.n = levels[L].fans->normals().col(static_cast<Eigen::Index>(m.nearest));
         }
       }
@@ -541,6 +534,18 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
 
 RegistrationResult register_best_of(
     const RangeMap& fixed, const RangeMap& moving,
+    const std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>>& guesses,
+    const RegistrationOptions& options, std::size_t* chosen) {
+  options.check();
+  const PreparedMap f(std::shared_ptr<const RangeMap>(std::shared_ptr<const RangeMap>(), &fixed),
+                      options);
+  const PreparedMap m(std::shared_ptr<const RangeMap>(std::shared_ptr<const RangeMap>(), &moving),
+                      options);
+  return register_best_of(f, m, guesses, options, chosen);
+}
+
+RegistrationResult register_best_of(
+    const PreparedMap& fixed, const PreparedMap& moving,
     const std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>>& guesses,
     const RegistrationOptions& options, std::size_t* chosen) {
   ROVERKIT_ASSERT(!guesses.empty(), "register_best_of needs a guess");
@@ -593,7 +598,7 @@ RegistrationResult register_paper(const RangeMap& fixed, const RangeMap& moving,
     Eigen::Index np = 0;
     for (Eigen::Index i = 0; i < nm; ++i) {
       const Eigen::Vector3d p1 = T_c * moving_pts.points.col(i);
-      const SurfaceMatch c = fans.closest(p1);
+      const SurfaceMatch c = fans.closest(p1, false);
       if (!(c.distance_m < options.gate_m)) continue;
       x.col(np) = p1;
       y.col(np) = c.point;

@@ -55,7 +55,8 @@ struct SurfaceFans::Impl {
   std::vector<std::uint8_t> neighbour_count;
   std::size_t k = 0;
   double median_spacing = 0.0;
-  SurfaceMatch match_at(const Eigen::Vector3d& q, std::uint32_t i, double d2) const;
+  SurfaceMatch match_at(const Eigen::Vector3d& q, std::uint32_t i, double d2,
+                        bool face_normal) const;
   /// A face between every two angularly consecutive neighbours of point i.
   bool fan_closed(std::size_t i) const { return offsets[i + 1] - offsets[i] == neighbour_count[i]; }
 };
@@ -173,7 +174,8 @@ SurfaceFans::~SurfaceFans() = default;
 SurfaceFans::SurfaceFans(SurfaceFans&&) noexcept = default;
 SurfaceFans& SurfaceFans::operator=(SurfaceFans&&) noexcept = default;
 
-SurfaceMatch SurfaceFans::Impl::match_at(const Eigen::Vector3d& q, std::uint32_t i, double d2) const {
+SurfaceMatch SurfaceFans::Impl::match_at(const Eigen::Vector3d& q, std::uint32_t i, double d2,
+                                         bool face_normal) const {
   SurfaceMatch out;
   out.nearest = i;
   const Eigen::Vector3d p = points.col(i);
@@ -199,20 +201,23 @@ SurfaceMatch SurfaceFans::Impl::match_at(const Eigen::Vector3d& q, std::uint32_t
   }
   if (out.on_face) {
     out.distance_m = std::sqrt(best);
-    const auto [a, b] = faces[best_face];
-    out.normal = triangle_normal(p, points.col(a), points.col(b));  // of the closest face only
+    if (face_normal) {
+      const auto [a, b] = faces[best_face];
+      out.normal = triangle_normal(p, points.col(a), points.col(b));  // of the closest face only
+    }
   }
   return out;
 }
 
-SurfaceMatch SurfaceFans::closest(const Eigen::Vector3d& q) const {
+SurfaceMatch SurfaceFans::closest(const Eigen::Vector3d& q, bool face_normal) const {
   std::uint32_t i = 0;
   double d2 = 0.0;
   impl_->tree->knnSearch(q.data(), 1, &i, &d2);
-  return impl_->match_at(q, i, d2);
+  return impl_->match_at(q, i, d2, face_normal);
 }
 
-SurfaceMatch SurfaceFans::closest_from(const Eigen::Vector3d& q, std::size_t hint) const {
+SurfaceMatch SurfaceFans::closest_from(const Eigen::Vector3d& q, std::size_t hint,
+                                       bool face_normal) const {
   const Impl& m = *impl_;
   ROVERKIT_ASSERT(hint < size(), "hint out of range");
   std::uint32_t i = static_cast<std::uint32_t>(hint);
@@ -227,10 +232,10 @@ SurfaceMatch SurfaceFans::closest_from(const Eigen::Vector3d& q, std::size_t hin
         best = nb[j];
       }
     }
-    if (best == i) return m.match_at(q, i, d2);
+    if (best == i) return m.match_at(q, i, d2, face_normal);
     i = best;
   }
-  return closest(q);
+  return closest(q, face_normal);
 }
 
 std::size_t SurfaceFans::size() const { return static_cast<std::size_t>(impl_->points.cols()); }

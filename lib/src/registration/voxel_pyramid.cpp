@@ -41,6 +41,27 @@ std::vector<std::pair<std::uint64_t, std::uint32_t>> morton_keys(const Eigen::Ma
   return keyed;
 }
 
+// Sorts morton_keys' output by key, equal keys in index order: what std::sort on the pairs gives
+// (the indices come ascending), by a stable LSD radix sort over the keys' used bytes. On the
+// 100k-point hazcam maps std::sort took a sixth of a registration.
+void sort_by_key(std::vector<std::pair<std::uint64_t, std::uint32_t>>& keyed) {
+  const std::size_t n = keyed.size();
+  if (n < 512) {
+    std::sort(keyed.begin(), keyed.end());
+    return;
+  }
+  std::uint64_t most = 0;
+  for (const auto& k : keyed) most |= k.first;
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> buffer(n);
+  for (int shift = 0; shift < 64 && (most >> shift) != 0; shift += 8) {
+    std::size_t count[257] = {};
+    for (const auto& k : keyed) ++count[((k.first >> shift) & 0xff) + 1];
+    for (int d = 0; d < 256; ++d) count[d + 1] += count[d];
+    for (const auto& k : keyed) buffer[count[(k.first >> shift) & 0xff]++] = k;
+    keyed.swap(buffer);
+  }
+}
+
 }  // namespace
 
 SigmaCloud spatially_ordered(const SigmaCloud& cloud) {
@@ -49,7 +70,7 @@ SigmaCloud spatially_ordered(const SigmaCloud& cloud) {
   const Eigen::Vector3d extent = cloud.points.rowwise().maxCoeff() - cloud.points.rowwise().minCoeff();
   const double cell = std::max(extent.maxCoeff(), 1e-12) / 1024.0;
   auto keyed = morton_keys(cloud.points, cell);
-  std::sort(keyed.begin(), keyed.end());
+  sort_by_key(keyed);
   SigmaCloud out;
   out.points.resize(3, n);
   if (!cloud.sigma.empty()) out.sigma.resize(static_cast<std::size_t>(n));
@@ -67,7 +88,7 @@ SigmaCloud voxel_centroids(const SigmaCloud& cloud, double voxel_m) {
   if (n == 0) return out;
   // Morton order of the voxels: the output is spatially coherent (cache-friendly matching).
   auto keyed = morton_keys(cloud.points, voxel_m);
-  std::sort(keyed.begin(), keyed.end());
+  sort_by_key(keyed);
   const bool has_sigma = !cloud.sigma.empty();
   out.points.resize(3, n);
   Eigen::Index m = 0;

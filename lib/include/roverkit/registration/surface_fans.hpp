@@ -48,12 +48,15 @@ class SurfaceFans {
   SurfaceFans& operator=(const SurfaceFans&) = delete;
 
   /// Nearest fixed point p2 to q, then the closest point on p2's faces (or p2 itself).
-  SurfaceMatch closest(const Eigen::Vector3d& q) const;
+  /// `face_normal` false leaves SurfaceMatch::normal at p2's PCA normal even on a face (the
+  /// default mode's residual direction), which saves the face normal's cross product and root.
+  SurfaceMatch closest(const Eigen::Vector3d& q, bool face_normal = true) const;
   /// The same from a hint: p2 by greedy descent over the neighbour graph from fixed point
   /// `hint` (the last iteration's p2), falling back to the tree after 32 moves. Exact when q
   /// moved little since the hint was found (a fraction of the spacing); used by the ICP loop
   /// once its steps are small.
-  SurfaceMatch closest_from(const Eigen::Vector3d& q, std::size_t hint) const;
+  SurfaceMatch closest_from(const Eigen::Vector3d& q, std::size_t hint,
+                            bool face_normal = true) const;
 
   std::size_t size() const;                ///< Number of fixed points.
   const Eigen::Matrix3Xd& points() const;  ///< The fixed points [m].

@@ -1,0 +1,52 @@
+#pragma once
+// The inside of PreparedMap, shared by prepared_map.cpp and icp.cpp (not installed).
+
+#include <map>
+#include <memory>
+#include <mutex>
+#include <vector>
+
+#include "roverkit/registration/prepared_map.hpp"
+#include "roverkit/registration/surface_fans.hpp"
+#include "roverkit/registration/voxel_pyramid.hpp"
+
+namespace roverkit::registration {
+
+/// The usable points of a range map in doubles: finite, at least min_range_m from the sensor
+/// origin (the map's frame origin) and, where max_range_m > 0, at most max_range_m from it.
+/// Sigma is kept when every kept point has a finite, positive one.
+SigmaCloud usable_points(const RangeMap& map, double min_range_m, double max_range_m);
+
+/// RMS distance of the points from the origin [m] (0 for none).
+double rms_radius(const Eigen::Matrix3Xd& points);
+
+struct PreparedMap::Impl {
+  std::shared_ptr<const RangeMap> source;
+  // The options the map was prepared with.
+  double min_range_m = 0.0, max_range_m = 0.0, voxel_m = 0.0;
+  int normal_neighbours = 0;
+
+  std::shared_ptr<const SigmaCloud> all;     ///< Usable points, Morton order.
+  std::shared_ptr<const SigmaCloud> finest;  ///< voxel_centroids(all, voxel_m), or `all` at 0.
+  Eigen::Vector3d centroid =
+      Eigen::Vector3d::Zero();  ///< Of `all`: the frame register_maps works in.
+  double r_rms = 0.0;           ///< RMS radius of `all` about the centroid [m].
+
+  /// The cloud of the pyramid level reached by the coarse voxels `chain` (each level the voxel
+  /// centroids of the one before; empty: the finest).
+  std::shared_ptr<const SigmaCloud> cloud(const std::vector<double>& chain) const;
+  /// The surface fans of that level's cloud about `centroid` (normal_neighbours at the finest
+  /// level, the fans' own 6 above it), for registrations where this map is the fixed one.
+  std::shared_ptr<const SurfaceFans> fans(const std::vector<double>& chain) const;
+
+ private:
+  struct Level {
+    std::shared_ptr<const SigmaCloud> cloud;
+    std::shared_ptr<const SurfaceFans> fans;
+  };
+  mutable std::mutex mutex_;
+  mutable std::map<std::vector<double>, Level> levels_;
+  std::shared_ptr<const SigmaCloud> cloud_locked(const std::vector<double>& chain) const;
+};
+
+}  // namespace roverkit::registration

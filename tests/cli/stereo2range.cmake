@@ -20,6 +20,15 @@ roverkit_add_cli_test(s2r_dataset EXIT 0 STDERR "0 maps written, 5 up to date, 0
                       PRESENT "@W@/ds/maps/000004.pcd" "@W@/ds/maps.config.yaml"
                       COMMAND sh -c "cp -r ${PROJECT_SOURCE_DIR}/data/datasets/example-4 ds && @BIN@/${S2R} -q --dataset ds && @BIN@/${S2R} -v --dataset ds")
 
+# The same maps, byte for byte, from one job as from every core; a garbled frame part-way
+# through is exit 2 naming it (the maps before it stay written: each is complete on its own).
+roverkit_add_cli_test(s2r_dataset_jobs EXIT 0 STDOUT "same maps"
+                      COMMAND sh -c "cp -r ${PROJECT_SOURCE_DIR}/data/datasets/example-4 a && cp -r ${PROJECT_SOURCE_DIR}/data/datasets/example-4 b && @BIN@/${S2R} -q --dataset a --jobs 1 && @BIN@/${S2R} -q --dataset b --jobs 3 && diff -r a/maps b/maps && ls a/maps/000004.pcd && echo same maps")
+roverkit_add_cli_test(s2r_dataset_bad_frame EXIT 2 STDERR "000002_left.png"
+                      COMMAND sh -c "cp -r ${PROJECT_SOURCE_DIR}/data/datasets/example-4 ds && echo garbage > ds/frames/000002_left.png && @BIN@/${S2R} -q --dataset ds --jobs 2")
+roverkit_add_cli_test(s2r_bad_jobs EXIT 2 STDERR "--jobs must be in \\[0, 256\\]"
+                      COMMAND ${S2R} --dataset ${PROJECT_SOURCE_DIR}/data/datasets/example-4 --jobs 300)
+
 roverkit_add_cli_test(s2r_pair_refined EXIT 0 STDOUT "kind: range_map\npoints: [0-9][0-9][0-9][0-9][0-9]"
                       COMMAND sh -c "@BIN@/${S2R} -q --rig ${EXRIG} --left ${EXF}/000000_left.png --right ${EXF}/000000_right.png --subpixel-refinement -o - | @BIN@/inspect-file -i - --kind pcd")
 roverkit_add_cli_test(s2r_bad_refinement_window EXIT 2 STDERR "refinement window must be odd" ABSENT "@W@/map.pcd*"

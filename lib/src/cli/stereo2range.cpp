@@ -7,6 +7,7 @@
 #include "roverkit/cli/tool.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/log.hpp"
+#include "roverkit/core/ordered_parallel.hpp"
 #include "roverkit/core/progress.hpp"
 #include "roverkit/io/atomic_file.hpp"
 #include "roverkit/io/dataset.hpp"
@@ -101,25 +102,32 @@ int run_dataset(const Stereo2RangeOptions& o, const OptionSet& opts, io::CloudFo
   if (ec) throw OutputError("cannot create maps/ (" + ec.message() + ")", (d.dir() / "maps").string());
   ProgressBar progress("maps", steps.size());
   std::size_t made = 0, skipped = 0, empty = 0;
-  for (const long long step : steps) {
-    const fs::path lp = d.frame_path(step, io::Camera::kLeft), rp = d.frame_path(step, io::Camera::kRight);
-    const fs::path out = d.map_path(step);
-    if (!o.force && up_to_date(out, {lp, rp, rig_path})) {
-      ++skipped;
-      progress.tick(io::step_stem(step));
-      continue;
-    }
-    const stereo::StereoResult r =
-        pipeline.process(io::read_image(lp.string()), io::read_image(rp.string()), lp.string(), rp.string());
-    if (r.map.empty()) {
-      log_warning("step ", step, ": no valid points after matching and filtering; no map written");
-      ++empty;
-    } else {
-      io::write_range_map(r.map, out.string(), format);
-      ++made;
-    }
-    progress.tick(io::step_stem(step));
-  }
+  // Each pair on its own thread, the outcomes taken in step order (the log as with one job).
+  enum class Outcome { kSkipped, kMade, kEmpty };
+  ordered_parallel(
+      steps.size(), o.jobs,
+      [&](std::size_t k) {
+        const long long step = steps[k];
+        const fs::path lp = d.frame_path(step, io::Camera::kLeft),
+                       rp = d.frame_path(step, io::Camera::kRight);
+        const fs::path out = d.map_path(step);
+        if (!o.force && up_to_date(out, {lp, rp, rig_path})) return Outcome::kSkipped;
+        const stereo::StereoResult r = pipeline.process(
+            io::read_image(lp.string()), io::read_image(rp.string()), lp.string(), rp.string());
+        if (r.map.empty()) return Outcome::kEmpty;
+        io::write_range_map(r.map, out.string(), format);
+        return Outcome::kMade;
+      },
+      [&](std::size_t k, Outcome outcome) {
+        if (outcome == Outcome::kSkipped) ++skipped;
+        if (outcome == Outcome::kMade) ++made;
+        if (outcome == Outcome::kEmpty) {
+          log_warning("step ", steps[k],
+                      ": no valid points after matching and filtering; no map written");
+          ++empty;
+        }
+        progress.tick(io::step_stem(steps[k]));
+      });
   progress.finish();
   opts.write_resolved_config((d.dir() / "maps").string());
   log_info(made, " maps written, ", skipped, " up to date, ", empty, " empty");
@@ -150,6 +158,8 @@ int run(int argc, char** argv) {
   opts.add("baseline", &o.baseline, "--rectified: baseline [m]");
   opts.add("doffs", &o.doffs, "--rectified: disparity offset (Middlebury's doffs) [px]");
   opts.add("force", &o.force, "--dataset: redo maps that are up to date");
+  opts.add("jobs", &o.jobs,
+           "--dataset: pairs matched at once, 0 for all cores (same maps and log)");
   bind_stereo_options(opts, o.stereo);
   opts.set_example(
       "stereo2range --rig rig.yaml --left frames/000000_left.png --right frames/000000_right.png "
@@ -160,6 +170,7 @@ int run(int argc, char** argv) {
   o.stereo.rectification.check();
   o.stereo.range.check();
   const io::CloudFormat format = io::parse_cloud_format(o.format);
+  if (o.jobs < 0 || o.jobs > 256) throw UsageError("--jobs must be in [0, 256]");
 
   if (!o.dataset.empty()) {
     if (!o.left.empty() || !o.right.empty() || !o.output.empty() || o.rectified || !o.disparity.empty()) {

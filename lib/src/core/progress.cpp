@@ -43,6 +43,7 @@ void ProgressBar::draw() {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   char buf[64];
   std::snprintf(buf, sizeof buf, "] %zu/%zu %.1fs", done_, total_, elapsed);
+  const std::lock_guard<std::mutex> lock(stderr_mutex());
   std::cerr << '\r' << log_tool_name() << ": " << label_ << " [" << std::string(filled, '#')
             << std::string(width - filled, ' ') << buf << std::flush;
 }
@@ -50,7 +51,10 @@ void ProgressBar::draw() {
 void ProgressBar::finish() {
   if (finished_) return;
   finished_ = true;
-  if (terminal_ && log_level() != LogLevel::kQuiet) std::cerr << '\n';
+  if (terminal_ && log_level() != LogLevel::kQuiet) {
+    const std::lock_guard<std::mutex> lock(stderr_mutex());
+    std::cerr << '\n';
+  }
 }
 
 }  // namespace roverkit

@@ -4,13 +4,14 @@
 
 #include <cmath>
 #include <cstdio>
-#include <mutex>
 #include <cstring>
 #include <limits>
+#include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "roverkit/core/error.hpp"
+#include "roverkit/core/log.hpp"
 #include "roverkit/io/atomic_file.hpp"
 
 namespace roverkit::io {
@@ -21,8 +22,8 @@ namespace {
 // printed (without trailing newlines) so that the message can go into our error.
 template <typename Fn>
 std::string with_stderr_captured(Fn&& fn) {
-  static std::mutex mutex;
-  std::lock_guard<std::mutex> lock(mutex);
+  // While fd 2 is redirected no other thread may write to it (core/log's stderr_mutex).
+  std::lock_guard<std::mutex> lock(stderr_mutex());
   std::fflush(stderr);
   std::FILE* capture = std::tmpfile();
   const int saved = capture ? ::dup(2) : -1;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/utility.hpp>
 #include <string>
@@ -41,20 +42,41 @@ std::string type_text(const cv::Mat& m) {
   return std::string(d) + "C" + std::to_string(m.channels());
 }
 
-// Sets OpenCV's worker-thread count for one scope and restores it afterwards.
+// Sets OpenCV's worker-thread count (process-wide) for one scope and restores it afterwards.
+// Scopes may overlap on several threads (stereo2range --dataset --jobs): the first one in sets
+// the count, the last one out restores what was there before, and one asking for another count
+// meanwhile matches with the first one's (which does not change its disparities).
 class ThreadScope {
  public:
-  explicit ThreadScope(int threads) : saved_(cv::getNumThreads()), active_(threads > 0) {
-    if (active_) cv::setNumThreads(threads);
+  explicit ThreadScope(int threads) : active_(threads > 0) {
+    if (!active_) return;
+    const std::lock_guard<std::mutex> lock(mutex());
+    if (depth()++ == 0) {
+      saved() = cv::getNumThreads();
+      cv::setNumThreads(threads);
+    }
   }
   ~ThreadScope() {
-    if (active_) cv::setNumThreads(saved_);
+    if (!active_) return;
+    const std::lock_guard<std::mutex> lock(mutex());
+    if (--depth() == 0) cv::setNumThreads(saved());
   }
   ThreadScope(const ThreadScope&) = delete;
   ThreadScope& operator=(const ThreadScope&) = delete;
 
  private:
-  int saved_;
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  static int& depth() {
+    static int d = 0;
+    return d;
+  }
+  static int& saved() {
+    static int s = 0;
+    return s;
+  }
   bool active_;
 };
 

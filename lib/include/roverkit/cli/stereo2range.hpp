@@ -23,6 +23,9 @@ struct Stereo2RangeOptions {
   double baseline = 0.0;       ///< --rectified: baseline [m]
   double doffs = 0.0;          ///< --rectified: disparity offset added before triangulation [px]
   bool force = false;          ///< --dataset: redo maps that are up to date
+  /// --dataset: pairs matched at once, each on its own thread (0: every core). The maps, the log
+  /// and the exit code do not depend on it.
+  int jobs = 0;
   stereo::StereoOptions stereo;
 };
 

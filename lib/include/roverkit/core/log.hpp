@@ -1,6 +1,7 @@
 #pragma once
 /// @file Logging to stderr only (stdout is reserved for data, so tools pipe).
 
+#include <mutex>
 #include <sstream>
 #include <string>
 
@@ -14,6 +15,11 @@ LogLevel log_level();
 /// Name of the running tool, used as the log line prefix ("register: warning: ...").
 void set_log_tool_name(const std::string& name);
 const std::string& log_tool_name();
+
+/// Held by whatever writes to the process's stderr or redirects it (the log, the progress bar,
+/// image reading's capture of libpng's messages), so that threads neither interleave lines nor
+/// write into another's capture.
+std::mutex& stderr_mutex();
 
 /// Writes one line "<tool>: <level>: <message>" to stderr when `level` is enabled.
 void log_line(LogLevel level, const std::string& message);

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "roverkit/core/error.hpp"
+#include "roverkit/core/ordered_parallel.hpp"
 
 namespace roverkit::sim {
 namespace {
@@ -102,37 +103,50 @@ RenderedView StereoRenderer::render_view(RigSide side, const Eigen::Isometry3d& 
   RenderedView out;
   out.image.create(table.height, table.width, CV_8UC1);
   out.depth.create(table.height, table.width, CV_32FC1);
-  SceneHit hit;
-  for (int v = 0; v < table.height; ++v) {
-    std::uint8_t* img = out.image.ptr<std::uint8_t>(v);
-    float* depth = out.depth.ptr<float>(v);
-    for (int u = 0; u < table.width; ++u) {
-      const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(table.width) +
-                            static_cast<std::size_t>(u);
-      const Eigen::Vector3d ray_c = table.ray[i].cast<double>();
-      const Eigen::Vector3d dir = R * ray_c;
-      double dn = sky_dn;
-      if (world_.intersect(origin, dir, options_.max_range_m, table.footprint_rad[i], hit)) {
-        depth[u] = static_cast<float>(hit.t_m * ray_c.z());
-        double light = options_.ambient;
-        if (sun) {
-          const double cos_sun = hit.normal.dot(*sun);
-          if (cos_sun > 0.0) {
-            // Start the shadow ray a little off the surface, so it does not hit its own cell.
-            const bool shadowed =
-                options_.shadows &&
-                world_.occluded(hit.point + 2e-3 * hit.normal, *sun, options_.max_range_m);
-            if (!shadowed) light += options_.sun_strength * cos_sun;
+  // Bands of rows on every core: each pixel depends only on its ray and its noise key, so the
+  // image is the same whatever the split (drive-rover: 2x on two cores).
+  constexpr int kBandRows = 8;
+  const int bands = (table.height + kBandRows - 1) / kBandRows;
+  ordered_parallel(
+      static_cast<std::size_t>(bands), 0,
+      [&](std::size_t band) {
+        SceneHit hit;
+        const int v_end = std::min(table.height, (static_cast<int>(band) + 1) * kBandRows);
+        for (int v = static_cast<int>(band) * kBandRows; v < v_end; ++v) {
+          std::uint8_t* img = out.image.ptr<std::uint8_t>(v);
+          float* depth = out.depth.ptr<float>(v);
+          for (int u = 0; u < table.width; ++u) {
+            const std::size_t i =
+                static_cast<std::size_t>(v) * static_cast<std::size_t>(table.width) +
+                static_cast<std::size_t>(u);
+            const Eigen::Vector3d ray_c = table.ray[i].cast<double>();
+            const Eigen::Vector3d dir = R * ray_c;
+            double dn = sky_dn;
+            if (world_.intersect(origin, dir, options_.max_range_m, table.footprint_rad[i], hit)) {
+              depth[u] = static_cast<float>(hit.t_m * ray_c.z());
+              double light = options_.ambient;
+              if (sun) {
+                const double cos_sun = hit.normal.dot(*sun);
+                if (cos_sun > 0.0) {
+                  // Start the shadow ray a little off the surface, so it does not hit its own cell.
+                  const bool shadowed =
+                      options_.shadows &&
+                      world_.occluded(hit.point + 2e-3 * hit.normal, *sun, options_.max_range_m);
+                  if (!shadowed) light += options_.sun_strength * cos_sun;
+                }
+              }
+              dn = hit.albedo * light * options_.exposure * 255.0;
+            } else {
+              depth[u] = kInf;
+            }
+            dn = gain * dn + offset +
+                 options_.noise_std_dn * gaussian(frame_key ^ (i * 0x9E3779B97F4A7C15ULL));
+            img[u] = static_cast<std::uint8_t>(std::clamp(std::lround(dn), 0L, 255L));
           }
         }
-        dn = hit.albedo * light * options_.exposure * 255.0;
-      } else {
-        depth[u] = kInf;
-      }
-      dn = gain * dn + offset + options_.noise_std_dn * gaussian(frame_key ^ (i * 0x9E3779B97F4A7C15ULL));
-      img[u] = static_cast<std::uint8_t>(std::clamp(std::lround(dn), 0L, 255L));
-    }
-  }
+        return 0;
+      },
+      [](std::size_t, int) {});
   return out;
 }
 

@@ -11,6 +11,11 @@ mode: default
 # Paper-35, 20 seeds: registration alone 0.49 -> 0.35 deg rms (14 -> 17 of 20 within 0.5 deg),
 # the EKF 0.45 -> 0.32 deg; 3 back gives the same at 1.5x the time. Twice the registrations.
 pairs_back: 2
+# normals stays point (the tool's default). `--normals blended` takes out the rows' 0.28 % forward
+# bias (paper-35, 20 seeds: -0.02 %) and halves what the EKF's covariance hides (ANEES 6.2 -> 4.1;
+# final position rms 1.41 -> 1.16 cm; registration alone 1.21 -> 0.78 cm), at about the same
+# heading (EKF 0.31 -> 0.30 deg rms, registration alone 0.35 -> 0.38 deg), but it moves the world
+# issue's dataset, seed 1, from +0.28 to +0.71 deg (docs/registration.md, "blended normals").
 # The raw maps (about 190k points, dense near the rover, noisy far out) at 1 cm voxels: the raw
 # near-field spacing makes the stop rule chase stereo noise (5 s a pair), and their noise
 # fools the degeneracy test on a flat patch (eigen ratio 3.8e-4 raw, 4e-6..7e-6 at 1 cm).

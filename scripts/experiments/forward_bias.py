@@ -12,7 +12,8 @@
       correlated over SCALE pixels of the left image (0: independent points), the moving map clean:
       MODE ray (the noise along the viewing rays, as stereo's), vertical or horizontal (only that
       component of it); a trailing "homo" (rayhomo, ...) makes the depth noise the same at every
-      range. The hazcam rig's left camera and build/bin/register with the hazcam config.
+      range. NOISY_MOVING=1 gives the moving map its own noise too. The hazcam rig's left camera
+      and build/bin/register with the hazcam config.
 """
 import os
 import re
@@ -129,7 +130,10 @@ def synthetic(truth_dir, mode, px, scale_px, extra):
             fixed, _ = read_pcd(os.path.join(truth_dir, "maps", f"{a:06d}.pcd"))
             moving, fields = read_pcd(os.path.join(truth_dir, "maps", f"{a + 1:06d}.pcd"))
             write_pcd(os.path.join(tmp, "f.pcd"), noisy(fixed, mode, px, scale_px, rng))
-            write_pcd(os.path.join(tmp, "m.pcd"), moving[:, [fields.index(c) for c in ("x", "y", "z", "sigma")]])
+            if os.environ.get("NOISY_MOVING"):  # both maps noisy, independently (as stereo's are)
+                write_pcd(os.path.join(tmp, "m.pcd"), noisy(moving, mode, px, scale_px, rng))
+            else:
+                write_pcd(os.path.join(tmp, "m.pcd"), moving[:, [fields.index(c) for c in ("x", "y", "z", "sigma")]])
             e = Rotation.from_matrix(T[:3, :3]).as_euler("ZYX")
             init = f"{T[0, 3] + 0.01},{T[1, 3]},{T[2, 3]},{e[2]},{e[1]},{e[0] + 0.01}"
             out = os.path.join(tmp, "T.yaml")

@@ -179,6 +179,39 @@ TEST(RegisterDefault, KnownOffsetOnBumpyScene) {
   EXPECT_FALSE(r.degenerate) << r.covariance.weak_directions;
 }
 
+// Blended normals (the fixed and the moving point's PCA normal, weighted by inverse range
+// variance): on noise-free maps both normals describe one surface, so the same offset is found as
+// exactly, with sigma (the weights) and without (equal weights), and a cloud onto itself still
+// converges at once.
+TEST(RegisterDefault, BlendedNormalsFindTheKnownOffset) {
+  RangeMap fixed = bumpy_grid();
+  const Eigen::Isometry3d T_true =
+      Eigen::Translation3d(Eigen::Vector3d(0.6, -0.5, 0.62).normalized() * 0.05) *
+      Eigen::AngleAxisd(deg_to_rad(5.0), Eigen::Vector3d(0.3, -0.4, 1).normalized());
+  RegistrationOptions o;
+  o.normals = "blended";
+  for (const bool with_sigma : {false, true}) {
+    SCOPED_TRACE(with_sigma ? "with sigma" : "without sigma");
+    RangeMap f = fixed;
+    if (with_sigma) {
+      // Sigma growing with the distance from the map origin, as stereo's does with range.
+      f.sigma.resize(f.size());
+      for (std::size_t i = 0; i < f.size(); ++i)
+        f.sigma[i] = 0.001f + 0.004f * f.points.col(static_cast<Eigen::Index>(i)).squaredNorm();
+    }
+    RangeMap moving = transformed(f, T_true.inverse());
+    moving.sigma = f.sigma;
+    const RegistrationResult r = register_maps(f, moving, Eigen::Isometry3d::Identity(), o);
+    double dr = 0, dt = 0;
+    pose_error(r.T_fixed_moving, T_true, dr, dt);
+    EXPECT_TRUE(r.converged) << r.failure;
+    EXPECT_LT(dt, 1e-6);
+    EXPECT_LT(dr, 1e-5);
+    EXPECT_FALSE(r.degenerate) << r.covariance.weak_directions;
+  }
+  expect_self_converges_at_once(wavy_grid_off_origin(), "wavy grid, blended", o);
+}
+
 // The first level above the finest is at first_coarse_factor (4) x the spacing, or at 2x where
 // that would leave too few points: the 1 cm scene's 4 cm level keeps 225 points (under 300), so
 // its pyramid is the factor-2 pyramid, to the bit; a 2.5x larger scene keeps a 4 cm level.

@@ -1,7 +1,8 @@
 // PreparedMap (registration/prepared_map): registering prepared maps gives bit for bit what
 // registering the range maps gives, in the default and the paper mode, with and without a voxel
-// and sigma; one prepared map serves as the fixed map of several pairs and the moving map of
-// others, from several threads at once; maps prepared under other options are refused.
+// and sigma, blended normals; one prepared map serves as the fixed map of several pairs and the
+// moving map of others, from several threads at once; maps prepared under other options are
+// refused.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -86,7 +87,7 @@ TEST(PreparedMap, SameResultAsTheRangeMaps) {
     RegistrationOptions options;
     bool sigma;
   };
-  std::vector<Case> cases(4);
+  std::vector<Case> cases(5);
   cases[0].name = "defaults";
   cases[1].name = "voxel 6 mm, sigma";
   cases[1].options.voxel_m = 0.006;
@@ -96,6 +97,9 @@ TEST(PreparedMap, SameResultAsTheRangeMaps) {
   cases[2].options.normals = "face";
   cases[3].name = "paper mode";
   cases[3].options.mode = "paper";
+  cases[4].name = "blended normals, sigma (the moving map's fans too)";
+  cases[4].options.normals = "blended";
+  cases[4].sigma = true;
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
     const RangeMap fixed = c.sigma ? with_sigma(bun000_4mm()) : bun000_4mm();

@@ -231,7 +231,10 @@ int run(int argc, char** argv) {
   opts.add_choice("solver", &ro.solver, {"point_to_plane", "dual_quaternion"}, "step at the finest level");
   opts.add_choice("coarse-solver", &ro.coarse_solver, {"point_to_plane", "dual_quaternion"}, "step above the finest level");
   opts.add_choice("robust", &ro.robust, registration::robust_kernel_names(), "robust weights (methods.md §2.3 item 2)");
-  opts.add_choice("normals", &ro.normals, {"point", "face"}, "residual direction: PCA normal of the nearest fixed point, or the face's");
+  opts.add_choice(
+      "normals", &ro.normals, {"point", "face", "blended"},
+      "residual direction: PCA normal of the nearest fixed point, the face's, or the fixed and "
+      "moving points' normals blended by their sigma (methods.md §2.4; docs/registration.md)");
   opts.add("normal-neighbours", &ro.normal_neighbours, "neighbours whose PCA gives a fixed point's normal");
   opts.add("initial-error-m", &ro.initial_error_m, "largest initial translation error to recover from [m]");
   opts.add("initial-error-deg", &ro.initial_error_deg, "largest initial rotation error to recover from [deg]");

@@ -49,6 +49,7 @@ struct Level {
   std::vector<double> fixed_sigma;         // per fixed point, empty when none
   Eigen::Matrix3Xd fixed_rays;             // unit viewing rays of the fixed points (sigma only)
   SigmaCloud moving;                       // moving points (their own frame, uncentred)
+  std::shared_ptr<const SurfaceFans> moving_fans;  // their own normals (normals "blended" only)
   std::vector<std::uint32_t> hint;         // per moving point: its last nearest fixed point
   bool widened = false;                    // gate above gate_factor x voxel (the pyramid's top)
   double sampling_var_m2 = 0.0;            // v_0^2 / 12 of the finest level, added to sigma_e^2
@@ -90,6 +91,20 @@ void match_all(Level& level, const Eigen::Isometry3d& T_c, int threads, bool rej
       // The residual's direction: the PCA normal at p2 (smoother than the face's, and less
       // biased on the bunny: docs/decisions.md) or the face normal at c.
       t.n = face_normals ? c.normal : Eigen::Vector3d(level.fans->normals().col(static_cast<Eigen::Index>(c.nearest)));
+      if (level.moving_fans && !level.moving_fans->near_open_fan(ii)) {
+        // Blended normals: the moving point's own normal, turned into the fixed frame and to the
+        // fixed normal's side, weighted against the fixed one by inverse range variance.
+        Eigen::Vector3d nm = T_c.linear() * level.moving_fans->normals().col(i);
+        if (nm.dot(t.n) < 0.0) nm = -nm;
+        double w_fixed = 1.0, w_moving = 1.0;
+        if (sigma) {
+          const double sp = level.moving.sigma[ii], sc = level.fixed_sigma[c.nearest];
+          w_fixed = 1.0 / (sc * sc);
+          w_moving = 1.0 / (sp * sp);
+        }
+        const Eigen::Vector3d blend = w_fixed * t.n + w_moving * nm;
+        if (blend.squaredNorm() > 0.0) t.n = blend.normalized();
+      }
       if (sigma) {
         // sigma_e^2 = n^T (Sigma_p + Sigma_c) n, each Sigma = sigma^2 d d^T along its viewing
         // ray d (methods.md 2.4), the rays from the maps' origins.
@@ -147,7 +162,8 @@ void RegistrationOptions::check() const {
     if (!ok) throw InputError(what);
   };
   need(mode == "default" || mode == "paper", "mode must be default or paper");
-  need(normals == "point" || normals == "face", "normals must be point or face");
+  need(normals == "point" || normals == "face" || normals == "blended",
+       "normals must be point, face or blended");
   need(solver == "point_to_plane" || solver == "dual_quaternion",
        "solver must be point_to_plane or dual_quaternion");
   need(coarse_solver == "point_to_plane" || coarse_solver == "dual_quaternion",
@@ -242,6 +258,7 @@ RegistrationResult register_maps(const PreparedMap& fixed_map, const PreparedMap
       level.fixed_rays = f->points.colwise().normalized();
     }
     level.fans = F.fans(chain);
+    if (options.normals == "blended") level.moving_fans = M.fans(chain);
     level.voxel_m = voxel_m;
     return level;
   };

@@ -34,7 +34,15 @@ struct RegistrationOptions {
   /// with point_to_plane on the levels under their natural gate).
   std::string coarse_solver = "dual_quaternion";
   /// Default mode's residual direction: "point" (the PCA normal of the nearest fixed point, from
-  /// its 6 neighbours) or "face" (the normal of the fan face the closest point lies on).
+  /// its normal_neighbours), "face" (the normal of the fan face the closest point lies on) or
+  /// "blended": the fixed point's and the moving point's PCA normals averaged with weights
+  /// 1 / sigma^2 of their range sigmas (equal weights for maps without sigma), the fixed one alone
+  /// where the moving point lies next to its own map's boundary. A normal estimated from the
+  /// fixed map's own noisy points tilts with the local noise, and where that noise grows with
+  /// range (stereo) the point-to-plane optimum then under-measures the motion (paper-35: -0.28 %
+  /// of the travel); the moving map's noise is independent of the fixed map's and biases the
+  /// other way, so the blend cancels most of it (-0.02 %; docs/registration.md, "18 Dec 2026").
+  /// Needs the moving map's fans too: free in register --dataset, whose maps are each fixed once.
   std::string normals = "point";
   /// Neighbours of a fixed point whose PCA gives its normal (the fans use 6; more smooths the
   /// normals of a noisy scan: bunny 3 mm 0.098 -> 0.096 deg from 6 to 10).

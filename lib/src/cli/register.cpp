@@ -234,7 +234,7 @@ int run(int argc, char** argv) {
   opts.add_choice(
       "normals", &ro.normals, {"point", "face", "blended"},
       "residual direction: PCA normal of the nearest fixed point, the face's, or the fixed and "
-      "moving points' normals blended by their sigma (methods.md §2.4; docs/registration.md)");
+      "moving points' normals blended by their sigma (docs/registration.md, 18 Dec 2026)");
   opts.add("normal-neighbours", &ro.normal_neighbours, "neighbours whose PCA gives a fixed point's normal");
   opts.add("initial-error-m", &ro.initial_error_m, "largest initial translation error to recover from [m]");
   opts.add("initial-error-deg", &ro.initial_error_deg, "largest initial rotation error to recover from [deg]");

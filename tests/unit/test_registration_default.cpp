@@ -38,6 +38,16 @@ void pose_error(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double& 
   trans_m = (a.translation() - b.translation()).norm();
 }
 
+// The registration converged onto T_true to well under a micrometre and a microradian (on
+// noise-free scenes).
+void expect_found(const RegistrationResult& r, const Eigen::Isometry3d& T_true) {
+  double dr = 0, dt = 0;
+  pose_error(r.T_fixed_moving, T_true, dr, dt);
+  EXPECT_TRUE(r.converged) << r.failure;
+  EXPECT_LT(dt, 1e-6);
+  EXPECT_LT(dr, 1e-5);
+}
+
 double max_abs_diff(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
   return (a.matrix() - b.matrix()).cwiseAbs().maxCoeff();
 }
@@ -202,11 +212,7 @@ TEST(RegisterDefault, BlendedNormalsFindTheKnownOffset) {
     RangeMap moving = transformed(f, T_true.inverse());
     moving.sigma = f.sigma;
     const RegistrationResult r = register_maps(f, moving, Eigen::Isometry3d::Identity(), o);
-    double dr = 0, dt = 0;
-    pose_error(r.T_fixed_moving, T_true, dr, dt);
-    EXPECT_TRUE(r.converged) << r.failure;
-    EXPECT_LT(dt, 1e-6);
-    EXPECT_LT(dr, 1e-5);
+    expect_found(r, T_true);
     EXPECT_FALSE(r.degenerate) << r.covariance.weak_directions;
   }
   expect_self_converges_at_once(wavy_grid_off_origin(), "wavy grid, blended", o);
@@ -235,11 +241,7 @@ TEST(RegisterDefault, FirstCoarseLevelFallsBackToTwiceTheSpacing) {
     const RangeMap moving = transformed(fixed, T_true.inverse());
     const RegistrationResult r4 = register_maps(fixed, moving, Eigen::Isometry3d::Identity());
     const RegistrationResult r2 = register_maps(fixed, moving, Eigen::Isometry3d::Identity(), two);
-    double dr = 0, dt = 0;
-    pose_error(r4.T_fixed_moving, T_true, dr, dt);
-    EXPECT_TRUE(r4.converged) << r4.failure;
-    EXPECT_LT(dt, 1e-6);
-    EXPECT_LT(dr, 1e-5);
+    expect_found(r4, T_true);
     EXPECT_EQ(r4.levels + 1, r2.levels);  // no 2 cm level
   }
 }

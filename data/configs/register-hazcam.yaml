@@ -12,7 +12,7 @@ mode: default
 # the EKF 0.45 -> 0.32 deg; 3 back gives the same at 1.5x the time. Twice the registrations.
 pairs_back: 2
 # normals stays point (the tool's default). `--normals blended` takes out the rows' 0.28 % forward
-# bias (paper-35, 20 seeds: -0.02 %) and halves what the EKF's covariance hides (ANEES 6.2 -> 4.1;
+# bias (paper-35, 20 seeds: -0.02 %) and lowers the EKF's ANEES (6.2 -> 4.1 at covariance_scale 1;
 # final position rms 1.41 -> 1.16 cm; registration alone 1.21 -> 0.78 cm), at about the same
 # heading (EKF 0.31 -> 0.30 deg rms, registration alone 0.35 -> 0.38 deg), but it moves the world
 # issue's dataset, seed 1, from +0.28 to +0.71 deg (docs/registration.md, "blended normals").
@@ -34,12 +34,14 @@ max_iterations: 150
 # any limit from 2 to 3 m does about as well, 1.5 m worse. On maps rendered from the true depth
 # the registration itself errs by 0.006 deg a pair: the rest is the stereo's.
 max_range: 2.0             # m, from the rover frame's origin
-# Without the far returns the Censi covariance is about right as it is: per-pair planar NEES
-# (x, y, yaw against the truth) 2.7 on paper-35 (20 seeds) and 4.4 on lsr-6m (3 seeds), against 3;
-# on the subpixel-refined maps of stereo-hazcam.yaml 3.8 and 3.6-4.0 (registration alone then
-# 0.49 deg rms on paper-35).
-# (With the far returns it was 100-200x optimistic and needed a scale of 80.)
-covariance_scale: 1
+# Censi's covariance times 1.5, so that the rows' planar NEES (x, y, yaw against the truth)
+# averages 3 (methods.md 2.4 "Optimism"): paper-35 seeds 1-20, unscaled, 3.78 for the rows from
+# one step back and 4.66 for those from two (4.9 on seeds 21-40), 4.3 over all, 2.9 scaled. The
+# EKF's estimates do not move (final position rms 1.41 cm, heading 0.31 deg) and its ANEES falls
+# from 6.15 to 4.09 (seeds 21-40: 5.99 to 4.00; lsr-6m seeds 4-8: 5.3-13.4 to 3.5-8.9). Before the
+# subpixel-refined maps and the rows from two steps back the scale was 1 (NEES 2.7); with the far
+# returns it was 100-200x optimistic and needed 80.
+covariance_scale: 1.5
 # Degeneracy on the terrain at 8 cm (the normals of the 8 cm level), where stereo noise no
 # longer passes for relief. Eigen ratios with the 2 m limit: the flat patch (flat.yaml)
 # 0.5e-4..1.4e-4; paper-35 (5 of 20 seeds) 3.5e-4 and up, lsr-6m no pair flagged. The

@@ -46,9 +46,10 @@ struct Level {
   double voxel_m = 0.0;
   double gate_m = 0.0;
   std::shared_ptr<const SurfaceFans> fans;  // shared by levels that differ only in the gate
-  std::vector<double> fixed_sigma;         // per fixed point, empty when none
+  bool sigma = false;                       // both maps carry per-point sigma
+  std::shared_ptr<const SigmaCloud> fixed;  // the fixed cloud, uncentred: its sigma (sigma only)
   Eigen::Matrix3Xd fixed_rays;             // unit viewing rays of the fixed points (sigma only)
-  SigmaCloud moving;                       // moving points (their own frame, uncentred)
+  std::shared_ptr<const SigmaCloud> moving;        // moving points (their own frame, uncentred)
   std::shared_ptr<const SurfaceFans> moving_fans;  // their own normals (normals "blended" only)
   std::vector<std::uint32_t> hint;         // per moving point: its last nearest fixed point
   bool widened = false;                    // gate above gate_factor x voxel (the pyramid's top)
@@ -62,19 +63,20 @@ struct Level {
 void match_all(Level& level, const Eigen::Isometry3d& T_c, int threads, bool reject_boundary,
                bool boundary_margin, bool face_normals, bool warm, std::vector<PairTerm>& pairs,
                std::vector<PairTerm>* margin_pairs = nullptr) {
-  if (level.hint.size() != static_cast<std::size_t>(level.moving.size())) {
-    level.hint.assign(static_cast<std::size_t>(level.moving.size()), 0);
+  const SigmaCloud& moving = *level.moving;
+  if (level.hint.size() != static_cast<std::size_t>(moving.size())) {
+    level.hint.assign(static_cast<std::size_t>(moving.size()), 0);
     warm = false;
   }
-  const Eigen::Index n = level.moving.size();
-  const bool sigma = !level.fixed_sigma.empty() && !level.moving.sigma.empty();
+  const Eigen::Index n = moving.size();
+  const bool sigma = level.sigma;
   const double sampling_var = level.sampling_var_m2;
   const auto work = [&](Eigen::Index begin, Eigen::Index end, std::vector<PairTerm>& out,
                         std::vector<PairTerm>* margin_out) {
     out.clear();
     if (margin_out != nullptr) margin_out->clear();
     for (Eigen::Index i = begin; i < end; ++i) {
-      const Eigen::Vector3d m = level.moving.points.col(i);
+      const Eigen::Vector3d m = moving.points.col(i);
       const Eigen::Vector3d p = T_c * m;
       const std::size_t ii = static_cast<std::size_t>(i);
       const SurfaceMatch c = warm ? level.fans->closest_from(p, level.hint[ii], face_normals)
@@ -98,7 +100,7 @@ void match_all(Level& level, const Eigen::Isometry3d& T_c, int threads, bool rej
         if (nm.dot(t.n) < 0.0) nm = -nm;
         double w_fixed = 1.0, w_moving = 1.0;
         if (sigma) {
-          const double sp = level.moving.sigma[ii], sc = level.fixed_sigma[c.nearest];
+          const double sp = moving.sigma[ii], sc = level.fixed->sigma[c.nearest];
           w_fixed = 1.0 / (sc * sc);
           w_moving = 1.0 / (sp * sp);
         }
@@ -109,8 +111,8 @@ void match_all(Level& level, const Eigen::Isometry3d& T_c, int threads, bool rej
         // sigma_e^2 = n^T (Sigma_p + Sigma_c) n, each Sigma = sigma^2 d d^T along its viewing
         // ray d (methods.md 2.4), the rays from the maps' origins.
         const Eigen::Vector3d dp = T_c.linear() * m.normalized();
-        const double sp = level.moving.sigma[static_cast<std::size_t>(i)];
-        const double sc = level.fixed_sigma[c.nearest];
+        const double sp = moving.sigma[ii];
+        const double sc = level.fixed->sigma[c.nearest];
         const double a = t.n.dot(dp), b = t.n.dot(level.fixed_rays.col(static_cast<Eigen::Index>(c.nearest)));
         t.sigma2 = a * a * sp * sp + b * b * sc * sc;
         // A ray grazing the surface still carries the lateral error of the surface sampling.
@@ -251,11 +253,11 @@ RegistrationResult register_maps(const PreparedMap& fixed_map, const PreparedMap
   //    each map builds a level's cloud, and the fixed map its fans, once (PreparedMap).
   const auto make_level = [&](const std::vector<double>& chain, double voxel_m) {
     Level level;
-    level.moving = *M.cloud(chain);
+    level.moving = M.cloud(chain);
+    level.sigma = sigma;
     if (sigma) {
-      const std::shared_ptr<const SigmaCloud> f = F.cloud(chain);
-      level.fixed_sigma = f->sigma;
-      level.fixed_rays = f->points.colwise().normalized();
+      level.fixed = F.cloud(chain);
+      level.fixed_rays = level.fixed->points.colwise().normalized();
     }
     level.fans = F.fans(chain);
     if (options.normals == "blended") level.moving_fans = M.fans(chain);
@@ -362,7 +364,7 @@ RegistrationResult register_maps(const PreparedMap& fixed_map, const PreparedMap
         // min_inliers, or a tenth of the top level's points where that level is sparse.
         const std::size_t need = std::max<std::size_t>(
             6, std::min<std::size_t>(static_cast<std::size_t>(options.min_inliers),
-                                     static_cast<std::size_t>(level.moving.size()) / 10));
+                                     static_cast<std::size_t>(level.moving->size()) / 10));
         if (pairs.size() < need) {
           throw InputError("register: too few points in overlap: " + std::to_string(pairs.size()) +
                            " moving points lie within " + std::to_string(level.gate_m) +
@@ -473,8 +475,9 @@ RegistrationResult register_maps(const PreparedMap& fixed_map, const PreparedMap
       result.failure = why.str();
     }
   }
-  const double floor_inliers = std::max(static_cast<double>(options.min_inliers),
-                                        options.min_inlier_fraction * static_cast<double>(levels[0].moving.size()));
+  const double floor_inliers =
+      std::max(static_cast<double>(options.min_inliers),
+               options.min_inlier_fraction * static_cast<double>(levels[0].moving->size()));
   // The overlap the floor asks for counts the boundary margin's pairs too: they lie under the
   // gate on the fixed surface, and are only set aside for accuracy (the 1k-point synthetic terrain
   // of bench_registration, its sparse fans near an edge nearly everywhere: 94-106 pairs in the

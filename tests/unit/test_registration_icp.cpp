@@ -70,6 +70,31 @@ TEST(SurfaceFans, NearOpenFanMarksTheBoundaryAndTheRingInsideIt) {
   EXPECT_FALSE(fans.near_open_fan(at(10, 17)));
 }
 
+// The fans are built in contiguous chunks, one per thread, joined in point order: the same
+// faces, normals and boundary flags whatever the thread count (a 70 x 70 wavy grid: 4900
+// points, so that 3 threads each get a chunk).
+TEST(SurfaceFans, ThreadsBuildTheSameFans) {
+  const Eigen::Matrix3Xd pts = wavy_grid(70, 0.01).points.cast<double>();
+  SurfaceFanOptions one;
+  one.normal_neighbours = 10;
+  SurfaceFanOptions three = one;
+  three.threads = 3;
+  const SurfaceFans a(pts, one), b(pts, three);
+  ASSERT_EQ(a.face_count(), b.face_count());
+  EXPECT_GT(a.face_count(), 4900u * 4);
+  EXPECT_EQ(a.median_spacing_m(), b.median_spacing_m());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a.fan(i), b.fan(i)) << "point " << i;
+    ASSERT_EQ(a.near_open_fan(i), b.near_open_fan(i)) << "point " << i;
+    ASSERT_EQ(a.normals().col(static_cast<Eigen::Index>(i)),
+              b.normals().col(static_cast<Eigen::Index>(i)))
+        << "point " << i;
+  }
+  SurfaceFanOptions bad;
+  bad.threads = -1;
+  EXPECT_THROW(SurfaceFans(pts, bad), InputError);
+}
+
 TEST(SurfaceFans, IsolatedPointsHaveNoFaces) {
   // Seven points on a line far apart plus a cluster: collinear fans are slivers (IPM case).
   Eigen::Matrix3Xd pts(3, 8);

@@ -259,8 +259,8 @@ RegistrationResult register_maps(const PreparedMap& fixed_map, const PreparedMap
       level.fixed = F.cloud(chain);
       level.fixed_rays = level.fixed->points.colwise().normalized();
     }
-    level.fans = F.fans(chain);
-    if (options.normals == "blended") level.moving_fans = M.fans(chain);
+    level.fans = F.fans(chain, threads);
+    if (options.normals == "blended") level.moving_fans = M.fans(chain, threads);
     level.voxel_m = voxel_m;
     return level;
   };

@@ -80,7 +80,8 @@ std::shared_ptr<const SigmaCloud> PreparedMap::Impl::cloud(const std::vector<dou
   return cloud_locked(chain);
 }
 
-std::shared_ptr<const SurfaceFans> PreparedMap::Impl::fans(const std::vector<double>& chain) const {
+std::shared_ptr<const SurfaceFans> PreparedMap::Impl::fans(const std::vector<double>& chain,
+                                                           int threads) const {
   std::lock_guard<std::mutex> lock(mutex_);
   const std::shared_ptr<const SigmaCloud> c = cloud_locked(chain);
   Level& level = levels_[chain];
@@ -89,6 +90,7 @@ std::shared_ptr<const SurfaceFans> PreparedMap::Impl::fans(const std::vector<dou
     // normal_neighbours at the finest level only: coarser levels need no better normals than
     // their fans' 6 neighbours give (and the larger k-NN query is the build's main cost).
     fo.normal_neighbours = chain.empty() ? normal_neighbours : fo.neighbours;
+    fo.threads = threads;
     level.fans = std::make_shared<const SurfaceFans>(c->points.colwise() - centroid, fo);
   }
   return level.fans;

@@ -36,8 +36,9 @@ struct PreparedMap::Impl {
   /// centroids of the one before; empty: the finest).
   std::shared_ptr<const SigmaCloud> cloud(const std::vector<double>& chain) const;
   /// The surface fans of that level's cloud about `centroid` (normal_neighbours at the finest
-  /// level, the fans' own 6 above it), for registrations where this map is the fixed one.
-  std::shared_ptr<const SurfaceFans> fans(const std::vector<double>& chain) const;
+  /// level, the fans' own 6 above it), for registrations where this map is the fixed one;
+  /// built on `threads` threads the first time (the fans do not depend on it).
+  std::shared_ptr<const SurfaceFans> fans(const std::vector<double>& chain, int threads = 1) const;
 
  private:
   struct Level {

@@ -1,16 +1,17 @@
 // Surface fans on a k-D tree (methods.md 2.1, "What the paper leaves open").
 #include "roverkit/registration/surface_fans.hpp"
 
-#include <nanoflann.hpp>
-
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
+#include <nanoflann.hpp>
 #include <numeric>
+#include <thread>
 
 #include "roverkit/core/error.hpp"
+#include "roverkit/core/ordered_parallel.hpp"
 #include "roverkit/registration/point_to_triangle.hpp"
 
 namespace roverkit::registration {
@@ -69,6 +70,7 @@ SurfaceFans::SurfaceFans(const Eigen::Matrix3Xd& points, const SurfaceFanOptions
     throw InputError("surface fans: normal_neighbours must be in [neighbours, 64]");
   if (!(options.max_edge_factor > 0.0)) throw InputError("surface fans: max_edge_factor must be > 0");
   if (!(options.min_area_factor >= 0.0)) throw InputError("surface fans: min_area_factor must be >= 0");
+  if (options.threads < 0) throw InputError("surface fans: threads must be >= 0");
   const std::size_t n = static_cast<std::size_t>(points.cols());
   const std::size_t k = static_cast<std::size_t>(options.neighbours);
   if (n < k + 1) throw InputError("surface fans: too few points");
@@ -81,91 +83,128 @@ SurfaceFans::SurfaceFans(const Eigen::Matrix3Xd& points, const SurfaceFanOptions
   m.adaptor.pts = &m.points;
   m.tree = std::make_unique<KdTree>(3, m.adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
   m.offsets.assign(n + 1, 0);
-  m.faces.reserve(n * k);
 
   m.k = k;
   m.neighbours.assign(n * k, 0);
   m.neighbour_count.assign(n, 0);
   std::vector<double> nn_dist(n, 0.0);
   const std::size_t kn = std::max(k, static_cast<std::size_t>(options.normal_neighbours));
-  std::vector<std::uint32_t> idx(kn + 1);
-  std::vector<double> d2(kn + 1);
-  std::vector<std::uint32_t> pca;
-  pca.reserve(kn);
-  std::vector<std::uint32_t> nb;
-  std::vector<double> nb_dist, sorted;
-  nb.reserve(k);
-  nb_dist.reserve(k);
-  sorted.reserve(k);
-  std::vector<std::pair<double, std::uint32_t>> by_angle;
-  by_angle.reserve(k);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d p = m.points.col(static_cast<Eigen::Index>(i));
-    const std::size_t found = m.tree->knnSearch(p.data(), kn + 1, idx.data(), d2.data());
-    nb.clear();
-    nb_dist.clear();
-    pca.clear();
-    for (std::size_t j = 0; j < found; ++j) {
-      if (idx[j] == i) continue;  // the point itself (duplicates stay as neighbours)
-      if (pca.size() == kn) break;
-      pca.push_back(idx[j]);
-      if (nb.size() == k) continue;
-      nb.push_back(idx[j]);
-      nb_dist.push_back(std::sqrt(d2[j]));
-    }
-    nn_dist[i] = nb_dist.empty() ? 0.0 : nb_dist.front();
-    std::copy(nb.begin(), nb.end(), m.neighbours.begin() + static_cast<long>(i * k));
-    m.neighbour_count[i] = static_cast<std::uint8_t>(nb.size());
 
-    // PCA normal of p and its normal_neighbours.
-    Eigen::Vector3d mean = p;
-    for (std::uint32_t j : pca) mean += m.points.col(j);
-    mean /= static_cast<double>(pca.size() + 1);
-    Eigen::Matrix3d cov = (p - mean) * (p - mean).transpose();
-    for (std::uint32_t j : pca) {
-      const Eigen::Vector3d d = m.points.col(j) - mean;
-      cov += d * d.transpose();
-    }
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-    eig.computeDirect(cov);  // closed form: the iterative solver dominated the build
-    const Eigen::Vector3d normal = eig.eigenvectors().col(0);
-    m.normals.col(static_cast<Eigen::Index>(i)) = normal;
-    const Eigen::Vector3d e1 = eig.eigenvectors().col(2);
-    const Eigen::Vector3d e2 = normal.cross(e1);
+  // Points [begin, end): their neighbours, normals and nearest distances go straight into the
+  // shared arrays (each point writes only its own entries), their faces into `faces` in point
+  // order with face_count[i] = the faces of point i.
+  const auto build = [&](std::size_t begin, std::size_t end,
+                         std::vector<std::pair<std::uint32_t, std::uint32_t>>& faces,
+                         std::vector<std::uint32_t>& face_count) {
+    std::vector<std::uint32_t> idx(kn + 1);
+    std::vector<double> d2(kn + 1);
+    std::vector<std::uint32_t> pca;
+    pca.reserve(kn);
+    std::vector<std::uint32_t> nb;
+    std::vector<double> nb_dist, sorted_dist;
+    nb.reserve(k);
+    nb_dist.reserve(k);
+    sorted_dist.reserve(k);
+    std::vector<std::pair<double, std::uint32_t>> by_angle;
+    by_angle.reserve(k);
+    for (std::size_t i = begin; i < end; ++i) {
+      const Eigen::Vector3d p = m.points.col(static_cast<Eigen::Index>(i));
+      const std::size_t found = m.tree->knnSearch(p.data(), kn + 1, idx.data(), d2.data());
+      nb.clear();
+      nb_dist.clear();
+      pca.clear();
+      for (std::size_t j = 0; j < found; ++j) {
+        if (idx[j] == i) continue;  // the point itself (duplicates stay as neighbours)
+        if (pca.size() == kn) break;
+        pca.push_back(idx[j]);
+        if (nb.size() == k) continue;
+        nb.push_back(idx[j]);
+        nb_dist.push_back(std::sqrt(d2[j]));
+      }
+      nn_dist[i] = nb_dist.empty() ? 0.0 : nb_dist.front();
+      std::copy(nb.begin(), nb.end(), m.neighbours.begin() + static_cast<long>(i * k));
+      m.neighbour_count[i] = static_cast<std::uint8_t>(nb.size());
 
-    // Local spacing: the median distance to the neighbours.
-    sorted.assign(nb_dist.begin(), nb_dist.end());
-    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2),
-                     sorted.end());
-    const double spacing = sorted.empty() ? 0.0 : sorted[sorted.size() / 2];
-    const double max_edge = options.max_edge_factor * spacing;
-    const double min_area = options.min_area_factor * spacing * spacing;
+      // PCA normal of p and its normal_neighbours.
+      Eigen::Vector3d mean = p;
+      for (std::uint32_t j : pca) mean += m.points.col(j);
+      mean /= static_cast<double>(pca.size() + 1);
+      Eigen::Matrix3d cov = (p - mean) * (p - mean).transpose();
+      for (std::uint32_t j : pca) {
+        const Eigen::Vector3d d = m.points.col(j) - mean;
+        cov += d * d.transpose();
+      }
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+      eig.computeDirect(cov);  // closed form: the iterative solver dominated the build
+      const Eigen::Vector3d normal = eig.eigenvectors().col(0);
+      m.normals.col(static_cast<Eigen::Index>(i)) = normal;
+      const Eigen::Vector3d e1 = eig.eigenvectors().col(2);
+      const Eigen::Vector3d e2 = normal.cross(e1);
 
-    // Sort the neighbours by angle about the normal; consecutive pairs (wrapping) form faces.
-    by_angle.clear();
-    for (std::uint32_t j : nb) {
-      const Eigen::Vector3d d = m.points.col(j) - p;
-      by_angle.emplace_back(pseudo_angle(d.dot(e1), d.dot(e2)), j);
+      // Local spacing: the median distance to the neighbours.
+      sorted_dist.assign(nb_dist.begin(), nb_dist.end());
+      std::nth_element(sorted_dist.begin(),
+                       sorted_dist.begin() + static_cast<long>(sorted_dist.size() / 2),
+                       sorted_dist.end());
+      const double spacing = sorted_dist.empty() ? 0.0 : sorted_dist[sorted_dist.size() / 2];
+      const double max_edge = options.max_edge_factor * spacing;
+      const double min_area = options.min_area_factor * spacing * spacing;
+
+      // Sort the neighbours by angle about the normal; consecutive pairs (wrapping) form faces.
+      by_angle.clear();
+      for (std::uint32_t j : nb) {
+        const Eigen::Vector3d d = m.points.col(j) - p;
+        by_angle.emplace_back(pseudo_angle(d.dot(e1), d.dot(e2)), j);
+      }
+      std::sort(by_angle.begin(), by_angle.end());
+      const std::size_t nf = by_angle.size();
+      const std::size_t faces_before = faces.size();
+      for (std::size_t f = 0; nf >= 2 && f < nf; ++f) {
+        const std::uint32_t a = by_angle[f].second;
+        const std::uint32_t b = by_angle[(f + 1) % nf].second;
+        // The pair spans less than half a turn about p (counter-clockwise from a to b about the
+        // normal), else it does not wrap around p: no face.
+        const Eigen::Vector3d da = m.points.col(a) - p, db = m.points.col(b) - p;
+        if (!(da.cross(db).dot(normal) > 0.0)) continue;
+        const Eigen::Vector3d pa = m.points.col(a), pb = m.points.col(b);
+        if ((pa - p).norm() > max_edge || (pb - p).norm() > max_edge || (pb - pa).norm() > max_edge)
+          continue;  // occlusion edge
+        const double area = 0.5 * (pa - p).cross(pb - p).norm();
+        if (!(area > min_area)) continue;  // sliver or degenerate
+        faces.emplace_back(a, b);
+      }
+      face_count[i] = static_cast<std::uint32_t>(faces.size() - faces_before);
     }
-    std::sort(by_angle.begin(), by_angle.end());
-    const std::size_t nf = by_angle.size();
-    for (std::size_t f = 0; nf >= 2 && f < nf; ++f) {
-      const std::uint32_t a = by_angle[f].second;
-      const std::uint32_t b = by_angle[(f + 1) % nf].second;
-      // The pair spans less than half a turn about p (counter-clockwise from a to b about the
-      // normal), else it does not wrap around p: no face.
-      const Eigen::Vector3d da = m.points.col(a) - p, db = m.points.col(b) - p;
-      if (!(da.cross(db).dot(normal) > 0.0)) continue;
-      const Eigen::Vector3d pa = m.points.col(a), pb = m.points.col(b);
-      if ((pa - p).norm() > max_edge || (pb - p).norm() > max_edge || (pb - pa).norm() > max_edge)
-        continue;  // occlusion edge
-      const double area = 0.5 * (pa - p).cross(pb - p).norm();
-      if (!(area > min_area)) continue;  // sliver or degenerate
-      m.faces.emplace_back(a, b);
-    }
-    m.offsets[i + 1] = static_cast<std::uint32_t>(m.faces.size());
+  };
+
+  // Contiguous chunks, one per thread, their faces joined in point order: the fans do not
+  // depend on the thread count. Below 2048 points a chunk costs more to start than it saves.
+  const std::size_t chunks = std::max<std::size_t>(
+      1, std::min<std::size_t>(static_cast<std::size_t>(worker_count(options.threads)), n / 1024));
+  std::vector<std::uint32_t> face_count(n, 0);
+  std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> chunk_faces(chunks);
+  const auto chunk_begin = [&](std::size_t c) { return n * c / chunks; };
+  if (chunks == 1) {
+    chunk_faces[0].reserve(n * k);
+    build(0, n, chunk_faces[0], face_count);
+  } else {
+    std::vector<std::thread> pool;
+    pool.reserve(chunks - 1);
+    for (std::size_t c = 1; c < chunks; ++c)
+      pool.emplace_back([&, c] {
+        chunk_faces[c].reserve((chunk_begin(c + 1) - chunk_begin(c)) * k);
+        build(chunk_begin(c), chunk_begin(c + 1), chunk_faces[c], face_count);
+      });
+    chunk_faces[0].reserve(chunk_begin(1) * k);
+    build(0, chunk_begin(1), chunk_faces[0], face_count);
+    for (std::thread& t : pool) t.join();
   }
-  sorted = nn_dist;
+  std::size_t total_faces = 0;
+  for (const auto& f : chunk_faces) total_faces += f.size();
+  m.faces.reserve(total_faces);
+  for (auto& f : chunk_faces) m.faces.insert(m.faces.end(), f.begin(), f.end());
+  for (std::size_t i = 0; i < n; ++i) m.offsets[i + 1] = m.offsets[i] + face_count[i];
+  std::vector<double> sorted = nn_dist;
   std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(n / 2), sorted.end());
   m.median_spacing = sorted[n / 2];
 }

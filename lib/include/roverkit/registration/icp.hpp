@@ -108,7 +108,8 @@ struct RegistrationOptions {
   /// noise of a stereo map does not pass for terrain relief; 0 uses the finest level's
   /// normals. The covariance itself always comes from the finest level.
   double degeneracy_scale_m = 0.0;
-  /// Threads for the correspondence search (0: all cores); the result does not depend on it.
+  /// Threads for the surface fans and the correspondence search (0: all cores); the result
+  /// does not depend on it.
   int threads = 1;
   /// Directions of the point-to-plane step whose normalised eigenvalue is under this times the
   /// largest are not moved along (2.4 "Handling": the null space of a plane keeps the initial

@@ -20,6 +20,8 @@ struct SurfaceFanOptions {
   double max_edge_factor = 3.0;     ///< Faces with an edge over this x the local spacing go.
   /// Faces with area under this x (local spacing)^2 go (slivers).
   double min_area_factor = 0.01;
+  /// Threads that build the normals and fans (0: all cores); the fans do not depend on it.
+  int threads = 1;
 };
 
 /// What a query finds on the fixed surface.

@@ -52,6 +52,8 @@ struct Stats {
   std::vector<double> no_end_image_pct;  // the same run without the image at its last step
   double nees_sum = 0.0;
   long long nees_count = 0;
+  std::vector<double> run_nees_sum;  ///< Per run: its NEES summed over its images ...
+  std::vector<int> run_nees_count;   ///< ... and their number.
   long long gated = 0, used = 0;
   // Final position errors [% of distance] drawn from the filter's own final x-y covariance,
   // kPredictedDraws per run: what the filter expects of itself (with ANEES near 3 the covariance
@@ -60,6 +62,7 @@ struct Stats {
 };
 
 constexpr int kPredictedDraws = 200;
+constexpr int kBlock = 50;  ///< Runs per block (the targets' sample) when more runs are asked for.
 
 double percentile(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
@@ -186,14 +189,19 @@ int main(int argc, char** argv) {
         if (m.registration_only) continue;
         stats[mi].gated += static_cast<long long>(res.gated);
         stats[mi].used += static_cast<long long>(res.used);
+        stats[mi].run_nees_sum.push_back(0.0);
+        stats[mi].run_nees_count.push_back(0);
         for (const auto& r : s.registrations) {  // step == index in the generated rows
           const auto k = static_cast<std::size_t>(r.to);
           const auto& e = res.steps[k];
           const auto& t = s.truth[k];
           const Eigen::Vector3d err(t.x_m - e.state.x_m, t.y_m - e.state.y_m,
                                     roverkit::wrap_to_pi(t.phi_rad - e.state.phi_rad));
-          stats[mi].nees_sum += err.dot(e.covariance.ldlt().solve(err));
+          const double nees = err.dot(e.covariance.ldlt().solve(err));
+          stats[mi].nees_sum += nees;
           ++stats[mi].nees_count;
+          stats[mi].run_nees_sum.back() += nees;
+          ++stats[mi].run_nees_count.back();
         }
       }
     }
@@ -235,6 +243,56 @@ int main(int argc, char** argv) {
       std::printf(" | %-27s", cell);
     }
     std::printf(" |\n");
+    if (runs >= 2 * kBlock) {
+      // The targets are set on 50 runs: how the 50-run median and p95 spread over the blocks
+      // of 50 consecutive seeds that these runs make.
+      const int blocks = runs / kBlock;
+      char label[40];
+      std::snprintf(label, sizeof label, "  %d blocks of %d: med, p95", blocks, kBlock);
+      std::printf("%-28s", label);
+      for (std::size_t mi = 0; mi < methods.size(); ++mi) {
+        std::vector<double> med, p95;
+        for (int b = 0; b < blocks; ++b) {
+          const auto first = stats[mi].final_pct.begin() + b * kBlock;
+          const std::vector<double> block(first, first + kBlock);
+          med.push_back(percentile(block, 0.5));
+          p95.push_back(percentile(block, 0.95));
+        }
+        const auto [mlo, mhi] = std::minmax_element(med.begin(), med.end());
+        const auto [plo, phi] = std::minmax_element(p95.begin(), p95.end());
+        char cell[64];
+        std::snprintf(cell, sizeof cell, "%.2f-%.2f, %.2f-%.2f", *mlo, *mhi, *plo, *phi);
+        std::printf(" | %-27s", cell);
+      }
+      std::printf(" | ranges over the blocks\n");
+      if (sc.path == ScenarioPath::kStraightish && sc.every_m == 5.0) {
+        // S1 every 5 m, clone: the blocks that meet each of the three targets.
+        const std::size_t ci = 4;  // "clone"
+        const Stats& st = stats[ci];
+        int med_ok = 0, p95_ok = 0, anees_ok = 0, all_ok = 0;
+        for (int b = 0; b < blocks; ++b) {
+          const auto first = st.final_pct.begin() + b * kBlock;
+          const std::vector<double> block(first, first + kBlock);
+          double nees = 0.0;
+          int count = 0;
+          for (int r = b * kBlock; r < (b + 1) * kBlock; ++r) {
+            nees += st.run_nees_sum[static_cast<std::size_t>(r)];
+            count += st.run_nees_count[static_cast<std::size_t>(r)];
+          }
+          const double anees = nees / std::max(1, count);
+          const bool m = percentile(block, 0.5) <= 0.75, p = percentile(block, 0.95) <= 1.6,
+                     a = anees >= 2.5 && anees <= 3.5;
+          med_ok += m;
+          p95_ok += p;
+          anees_ok += a;
+          all_ok += m && p && a;
+        }
+        std::printf(
+            "  clone, blocks of %d meeting median <= 0.75 %%: %d of %d; p95 <= 1.6 %%: %d; "
+            "ANEES in [2.5, 3.5]: %d; all three: %d\n",
+            kBlock, med_ok, blocks, p95_ok, anees_ok, all_ok);
+      }
+    }
   }
   std::printf(
       "\n'its own covariance says': median / p95 of errors drawn from each filter's final x-y\n"

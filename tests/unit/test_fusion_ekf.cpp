@@ -699,6 +699,23 @@ TEST(EkfBadInput, NonFiniteOdometryAndRegistration) {
   }
 }
 
+TEST(EkfBadInput, WheelRotationsThatOverflowTheStateAreAComputationError) {
+  // Finite but absurd (a wheel turning 1e300 rad): the state overflows; the filter says where
+  // instead of writing inf and NaN into the trajectory and its covariance.
+  const Drive run = drive({{0.5, 0.5}, {0.5, 0.5}});
+  auto odo = run.odometry;
+  odo[1].left_rad = 1e300;
+  odo[2].left_rad = 1e300;
+  try {
+    run_ekf(odo, {}, kGeom, {}, "odometry.csv");
+    ADD_FAILURE() << "no ComputationError";
+  } catch (const ComputationError& e) {
+    EXPECT_EQ(e.file(), "odometry.csv");
+    EXPECT_NE(std::string(e.what()).find("no longer finite"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("odometry row 2"), std::string::npos) << e.what();
+  }
+}
+
 TEST(EkfBadInput, RegistrationRowsThatDoNotReferToOdometrySteps) {
   const Drive run = drive({{0.5, 0.5}, {0.5, 0.5}});
   io::RegistrationRow r = exact_row(run, 0, 2, 5);

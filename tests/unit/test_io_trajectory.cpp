@@ -6,9 +6,11 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "expect_error.hpp"
 #include "pose_matchers.hpp"
@@ -167,6 +169,24 @@ INSTANTIATE_TEST_SUITE_P(
                       BadTumCase{"repeated_stamp", "0 1 1 1 0 0 0 1", "time order"},
                       BadTumCase{"earlier_stamp", "-1 1 1 1 0 0 0 1", "time order"}),
     [](const ::testing::TestParamInfo<BadTumCase>& p) { return std::string(p.param.name); });
+
+TEST(Tum, NonFinitePosesAreNeverWritten) {
+  // The readers reject non-finite values, so the writers refuse them too (exit 1, no file).
+  Trajectory t;
+  t.push_back(0.0, Eigen::Isometry3d::Identity());
+  Eigen::Isometry3d bad = Eigen::Isometry3d::Identity();
+  bad.translation().x() = std::numeric_limits<double>::infinity();
+  t.push_back(1.0, bad);
+  std::ostringstream out;
+  EXPECT_THROW(write_tum(t, out), ComputationError);
+  EXPECT_THROW(write_kitti(t, out), ComputationError);
+  EXPECT_TRUE(out.str().empty());
+  std::vector<PlanarCovarianceRow> cov(1);
+  cov[0].covariance = Eigen::Matrix3d::Identity();
+  cov[0].covariance(2, 2) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(write_planar_covariance(cov, out), ComputationError);
+  EXPECT_TRUE(out.str().empty());
+}
 
 TEST(Tum, MissingFile) {
   const TempDir dir;

@@ -451,6 +451,54 @@ TEST(RegisterDefault, PointsBeyondMaxRangeAreDropped) {
   testing::expect_input_error([&] { register_maps(fixed, moving, T_init, o); });
 }
 
+TEST(RegisterDefault, DuplicatedPointsRegisterAsTheCleanCloud) {
+  // Every fixed point twice (some scan files repeat points): the twins go after the Morton
+  // order, so the registration is the clean cloud's bit for bit, where the point spacing used
+  // to be 0 (an internal error).
+  const RangeMap& fixed = bun000_3mm();
+  const RangeMap& moving = bun045_3mm();
+  const Eigen::Isometry3d T_init = bunny_3mm_start(5);
+  const RegistrationResult clean = register_maps(fixed, moving, T_init);
+  RangeMap twice;
+  twice.points.resize(3, 2 * fixed.points.cols());
+  twice.points << fixed.points, fixed.points;
+  const RegistrationResult r = register_maps(twice, moving, T_init);
+  EXPECT_TRUE(r.converged) << r.failure;
+  EXPECT_EQ(r.fixed_points, clean.fixed_points);
+  EXPECT_EQ(r.fixed_duplicate_points, clean.fixed_points);
+  EXPECT_EQ(clean.fixed_duplicate_points, 0u);
+  EXPECT_EQ(max_abs_diff(r.T_fixed_moving, clean.T_fixed_moving), 0.0);
+}
+
+TEST(RegisterDefault, AFarOutlierIsDroppedAndCounted) {
+  // One garbage point at 1e20 m in each cloud: dropped as a far outlier (usable_points), so the
+  // working frame is the clean clouds' and the estimate is theirs bit for bit. Without it the
+  // mean centre sat 2.5e15 m out, where doubles merge the real points.
+  const RangeMap& fixed = bun000_3mm();
+  const RangeMap& moving = bun045_3mm();
+  const Eigen::Isometry3d T_init = bunny_3mm_start(6);
+  const RegistrationResult clean = register_maps(fixed, moving, T_init);
+  EXPECT_EQ(clean.fixed_far_points, 0u);
+  EXPECT_EQ(clean.moving_far_points, 0u);
+  const auto with_outlier = [](const RangeMap& m) {
+    RangeMap out;
+    out.points.resize(3, m.points.cols() + 1);
+    out.points << m.points, Eigen::Vector3f(1e20f, -1e20f, 1e20f);
+    return out;
+  };
+  const RegistrationResult r = register_maps(with_outlier(fixed), with_outlier(moving), T_init);
+  EXPECT_TRUE(r.converged) << r.failure;
+  EXPECT_EQ(max_abs_diff(r.T_fixed_moving, clean.T_fixed_moving), 0.0);
+  EXPECT_EQ(r.fixed_far_points, 1u);
+  EXPECT_EQ(r.moving_far_points, 1u);
+  EXPECT_EQ(r.fixed_points, clean.fixed_points);
+  RegistrationOptions paper;
+  paper.mode = "paper";
+  const RegistrationResult p = register_maps(with_outlier(fixed), moving, T_init, paper);
+  EXPECT_EQ(p.fixed_far_points, 1u);
+  EXPECT_TRUE(p.converged) << p.failure;
+}
+
 TEST(RegisterDefault, SparseTerrainCountsTheBoundaryMarginAsOverlap) {
   // 1000 random samples of a rolling terrain (bench_registration's synthetic scaling row, seed
   // 3): their fans lie near an open fan almost everywhere, so the boundary margin leaves fewer
@@ -792,6 +840,50 @@ TEST(RegisterDefault, BadCloudsAreInputErrors) {
   bad.linear()(1, 1) = std::numeric_limits<double>::infinity();
   expect_message(testing::expect_input_error([&] { register_maps(grid, grid, bad); }),
                  "non-finite initial");
+}
+
+TEST(RegisterDefault, MapsWhosePointsCoincideAreInputErrorsNamingTheMap) {
+  // A map of one point repeated has no surface.
+  const RangeMap grid = wavy_grid_off_origin();
+  const Eigen::Isometry3d I(Eigen::Translation3d(1e-6, 0, 0));
+  RangeMap one_place;
+  one_place.points = grid.points.col(500).replicate(1, 1000);
+  const auto which = [](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const MapInputError& e) {
+      return std::make_pair(e.map(), std::string(e.what()));
+    }
+    ADD_FAILURE() << "no MapInputError";
+    return std::make_pair(MapInputError::Map::kFixed, std::string());
+  };
+  // The default mode drops the 999 duplicates; the paper mode sees 1000 points at one place.
+  auto [map, what] = which([&] { register_maps(grid, one_place, I); });
+  EXPECT_EQ(map, MapInputError::Map::kMoving);
+  EXPECT_NE(what.find("1 usable points in the moving map"), std::string::npos) << what;
+  EXPECT_NE(what.find("999 exact duplicates dropped"), std::string::npos) << what;
+  std::tie(map, what) = which([&] { register_maps(one_place, grid, I); });
+  EXPECT_EQ(map, MapInputError::Map::kFixed);
+  RegistrationOptions paper;
+  paper.mode = "paper";
+  std::tie(map, what) = which([&] { register_maps(grid, one_place, I, paper); });
+  EXPECT_EQ(map, MapInputError::Map::kMoving);
+  EXPECT_NE(what.find("all lie at one place"), std::string::npos) << what;
+  // Too few in overlap names the moving map.
+  const RangeMap far = transformed(grid, Eigen::Isometry3d(Eigen::Translation3d(10.0, 0.0, 0.0)));
+  std::tie(map, what) = which([&] { register_maps(grid, far, I); });
+  EXPECT_EQ(map, MapInputError::Map::kMoving);
+}
+
+TEST(RegisterDefault, AVoxelTooSmallForTheMapsExtentIsAnInputError) {
+  // 21 bits of voxel index per axis: 1 um voxels over a 10 m map would merge voxels.
+  RangeMap wide = wavy_grid_off_origin();
+  wide.points.row(0) *= 1000.0f;
+  RegistrationOptions o;
+  o.voxel_m = 1e-6;
+  expect_message(testing::expect_input_error(
+                     [&] { register_maps(wide, wide, Eigen::Isometry3d::Identity(), o); }),
+                 "over 2^21 voxels");
 }
 
 TEST(RegisterDefault, FewPairsInOverlapAreAnInputError) {

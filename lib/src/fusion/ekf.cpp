@@ -796,6 +796,13 @@ EkfResult run_ekf(const std::vector<io::OdometryRow>& odometry,
     const Eigen::Vector3d x = f.pose();
     s.state = PlanarState{x(0), x(1), x(2)};
     s.covariance = f.pose_covariance();
+    if (!x.allFinite() || !s.covariance.allFinite()) {
+      // Finite inputs far out of any physical range (a wheel turning 1e300 rad) overflow.
+      throw ComputationError("odometry row " + std::to_string(i + 1) + " (step " +
+                                 std::to_string(odometry[i].step) +
+                                 "): the filter's state or covariance is no longer finite",
+                             odometry_file);
+    }
     out.steps.push_back(s);
     if (needed[i] > 0) {  // cloned after this step's updates, usable row or not
       if (options.meas_mode == MeasurementMode::kClone) {

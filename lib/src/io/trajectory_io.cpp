@@ -69,7 +69,19 @@ Trajectory read_tum(const std::string& path_or_dash) {
   return read_tum(in, display_name(path_or_dash));
 }
 
+namespace {
+// Writers never put a non-finite value in a file: the readers reject them.
+void check_finite_poses(const Trajectory& t) {
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (!std::isfinite(t.stamps[i]) || !t.poses[i].matrix().allFinite()) {
+      throw ComputationError("pose " + std::to_string(i + 1) + " of the trajectory is not finite");
+    }
+  }
+}
+}  // namespace
+
 void write_tum(const Trajectory& t, std::ostream& out) {
+  check_finite_poses(t);
   out << "# timestamp tx ty tz qx qy qz qw\n";
   for (std::size_t i = 0; i < t.size(); ++i) {
     const Eigen::Vector3d p = t.poses[i].translation();
@@ -134,6 +146,7 @@ Trajectory read_kitti(const std::string& path_or_dash, const std::string& times_
 }
 
 void write_kitti(const Trajectory& t, std::ostream& out) {
+  check_finite_poses(t);
   for (const auto& T : t.poses) {
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 4; ++c)
@@ -184,6 +197,11 @@ std::vector<PlanarCovarianceRow> read_planar_covariance(const std::string& path_
 }
 
 void write_planar_covariance(const std::vector<PlanarCovarianceRow>& rows, std::ostream& out) {
+  for (const auto& r : rows) {
+    if (!std::isfinite(r.alpha_rad) || !r.covariance.allFinite()) {
+      throw ComputationError("the covariance at step " + std::to_string(r.step) + " is not finite");
+    }
+  }
   write_csv_header(out, cov_columns());
   for (const auto& r : rows) {
     const Eigen::Matrix3d& C = r.covariance;

@@ -11,6 +11,7 @@
 
 #include "prepared_map_impl.hpp"
 #include "roverkit/core/error.hpp"
+#include "roverkit/core/log.hpp"
 #include "roverkit/core/ordered_parallel.hpp"
 #include "roverkit/core/pose.hpp"
 #include "roverkit/registration/dual_quaternion.hpp"
@@ -34,10 +35,22 @@ constexpr double kBeyondInitialError = 1.5;  // estimates further from T_init th
 
 using Clock = std::chrono::steady_clock;
 
-void need_points(const SigmaCloud& c, const char* which) {
+void need_points(const SigmaCloud& c, MapInputError::Map map, const char* detail = "",
+                 std::size_t duplicates = 0) {
+  const char* which = map == MapInputError::Map::kFixed ? "fixed" : "moving";
   if (static_cast<std::size_t>(c.size()) < kMinPoints) {
-    throw InputError(std::string("register: ") + std::to_string(c.size()) + " usable points in the " +
-                     which + " map (finite, not at the sensor origin); at least 100 are needed");
+    throw MapInputError(
+        map, std::to_string(c.size()) + " usable points in the " + which + " map" + detail +
+                 " (finite, not at the sensor origin" +
+                 (duplicates > 0 ? ", " + std::to_string(duplicates) + " exact duplicates dropped"
+                                 : std::string()) +
+                 "); at least 100 are needed");
+  }
+  // Points that all lie at one place (a map of one point repeated) have no surface.
+  const Eigen::Vector3d lo = c.points.rowwise().minCoeff(), hi = c.points.rowwise().maxCoeff();
+  if (!((hi - lo).maxCoeff() > 1e-9 * std::max(1.0, hi.cwiseAbs().maxCoeff()))) {
+    throw MapInputError(map, std::string("the ") + which + " map's " + std::to_string(c.size()) +
+                                 " usable points all lie at one place");
   }
 }
 
@@ -220,14 +233,14 @@ RegistrationResult register_maps(const PreparedMap& fixed_map, const PreparedMap
     if (p->min_range_m != options.min_range_m || p->max_range_m != options.max_range_m ||
         p->voxel_m != options.voxel_m || p->normal_neighbours != options.normal_neighbours) {
       throw InputError(
-          "register: a map was prepared with other min_range_m, max_range_m, voxel_m or "
+          "a map was prepared with other min_range_m, max_range_m, voxel_m or "
           "normal_neighbours than the registration's options");
     }
   }
   if (options.mode == "paper")
     return register_paper(fixed_map.map(), moving_map.map(), T_init, options);
   const auto start = Clock::now();
-  if (!T_init.matrix().allFinite()) throw InputError("register: non-finite initial transform");
+  if (!T_init.matrix().allFinite()) throw InputError("non-finite initial transform");
   const RobustKernel kernel = parse_robust_kernel(options.robust);
   const int threads = worker_count(options.threads);
 
@@ -235,11 +248,15 @@ RegistrationResult register_maps(const PreparedMap& fixed_map, const PreparedMap
   //    (PreparedMap).
   const SigmaCloud& fixed_all = *F.all;
   const SigmaCloud& moving_all = *M.all;
-  need_points(fixed_all, "fixed");
-  need_points(moving_all, "moving");
+  need_points(fixed_all, MapInputError::Map::kFixed, "", F.duplicate_points);
+  need_points(moving_all, MapInputError::Map::kMoving, "", M.duplicate_points);
   RegistrationResult result;
   result.fixed_points = static_cast<std::size_t>(fixed_all.size());
   result.moving_points = static_cast<std::size_t>(moving_all.size());
+  result.fixed_far_points = F.far_points;
+  result.moving_far_points = M.far_points;
+  result.fixed_duplicate_points = F.duplicate_points;
+  result.moving_duplicate_points = M.duplicate_points;
   // Viewing rays of the fixed points from their sensor origin, before centring.
   const bool sigma = !fixed_all.sigma.empty() && !moving_all.sigma.empty();
 
@@ -267,11 +284,15 @@ RegistrationResult register_maps(const PreparedMap& fixed_map, const PreparedMap
   std::vector<Level> levels;
   const bool raw0 = options.voxel_m == 0.0;
   if (!raw0) {
-    need_points(*F.finest, "fixed (after the voxel filter)");
-    need_points(*M.finest, "moving (after the voxel filter)");
+    need_points(*F.finest, MapInputError::Map::kFixed, " after the voxel filter");
+    need_points(*M.finest, MapInputError::Map::kMoving, " after the voxel filter");
   }
   levels.push_back(make_level({}, raw0 ? 0.0 : options.voxel_m));
   const double spacing0 = levels[0].fans->median_spacing_m();
+  if (!(spacing0 > 0.0)) {
+    throw MapInputError(MapInputError::Map::kFixed,
+                        "the fixed map's points coincide in pairs or more: no point spacing");
+  }
   const double v0 = raw0 ? spacing0 : std::max(options.voxel_m, spacing0);
   levels[0].voxel_m = v0;
   levels[0].gate_m = options.gate_factor * v0;
@@ -366,10 +387,13 @@ RegistrationResult register_maps(const PreparedMap& fixed_map, const PreparedMap
             6, std::min<std::size_t>(static_cast<std::size_t>(options.min_inliers),
                                      static_cast<std::size_t>(level.moving->size()) / 10));
         if (pairs.size() < need) {
-          throw InputError("register: too few points in overlap: " + std::to_string(pairs.size()) +
-                           " moving points lie within " + std::to_string(level.gate_m) +
-                           " m of the fixed surface at the initial guess (at least " +
-                           std::to_string(need) + " needed)");
+          throw MapInputError(
+              MapInputError::Map::kMoving,
+              detail::concat("too few points in overlap: ", pairs.size(), " of the ",
+                             level.moving->size(), " moving points of the coarsest level (",
+                             level.voxel_m, " m voxels) lie within ", level.gate_m,
+                             " m of the fixed surface at the initial guess (at least ", need,
+                             " needed)"));
         }
         started = true;
       }
@@ -591,13 +615,15 @@ RegistrationResult register_paper(const RangeMap& fixed, const RangeMap& moving,
                                   const Eigen::Isometry3d& T_init, const RegistrationOptions& options) {
   const auto start = Clock::now();
   options.check();
-  if (!T_init.matrix().allFinite()) throw InputError("register: non-finite initial transform");
+  if (!T_init.matrix().allFinite()) throw InputError("non-finite initial transform");
 
   // 1. Usable points, doubles, about the fixed centroid.
-  SigmaCloud fixed_pts = usable_points(fixed, options.min_range_m, options.max_range_m);
-  const SigmaCloud moving_pts = usable_points(moving, options.min_range_m, options.max_range_m);
-  need_points(fixed_pts, "fixed");
-  need_points(moving_pts, "moving");
+  std::size_t fixed_far = 0, moving_far = 0;
+  SigmaCloud fixed_pts = usable_points(fixed, options.min_range_m, options.max_range_m, &fixed_far);
+  const SigmaCloud moving_pts =
+      usable_points(moving, options.min_range_m, options.max_range_m, &moving_far);
+  need_points(fixed_pts, MapInputError::Map::kFixed);
+  need_points(moving_pts, MapInputError::Map::kMoving);
   const Eigen::Vector3d centroid = fixed_pts.points.rowwise().mean();
   fixed_pts.points.colwise() -= centroid;
   const double r_rms = rms_radius(fixed_pts.points);
@@ -605,12 +631,18 @@ RegistrationResult register_paper(const RangeMap& fixed, const RangeMap& moving,
   // 2. The fixed surface, once.
   const SurfaceFans fans(fixed_pts.points);
   const double spacing = fans.median_spacing_m();
+  if (!(spacing > 0.0)) {
+    throw MapInputError(MapInputError::Map::kFixed,
+                        "the fixed map's points coincide in pairs or more: no point spacing");
+  }
   const double eps_rot_rad = deg_to_rad(options.stop_rotation_deg);
 
   Eigen::Isometry3d T_c = Eigen::Translation3d(-centroid) * T_init;
   RegistrationResult result;
   result.fixed_points = static_cast<std::size_t>(fixed_pts.size());
   result.moving_points = static_cast<std::size_t>(moving_pts.size());
+  result.fixed_far_points = fixed_far;
+  result.moving_far_points = moving_far;
   const Eigen::Index nm = moving_pts.size();
   Eigen::Matrix3Xd x(3, nm), y(3, nm);
   for (int it = 0; it < options.max_iterations; ++it) {

@@ -8,7 +8,76 @@
 
 namespace roverkit::registration {
 
-SigmaCloud usable_points(const RangeMap& map, double min_range_m, double max_range_m) {
+namespace {
+
+/// Drops kFarOutlierFactor's far outliers from `cloud` in place, keeping the order; returns how
+/// many. The median centre and radius come from at most 4096 evenly strided points (exact for
+/// smaller clouds), so this costs well under a millisecond on a 100k-point map.
+std::size_t drop_far_outliers(SigmaCloud& cloud) {
+  const Eigen::Index n = cloud.points.cols();
+  if (n < 10) return 0;
+  const Eigen::Index stride = std::max<Eigen::Index>(1, n / 4096);
+  std::vector<double> v;
+  v.reserve(static_cast<std::size_t>(n / stride + 1));
+  const auto median = [&v]() {
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  Eigen::Vector3d centre;
+  for (int a = 0; a < 3; ++a) {
+    v.clear();
+    for (Eigen::Index i = 0; i < n; i += stride) v.push_back(cloud.points(a, i));
+    centre[a] = median();
+  }
+  v.clear();
+  for (Eigen::Index i = 0; i < n; i += stride) v.push_back((cloud.points.col(i) - centre).norm());
+  const double limit = kFarOutlierFactor * median();
+  if (!(limit > 0.0)) return 0;  // at least half the points at the centre: nothing to measure by
+  Eigen::Index m = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if ((cloud.points.col(i) - centre).norm() > limit) continue;
+    if (m != i) {
+      cloud.points.col(m) = cloud.points.col(i);
+      if (!cloud.sigma.empty())
+        cloud.sigma[static_cast<std::size_t>(m)] = cloud.sigma[static_cast<std::size_t>(i)];
+    }
+    ++m;
+  }
+  if (m == n) return 0;
+  cloud.points.conservativeResize(3, m);
+  if (!cloud.sigma.empty()) cloud.sigma.resize(static_cast<std::size_t>(m));
+  return static_cast<std::size_t>(n - m);
+}
+
+/// Drops exact duplicates (a scan that repeats its points) from a cloud in Morton order, where
+/// equal points sit in one run of same-cell points: each point is compared with the kWindow
+/// before it. Returns how many went; keeps the order.
+std::size_t drop_duplicates(SigmaCloud& cloud) {
+  constexpr Eigen::Index kWindow = 8;
+  const Eigen::Index n = cloud.points.cols();
+  Eigen::Index m = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    bool twin = false;
+    for (Eigen::Index j = std::max<Eigen::Index>(0, m - kWindow); j < m && !twin; ++j)
+      twin = cloud.points.col(j) == cloud.points.col(i);
+    if (twin) continue;
+    if (m != i) {
+      cloud.points.col(m) = cloud.points.col(i);
+      if (!cloud.sigma.empty())
+        cloud.sigma[static_cast<std::size_t>(m)] = cloud.sigma[static_cast<std::size_t>(i)];
+    }
+    ++m;
+  }
+  if (m == n) return 0;
+  cloud.points.conservativeResize(3, m);
+  if (!cloud.sigma.empty()) cloud.sigma.resize(static_cast<std::size_t>(m));
+  return static_cast<std::size_t>(n - m);
+}
+
+}  // namespace
+
+SigmaCloud usable_points(const RangeMap& map, double min_range_m, double max_range_m,
+                         std::size_t* far_points) {
   SigmaCloud out;
   out.points.resize(3, map.points.cols());
   const bool has_sigma = map.has_sigma();
@@ -24,6 +93,8 @@ SigmaCloud usable_points(const RangeMap& map, double min_range_m, double max_ran
   const bool sigma_ok = std::all_of(out.sigma.begin(), out.sigma.end(),
                                     [](double s) { return std::isfinite(s) && s > 0.0; });
   if (!sigma_ok) out.sigma.clear();
+  const std::size_t far = drop_far_outliers(out);
+  if (far_points != nullptr) *far_points = far;
   return out;
 }
 
@@ -43,8 +114,10 @@ PreparedMap::PreparedMap(std::shared_ptr<const RangeMap> map, const Registration
   m.normal_neighbours = options.normal_neighbours;
   // Morton order (spatially_ordered): on 200k-point clouds in random order the k-D tree
   // queries miss the cache; the result does not depend on the order beyond rounding.
-  m.all = std::make_shared<const SigmaCloud>(spatially_ordered(
-      registration::usable_points(*m.source, options.min_range_m, options.max_range_m)));
+  SigmaCloud all = spatially_ordered(registration::usable_points(
+      *m.source, options.min_range_m, options.max_range_m, &m.far_points));
+  m.duplicate_points = drop_duplicates(all);
+  m.all = std::make_shared<const SigmaCloud>(std::move(all));
   m.finest = options.voxel_m == 0.0 || m.all->size() == 0
                  ? m.all
                  : std::make_shared<const SigmaCloud>(voxel_centroids(*m.all, options.voxel_m));
@@ -59,6 +132,8 @@ PreparedMap::PreparedMap(PreparedMap&&) noexcept = default;
 PreparedMap& PreparedMap::operator=(PreparedMap&&) noexcept = default;
 
 const RangeMap& PreparedMap::map() const { return *impl_->source; }
+std::size_t PreparedMap::far_points() const { return impl_->far_points; }
+std::size_t PreparedMap::duplicate_points() const { return impl_->duplicate_points; }
 std::size_t PreparedMap::usable_points() const {
   return static_cast<std::size_t>(impl_->all->size());
 }

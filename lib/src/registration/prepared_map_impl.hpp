@@ -12,10 +12,19 @@
 
 namespace roverkit::registration {
 
+/// Far outliers: points over this many times the map's median radius (the median distance of
+/// its points from their coordinate-wise median) from that median. One garbage point at 1e20 m
+/// among 40k would move the mean centre the registration works about by 2.5e15 m, where doubles
+/// no longer tell the real points apart; no point of a real scan is near this far out (a 100 m
+/// lidar scan's median radius is 10-30 m).
+constexpr double kFarOutlierFactor = 1000.0;
+
 /// The usable points of a range map in doubles: finite, at least min_range_m from the sensor
-/// origin (the map's frame origin) and, where max_range_m > 0, at most max_range_m from it.
-/// Sigma is kept when every kept point has a finite, positive one.
-SigmaCloud usable_points(const RangeMap& map, double min_range_m, double max_range_m);
+/// origin (the map's frame origin), where max_range_m > 0 at most max_range_m from it, and not
+/// far outliers (kFarOutlierFactor; their count goes to `far_points` when given). Sigma is kept
+/// when every kept point has a finite, positive one. The kept points keep their order.
+SigmaCloud usable_points(const RangeMap& map, double min_range_m, double max_range_m,
+                         std::size_t* far_points = nullptr);
 
 /// RMS distance of the points from the origin [m] (0 for none).
 double rms_radius(const Eigen::Matrix3Xd& points);
@@ -26,11 +35,13 @@ struct PreparedMap::Impl {
   double min_range_m = 0.0, max_range_m = 0.0, voxel_m = 0.0;
   int normal_neighbours = 0;
 
-  std::shared_ptr<const SigmaCloud> all;     ///< Usable points, Morton order.
+  std::shared_ptr<const SigmaCloud> all;     ///< Usable points, Morton order, no duplicates.
   std::shared_ptr<const SigmaCloud> finest;  ///< voxel_centroids(all, voxel_m), or `all` at 0.
   Eigen::Vector3d centroid =
       Eigen::Vector3d::Zero();  ///< Of `all`: the frame register_maps works in.
   double r_rms = 0.0;           ///< RMS radius of `all` about the centroid [m].
+  std::size_t far_points = 0;   ///< Dropped by usable_points as far outliers.
+  std::size_t duplicate_points = 0;  ///< Exact duplicates dropped after the Morton order.
 
   /// The cloud of the pyramid level reached by the coarse voxels `chain` (each level the voxel
   /// centroids of the one before; empty: the finest).

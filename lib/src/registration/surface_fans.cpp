@@ -114,7 +114,9 @@ SurfaceFans::SurfaceFans(const Eigen::Matrix3Xd& points, const SurfaceFanOptions
       nb_dist.clear();
       pca.clear();
       for (std::size_t j = 0; j < found; ++j) {
-        if (idx[j] == i) continue;  // the point itself (duplicates stay as neighbours)
+        // The point itself, and its duplicates: a twin at distance 0 would make a zero edge and
+        // a zero spacing (scans that repeat their points).
+        if (idx[j] == i || !(d2[j] > 0.0)) continue;
         if (pca.size() == kn) break;
         pca.push_back(idx[j]);
         if (nb.size() == k) continue;
@@ -204,9 +206,17 @@ SurfaceFans::SurfaceFans(const Eigen::Matrix3Xd& points, const SurfaceFanOptions
   m.faces.reserve(total_faces);
   for (auto& f : chunk_faces) m.faces.insert(m.faces.end(), f.begin(), f.end());
   for (std::size_t i = 0; i < n; ++i) m.offsets[i + 1] = m.offsets[i] + face_count[i];
-  std::vector<double> sorted = nn_dist;
-  std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(n / 2), sorted.end());
-  m.median_spacing = sorted[n / 2];
+  // The median over points with a distinct nearest neighbour: duplicated points (some scans
+  // repeat every point) would otherwise make it 0. 0 when every point has a twin.
+  std::vector<double> sorted;
+  sorted.reserve(n);
+  for (double d : nn_dist)
+    if (d > 0.0) sorted.push_back(d);
+  const std::size_t ns = sorted.size();
+  if (ns > 0) {
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(ns / 2), sorted.end());
+    m.median_spacing = sorted[ns / 2];
+  }
 }
 
 SurfaceFans::~SurfaceFans() = default;

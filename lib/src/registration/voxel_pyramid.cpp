@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "roverkit/core/error.hpp"
+#include "roverkit/core/log.hpp"
 
 namespace roverkit::registration {
 namespace {
@@ -86,6 +87,13 @@ SigmaCloud voxel_centroids(const SigmaCloud& cloud, double voxel_m) {
   const Eigen::Index n = cloud.points.cols();
   SigmaCloud out;
   if (n == 0) return out;
+  // 21 bits of voxel index per axis: a wider cloud would merge the voxels past the last index.
+  const double extent =
+      (cloud.points.rowwise().maxCoeff() - cloud.points.rowwise().minCoeff()).maxCoeff();
+  if (!(extent / voxel_m < 2097151.0)) {
+    throw InputError(detail::concat("the map spans ", extent, " m, over 2^21 voxels of ", voxel_m,
+                                    " m along an axis"));
+  }
   // Morton order of the voxels: the output is spatially coherent (cache-friendly matching).
   auto keyed = morton_keys(cloud.points, voxel_m);
   sort_by_key(keyed);

@@ -7,13 +7,13 @@
 /// degeneracy test.
 
 #include <Eigen/Geometry>
+#include <Eigen/StdVector>
 #include <cstddef>
 #include <limits>
 #include <string>
 #include <vector>
 
-#include <Eigen/StdVector>
-
+#include "roverkit/core/error.hpp"
 #include "roverkit/core/pose.hpp"
 #include "roverkit/core/range_map.hpp"
 #include "roverkit/registration/covariance.hpp"
@@ -122,6 +122,18 @@ struct RegistrationOptions {
   void check() const;
 };
 
+/// Bad input that concerns one of the two maps (too few usable points, points that all
+/// coincide, none in overlap): the tool names that map's file.
+class MapInputError : public InputError {
+ public:
+  enum class Map { kFixed, kMoving };
+  MapInputError(Map map, const std::string& what) : InputError(what), map_(map) {}
+  Map map() const noexcept { return map_; }
+
+ private:
+  Map map_;
+};
+
 /// Outcome of a registration; non-convergence is a status, not an exception.
 struct RegistrationResult {
   /// Maps moving points into the fixed frame: p_fixed = T_fixed_moving * p_moving [m].
@@ -139,8 +151,16 @@ struct RegistrationResult {
   bool has_covariance = false;
   RegistrationCovariance covariance;
   bool degenerate = false;  ///< covariance.degenerate (false when not tested).
-  std::size_t fixed_points = 0;   ///< Usable points after the NaN and minimum-range filters.
+  std::size_t fixed_points =
+      0;  ///< Usable points after the NaN, range, far-outlier and duplicate filters.
   std::size_t moving_points = 0;
+  /// Points dropped as far outliers (usable_points: over kFarOutlierFactor x the map's median
+  /// radius from its median centre), which would otherwise set the working frame's centre.
+  std::size_t fixed_far_points = 0;
+  std::size_t moving_far_points = 0;
+  /// Exact duplicates of other points, dropped (the default mode; a scan that repeats points).
+  std::size_t fixed_duplicate_points = 0;
+  std::size_t moving_duplicate_points = 0;
   double seconds = 0.0;     ///< Wall time, trees and fans included [s].
 };
 

@@ -31,6 +31,8 @@ class PreparedMap {
 
   const RangeMap& map() const;        ///< The map as given.
   std::size_t usable_points() const;  ///< Finite points within the range limits.
+  std::size_t far_points() const;     ///< Dropped as far outliers (RegistrationResult).
+  std::size_t duplicate_points() const;  ///< Exact duplicates dropped (RegistrationResult).
 
   struct Impl;  // lib/src/registration/prepared_map_impl.hpp
   const Impl& impl() const { return *impl_; }

@@ -69,7 +69,8 @@ class SurfaceFans {
   bool near_open_fan(std::size_t i) const;
   /// Faces (index pairs of neighbours, the third vertex being point i) of point i's fan.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> fan(std::size_t i) const;
-  /// Median nearest-neighbour distance over the cloud [m].
+  /// Median nearest-neighbour distance over the cloud [m], over the points whose nearest
+  /// neighbour is not a duplicate of them (0 when every point has a duplicate).
   double median_spacing_m() const;
 
  private:

@@ -74,3 +74,41 @@ roverkit_add_cli_test(dr_check_counts EXIT 2 STDERR "5 steps but groundtruth.tum
                       COMMAND ${DR} --check ds)
 roverkit_add_cli_test(dr_check_not_dataset EXIT 2 STDERR "dataset.yaml"
                       SETUP "mkdir empty" COMMAND ${DR} --check empty)
+
+# Physically implausible input: exit 2 before anything moves or is written (audit defects 1-5).
+# The plans are one short step; the rovers are srr-sim.yaml with one value changed.
+set(STEP1 "printf 'steps:\\n  - {drive_m: 0.05}\\n' > p.yaml")
+roverkit_add_cli_test(dr_absurd_wheel_radius EXIT 2
+                      STDERR "'wheel_radius' must be a finite number in \\[0.01, 1\\] m \\(got 1e-300\\), in r.yaml:5"
+                      SETUP "sed 's/^wheel_radius: .*/wheel_radius: 1e-300/' ${SRR} > r.yaml && ${STEP1}"
+                      ABSENT "@W@/ds" COMMAND ${DR} -q --rover r.yaml --plan p.yaml --out ds)
+roverkit_add_cli_test(dr_settle_overflows EXIT 2 STDERR "'settle_s' must be in \\[0, 3600\\] s \\(got 1e\\+12\\), in p.yaml:1"
+                      SETUP "printf 'settle_s: 1e12\\nsteps:\\n  - {drive_m: 0.05}\\n' > p.yaml"
+                      ABSENT "@W@/ds" COMMAND ${DR} -q --rover ${SRR} --plan p.yaml --out ds)
+roverkit_add_cli_test(dr_step_below_encoder_resolution EXIT 2
+                      STDERR "step 1: drive of 1e-05 m cannot be commanded: .* below the 5 counts .*the shortest drive of this rover is 0.000487 m.*, in p.yaml:2"
+                      SETUP "printf 'steps:\\n  - {drive_m: 1e-5}\\n' > p.yaml"
+                      ABSENT "@W@/ds" COMMAND ${DR} -q --rover ${SRR} --plan p.yaml --out ds)
+roverkit_add_cli_test(dr_start_outside_world EXIT 2 STDERR "--start: start 'custom' at \\(1000, 0\\) m lies outside the world's extent.*, in .*pit.yaml"
+                      SETUP "${STEP1}" ABSENT "@W@/ds"
+                      COMMAND ${DR} -q --rover ${SRR} --plan p.yaml --out ds --start 1000,0,0)
+roverkit_add_cli_test(dr_out_dash EXIT 2 STDERR "--out must name a dataset directory"
+                      SETUP "${STEP1}" ABSENT "@W@/-"
+                      COMMAND ${DR} -q --rover ${SRR} --plan p.yaml --out -)
+# The dataset is self-contained: the rover config is copied in (dataset.yaml: rover: rover.yaml).
+roverkit_add_cli_test(dr_rover_copied_into_dataset EXIT 0 STDOUT "ds: ok, 2 steps, 4 frames"
+                      SETUP "${STEP1}"
+                      COMMAND sh -c "@BIN@/${DR} -q --rover ${SRR} --plan p.yaml --out ds && cmp ds/rover.yaml ${SRR} && grep -qx 'rover: rover.yaml' ds/dataset.yaml && @BIN@/${DR} --check ds")
+# --check decodes every frame, compares sizes, and odometry.csv with the journal's step_done rows
+# (on copies of the example dataset).
+set(EXDS ${PROJECT_SOURCE_DIR}/data/datasets/example-4)
+roverkit_add_cli_test(dr_check_truncated_png EXIT 2 STDERR "000001_left.png: cannot decode image \\(libpng error"
+                      SETUP "cp -r ${EXDS} ds && head -c 3000 ${EXDS}/frames/000001_left.png > ds/frames/000001_left.png"
+                      COMMAND ${DR} --check ds)
+roverkit_add_cli_test(dr_check_frame_size EXIT 2 STDERR "000002_right.png is 450x375 but rig.yaml's right camera is 640x480"
+                      SETUP "cp -r ${EXDS} ds && cp ${SHARED}/middlebury/cones/im2.png ds/frames/000002_right.png"
+                      COMMAND ${DR} --check ds)
+roverkit_add_cli_test(dr_check_odometry_vs_journal EXIT 2
+                      STDERR "odometry.csv:3: odometry.csv step 1 has left_rad 2.5 but its step_done record \\(events.log:[0-9]+\\) has "
+                      SETUP "cp -r ${EXDS} ds && awk -F, -v OFS=, 'NR==3{$3=2.5}1' ${EXDS}/odometry.csv > ds/odometry.csv"
+                      COMMAND ${DR} --check ds)

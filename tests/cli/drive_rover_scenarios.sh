@@ -25,9 +25,17 @@ sigint)
   # SIGINT mid-run: the motors stop, a fault is journalled, exit 1; --resume completes the plan.
   # The binary itself in the background (a shell function would put a subshell in between,
   # which ignores SIGINT).
+  # A background job of a non-interactive shell starts with SIGINT ignored until drive-rover
+  # installs its handler, so the signal goes only once the run has journalled its first step
+  # (a fixed sleep lost the race on a loaded machine: the run then completed, exit 0).
   "$bin/drive-rover" -q --rover "$rover" --plan "$plan" --out ds &
   pid=$!
-  sleep 3
+  waited=0
+  until grep -q ' step_start ' ds/events.log 2>/dev/null; do
+    [ "$waited" -lt 600 ] || { kill -KILL "$pid"; echo "no step_start in 120 s"; exit 20; }
+    sleep 0.2
+    waited=$((waited + 1))
+  done
   kill -INT "$pid"
   wait "$pid"
   rc=$?

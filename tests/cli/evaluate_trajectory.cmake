@@ -60,11 +60,12 @@ roverkit_add_cli_test(et_missing_required EXIT 2 STDERR "missing required option
                       COMMAND ${ET} --estimate ${GOOD})
 roverkit_add_cli_test(et_both_stdin EXIT 2 STDERR "only one of --estimate and --reference"
                       COMMAND ${ET} --estimate - --reference -)
-# A failed write is a failed run (exit 1), and leaves nothing behind.
-roverkit_add_cli_test(et_unwritable_output EXIT 1 STDERR "cannot create output .*, in .*nodir/report\\.yaml"
+# An output into a missing directory is bad usage (exit 2), found before any work: nothing is
+# written, not even the report when only the plot cannot be.
+roverkit_add_cli_test(et_unwritable_output EXIT 2 STDERR "output directory does not exist, in .*nodir/report\\.yaml"
                       ABSENT "@W@/nodir*"
                       COMMAND ${ET} --estimate ${GOOD} --reference ${GOOD} -o @W@/nodir/report.yaml)
-roverkit_add_cli_test(et_unwritable_plot_writes_nothing EXIT 1 STDERR "nodir/plot\\.png"
+roverkit_add_cli_test(et_unwritable_plot_writes_nothing EXIT 2 STDERR "output directory does not exist, in .*nodir/plot\\.png"
                       ABSENT "@W@/report.yaml*"
                       COMMAND ${ET} --estimate ${GOOD} --reference ${GOOD} -o @W@/report.yaml
                               --plot @W@/nodir/plot.png)
@@ -78,3 +79,8 @@ roverkit_add_cli_test(et_nees_wrong_rows EXIT 2 STDERR "2 covariance rows for 10
                       ABSENT "@W@/r.yaml*"
                       COMMAND ${ET} --estimate ${CLI_DATA}/shifted.tum --reference ${GOOD} --align none
                               --covariance ${CLI_DATA}/short.cov.csv -o @W@/r.yaml)
+
+# A trailing comma in a list is an empty value, like "0.5,,1".
+roverkit_add_cli_test(et_kitti_lengths_trailing_comma EXIT 2 STDERR "--kitti-lengths: empty value"
+                      ABSENT "@W@/report.yaml*"
+                      COMMAND ${ET} --estimate ${GOOD} --reference ${GOOD} --kitti --kitti-lengths 0.5,1, -o @W@/report.yaml)

@@ -41,7 +41,7 @@ roverkit_add_cli_test(fo_bad_mode EXIT 2 STDERR "mode" ABSENT "@W@/t.tum*"
 roverkit_add_cli_test(fo_ekf EXIT 0 STDERR "step 4: no registration row ends here: propagated.*ekf \\(clone\\) over 5 steps: 2 registrations used.*1 not converged, 1 steps without a row"
                       PRESENT "@W@/t.tum" "@W@/t.cov.csv"
                       COMMAND ${FO} -v ${FO_IN} --mode ekf --registration ${FOD}/example4_registration.csv -o @W@/t.tum)
-roverkit_add_cli_test(fo_ekf_negative_noise EXIT 2 STDERR "q_long must be finite and >= 0" ABSENT "@W@/t.tum*" "@W@/t.cov.csv"
+roverkit_add_cli_test(fo_ekf_negative_noise EXIT 2 STDERR "--q-long must be finite and >= 0" ABSENT "@W@/t.tum*" "@W@/t.cov.csv"
                       COMMAND ${FO} ${FO_IN} --mode ekf --q-long -1 --registration ${FOD}/example4_registration.csv -o @W@/t.tum)
 roverkit_add_cli_test(fo_ekf_bad_step EXIT 2
                       STDERR "registration row 1 -> 9: step 9 is not an odometry step, in .*bad_step.csv:4"
@@ -68,3 +68,24 @@ roverkit_add_cli_test(fo_default_needs_registration EXIT 2 STDERR "no registrati
                       ABSENT "@W@/ds/trajectory.tum*"
                       SETUP "cp -r ${EX4DS} ds"
                       COMMAND ${FO} --dataset ds --rover ${PROJECT_SOURCE_DIR}/data/rovers/srr-sim.yaml)
+
+# Outputs checked before any work: a missing directory, a directory at the covariance sidecar's
+# path (nothing written); a symlink to a device is written through with no sidecar beside it.
+set(FO_EKF ${FO_IN} --registration ${FOD}/example4_registration.csv)
+string(REPLACE ";" " " FO_EKF_SH "${FO_EKF}")
+roverkit_add_cli_test(fo_output_dir_missing EXIT 2 STDERR "output directory does not exist, in .*nodir/t.tum"
+                      ABSENT "@W@/nodir"
+                      COMMAND ${FO} ${FO_EKF} -o @W@/nodir/t.tum)
+roverkit_add_cli_test(fo_cov_sidecar_is_directory EXIT 2 STDERR "output is a directory, in .*t.cov.csv"
+                      SETUP "mkdir t.cov.csv"
+                      ABSENT "@W@/t.tum" "@W@/t.tum.config.yaml" "@W@/.t.*"
+                      COMMAND ${FO} ${FO_EKF} -o @W@/t.tum)
+roverkit_add_cli_test(fo_output_symlink_to_dev_null EXIT 0 STDOUT "^t.tum
+link kept
+$"
+                      SETUP "ln -s /dev/null t.tum"
+                      ABSENT "@W@/t.cov.csv" "@W@/t.tum.config.yaml"
+                      COMMAND sh -c "@BIN@/${FO} -q ${FO_EKF_SH} -o @W@/t.tum && ls -A @W@ && test -L @W@/t.tum && test -c /dev/null && echo link kept")
+roverkit_add_cli_test(fo_bad_sigma_flag EXIT 2 STDERR "error: --registration-sigma-xy must be finite and > 0"
+                      ABSENT "@W@/t.tum*" "@W@/t.cov.csv"
+                      COMMAND ${FO} ${FO_EKF} --registration-sigma-xy 0 -o @W@/t.tum)

@@ -62,3 +62,35 @@ roverkit_add_cli_test(if_plan_typo EXIT 2 STDERR "drive.*typo_plan.yaml:3"
 roverkit_add_cli_test(if_events_corrupt EXIT 2 STDERR "corrupt event log record: bad CRC .*events.log:1\n"
                       SETUP "printf '0 0 x - a crc=00000000\\n1 0 x - b crc=00000000\\n' > events.log"
                       COMMAND ${IF} -i @W@/events.log)
+
+roverkit_add_cli_test(if_output_dir_missing EXIT 2 STDERR "output directory does not exist, in .*nodir/s.yaml"
+                      ABSENT "@W@/nodir"
+                      COMMAND ${IF} -i ${CLI_DATA}/good.pcd -o @W@/nodir/s.yaml)
+
+# A dataset is checked as drive-rover --check checks it, and its problems exit 2 after the
+# summary, which lists them; a journal with a lost record is corrupt (audit defects 7, 8).
+roverkit_add_cli_test(if_dataset_with_problems EXIT 2
+                      STDOUT "check_problems: 1\nproblems:\n  - \"[^\n]*000002_left.png: cannot decode image"
+                      STDERR "the dataset has 1 problem\\(s\\), the first: .*000002_left.png"
+                      SETUP "cp -r ${D}/datasets/example-4 ds && head -c 3000 ${D}/datasets/example-4/frames/000002_left.png > ds/frames/000002_left.png"
+                      COMMAND ${IF} -i ds)
+roverkit_add_cli_test(if_events_lost_record EXIT 2 STDERR "seq jumps from 2 to 4 \\(expected 3\\), in .*events.log:4\n"
+                      SETUP "sed 4d ${D}/datasets/example-4/events.log > events.log"
+                      COMMAND ${IF} -i @W@/events.log)
+# Auto-detection (defect 9): comment lines before a CSV header; resolved configurations; a kind
+# guessed from YAML keys is named when the file does not read as one.
+roverkit_add_cli_test(if_csv_comment_before_header EXIT 0 STDOUT "kind: registration\nrows: 3"
+                      COMMAND ${IF} -i ${CLI_DATA}/fuse_odometry/example4_registration.csv)
+roverkit_add_cli_test(if_resolved_config EXIT 0 STDOUT "kind: resolved_config\ntool: \"stereo2range\"\noptions: 3"
+                      SETUP "printf '# resolved configuration of stereo2range 0.1.0 (x) (replay with --config)\\nleft: \"l.png\"\\nright: \"r.png\"\\noutput: \"m.pcd\"\\n' > m.pcd.config.yaml"
+                      COMMAND ${IF} -i m.pcd.config.yaml)
+roverkit_add_cli_test(if_guessed_kind_is_named EXIT 2 STDERR "read as a rig file \\(guessed from its keys; give --kind otherwise\\): .*, in .*x.yaml"
+                      SETUP "printf 'left: 1\\nright: 2\\n' > x.yaml"
+                      COMMAND ${IF} -i x.yaml)
+# PFM (defect 10): exactly the pixels after a three-line header.
+roverkit_add_cli_test(if_pfm_trailing_bytes EXIT 2 STDERR "PFM has 2 bytes after the 1x1 pixels.*, in .*t.pfm"
+                      SETUP "printf 'Pf\\n1 1\\n-1\\n\\000\\000\\200\\077xx' > t.pfm"
+                      COMMAND ${IF} -i t.pfm)
+roverkit_add_cli_test(if_pfm_three_value_size_line EXIT 2 STDERR "bad PFM size line: expected '<width> <height>', got 3 values, in .*t.pfm"
+                      SETUP "printf 'Pf\\n1 1 5\\n-1\\n\\000\\000\\200\\077' > t.pfm"
+                      COMMAND ${IF} -i t.pfm)

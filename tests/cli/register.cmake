@@ -17,7 +17,7 @@ roverkit_add_cli_test(reg_not_converged EXIT 1 STDERR "did not converge: no conv
                       COMMAND ${REG} -q --fixed ${BUN} --moving ${BUN} --init ${RD}/shift_1cm.yaml --max-iterations 1 -o @W@/T.yaml)
 roverkit_add_cli_test(reg_nonrigid_init EXIT 2 STDERR "not a rotation|rigid|orthonormal" ABSENT "@W@/T.yaml*"
                       COMMAND ${REG} --fixed ${BUN} --moving ${BUN} --init ${RD}/nonrigid.yaml -o @W@/T.yaml)
-roverkit_add_cli_test(reg_negative_max_range EXIT 2 STDERR "max_range_m must be >= 0" ABSENT "@W@/T.yaml*"
+roverkit_add_cli_test(reg_negative_max_range EXIT 2 STDERR "--max-range must be >= 0" ABSENT "@W@/T.yaml*"
                       COMMAND ${REG} --fixed ${BUN} --moving ${BUN} --max-range -1 -o @W@/T.yaml)
 roverkit_add_cli_test(reg_missing_cloud EXIT 2 STDERR "no such file, in .*nosuch.pcd" ABSENT "@W@/T.yaml*"
                       COMMAND ${REG} --fixed @W@/nosuch.pcd --moving ${BUN} -o @W@/T.yaml)
@@ -37,7 +37,7 @@ roverkit_add_cli_test(reg_config_unknown_key EXIT 2 STDERR "unknown key 'robustt
                       COMMAND ${REG} --config ${RD}/unknown_config.yaml --fixed ${BUN} --moving ${BUN} -o @W@/T.yaml)
 roverkit_add_cli_test(reg_bad_robust EXIT 2 STDERR "robust" ABSENT "@W@/T.yaml*"
                       COMMAND ${REG} --fixed ${BUN} --moving ${BUN} --robust median -o @W@/T.yaml)
-roverkit_add_cli_test(reg_bad_stop_factor EXIT 2 STDERR "stop_factor" ABSENT "@W@/T.yaml*"
+roverkit_add_cli_test(reg_bad_stop_factor EXIT 2 STDERR "--stop-factor must be in \\(0, 1\\)" ABSENT "@W@/T.yaml*"
                       COMMAND ${REG} --fixed ${BUN} --moving ${BUN} --stop-factor 0 -o @W@/T.yaml)
 roverkit_add_cli_test(reg_bad_xyzrpy EXIT 2 STDERR "init-xyzrpy" ABSENT "@W@/T.yaml*"
                       COMMAND ${REG} --fixed ${BUN} --moving ${BUN} --init-xyzrpy 1,2,3 -o @W@/T.yaml)
@@ -50,3 +50,56 @@ roverkit_add_cli_test(reg_dataset_without_maps EXIT 2 STDERR "at least two range
 # A flat, featureless patch: every registration.csv row flagged degenerate (tests/cli/register_flat.sh).
 roverkit_add_cli_test(reg_flat_degenerate EXIT 0 STDOUT "every row of [0-9]+ degenerate, with large y and yaw variances; the same rows with --jobs 1"
                       COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/register_flat.sh @BIN@ ${PROJECT_SOURCE_DIR})
+
+# Outputs checked before any work (exit 2 naming the path, nothing written): a missing directory
+# (with --dataset, reported before the dataset's maps are even looked at), a directory where the
+# resolved config goes; an output that is a symlink to a device is written through, the link kept
+# and no sidecar beside it.
+roverkit_add_cli_test(reg_output_dir_missing EXIT 2 STDERR "output directory does not exist, in .*nodir/T.yaml"
+                      ABSENT "@W@/nodir"
+                      COMMAND ${REG} --fixed ${BUN} --moving ${BUN} -o @W@/nodir/T.yaml)
+roverkit_add_cli_test(reg_dataset_output_dir_missing EXIT 2 STDERR "output directory does not exist, in .*nodir/r.csv"
+                      ABSENT "@W@/nodir"
+                      COMMAND ${REG} --dataset ${PROJECT_SOURCE_DIR}/data/datasets/example-4 -o @W@/nodir/r.csv)
+roverkit_add_cli_test(reg_config_sidecar_is_directory EXIT 2 STDERR "output is a directory, in .*out.yaml.config.yaml"
+                      SETUP "mkdir out.yaml.config.yaml"
+                      ABSENT "@W@/out.yaml" "@W@/.out.yaml*"
+                      COMMAND ${REG} --fixed ${BUN} --moving ${BUN} -o @W@/out.yaml)
+roverkit_add_cli_test(reg_output_symlink_to_dev_null EXIT 0 STDOUT "^null.yaml
+link kept
+$"
+                      SETUP "ln -s /dev/null null.yaml"
+                      ABSENT "@W@/null.yaml.config.yaml"
+                      COMMAND sh -c "@BIN@/${REG} -q --fixed ${BUN} --moving ${BUN} -o @W@/null.yaml && ls -A @W@ && test -L @W@/null.yaml && test -c /dev/null && echo link kept")
+# List options: a trailing comma is an empty value like "0,,0".
+roverkit_add_cli_test(reg_xyzrpy_trailing_comma EXIT 2 STDERR "--init-xyzrpy: empty value" ABSENT "@W@/T.yaml*"
+                      COMMAND ${REG} --fixed ${BUN} --moving ${BUN} --init-xyzrpy 0,0,0,0,0,0, -o @W@/T.yaml)
+# A bad option value is named as the user gave it: the flag, or the config key with file:line.
+roverkit_add_cli_test(reg_bad_voxel_flag EXIT 2 STDERR "error: --voxel must be >= 0" ABSENT "@W@/T.yaml*"
+                      COMMAND ${REG} --fixed ${BUN} --moving ${BUN} --voxel -1 -o @W@/T.yaml)
+roverkit_add_cli_test(reg_bad_voxel_config EXIT 2 STDERR "error: voxel must be >= 0, in .*bad_voxel.yaml:3"
+                      SETUP "printf 'mode: default\\n\\nvoxel: -1\\n' > bad_voxel.yaml"
+                      ABSENT "@W@/T.yaml*"
+                      COMMAND ${REG} --config @W@/bad_voxel.yaml --fixed ${BUN} --moving ${BUN} -o @W@/T.yaml)
+
+# Audit of 18 Dec 2026: a scan whose every point is repeated registers as the clean scan (its
+# spacing had been 0: an internal error); one garbage point at 1e20 m is dropped with a warning
+# (it had moved the working centre 2.5e15 m out); a map-level error names the map's file; a
+# negative --turn-guesses-above-deg is refused before any work.
+set(BUN_VARIANT "sh ${CMAKE_CURRENT_SOURCE_DIR}/bunny_variant.sh ${BUN}")
+roverkit_add_cli_test(reg_duplicated_points EXIT 0 STDOUT "converged: true"
+                      STDERR "twice.ply: 40256 exact duplicate point\\(s\\) dropped"
+                      SETUP "${BUN_VARIANT} twice twice.ply"
+                      COMMAND sh -c "@BIN@/${REG} -v --fixed @W@/twice.ply --moving ${BUN} --init ${RD}/shift_1cm.yaml -o @W@/T.yaml && cat @W@/T.yaml")
+roverkit_add_cli_test(reg_far_outlier EXIT 0 STDOUT "converged: true"
+                      STDERR "warning: .*far.ply: 1 far outlier point\\(s\\) dropped"
+                      SETUP "${BUN_VARIANT} far far.ply"
+                      COMMAND sh -c "@BIN@/${REG} --fixed @W@/far.ply --moving ${BUN} --init ${RD}/shift_1cm.yaml -o @W@/T.yaml && cat @W@/T.yaml")
+roverkit_add_cli_test(reg_one_place_names_the_file EXIT 2
+                      STDERR "1 usable points in the moving map .*39999 exact duplicates dropped.*, in .*one_place.ply"
+                      ABSENT "@W@/T.yaml*"
+                      SETUP "${BUN_VARIANT} one_place one_place.ply"
+                      COMMAND ${REG} --fixed ${BUN} --moving @W@/one_place.ply -o @W@/T.yaml)
+roverkit_add_cli_test(reg_bad_turn_guesses EXIT 2 STDERR "--turn-guesses-above-deg must be in \\[0, 360\\]"
+                      ABSENT "@W@/r.csv*"
+                      COMMAND ${REG} --dataset ${PROJECT_SOURCE_DIR}/data/datasets/example-4 --turn-guesses-above-deg -5 -o @W@/r.csv)

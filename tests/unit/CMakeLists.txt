@@ -4,6 +4,7 @@ roverkit_add_unit_test(test_io_text test_io_text.cpp)              # text_format
 roverkit_add_unit_test(test_io_trajectory test_io_trajectory.cpp)  # TUM, KITTI, covariance sidecar
 roverkit_add_unit_test(test_io_cloud test_io_cloud.cpp)            # PCD/PLY (range_map_io), pcd_header
 roverkit_add_unit_test(test_io_formats test_io_formats.cpp)        # images, transform YAML, CSVs, dataset, atomic files
+roverkit_add_unit_test(test_io_atomic test_io_atomic.cpp)          # special outputs (FIFO, devices), output-path checks
 roverkit_add_unit_test(test_io_dataset test_io_dataset.cpp)        # CRC-32, SHA-256, events.log, plan, dataset check
 roverkit_add_unit_test(test_evaluation test_evaluation.cpp)
 roverkit_add_unit_test(test_cli test_cli.cpp)

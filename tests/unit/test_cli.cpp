@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <memory>
 #include <vector>
 
+#include "expect_error.hpp"
 #include "roverkit/cli/options.hpp"
 #include "roverkit/cli/tool.hpp"
 #include "roverkit/core/error.hpp"
@@ -164,6 +167,171 @@ TEST(OptionSet, HelpShowsDefaultsChoicesAndExample) {
   EXPECT_NE(h.find("{paper|default}"), std::string::npos);
   EXPECT_NE(h.find("-i, --input"), std::string::npos);
   EXPECT_NE(h.find("Example:\n  tool --gate-m 0.3"), std::string::npos);
+}
+
+TEST(OptionSet, NumberListsRejectEmptyItems) {
+  roverkit::testing::TempDir dir;
+  for (const std::string bad : {"1,2,", "1,,2", ",1", ",", "1,x"}) {
+    std::string list;
+    OptionSet o("tool", "summary");
+    o.add_number_list("lengths", &list, "lengths");
+    Args a({"--lengths", bad});
+    try {
+      o.parse(a.argc(), a.argv());
+      ADD_FAILURE() << "no error for " << bad;
+    } catch (const UsageError& e) {
+      EXPECT_NE(e.message().find("--lengths"), std::string::npos) << e.what();
+    }
+  }
+  {
+    std::string list;
+    OptionSet o("tool", "summary");
+    o.add_number_list("lengths", &list, "lengths");
+    Args a({"--config", dir.write("c.yaml", "# lists\nlengths: 0.5,1,\n").string()});
+    try {
+      o.parse(a.argc(), a.argv());
+      ADD_FAILURE() << "no error for a trailing comma in a config";
+    } catch (const InputError& e) {
+      EXPECT_NE(e.message().find("empty value"), std::string::npos) << e.what();
+      EXPECT_EQ(e.line(), 2);
+    }
+  }
+  for (const std::string good : {"0.5,1", "7", " 1, 2 ", ""}) {
+    std::string list = "100,200";
+    OptionSet o("tool", "summary");
+    o.add_number_list("lengths", &list, "lengths");
+    Args a({"--lengths", good});
+    ASSERT_TRUE(o.parse(a.argc(), a.argv())) << good;
+    EXPECT_EQ(list, good);
+    EXPECT_NE(o.help_text().find("--lengths NUM,..."), std::string::npos);
+  }
+}
+
+// A library options struct whose check() names its fields, bound under other option names.
+struct Lib {
+  double voxel_m = 0.1;
+  double sigma_xy_m = 1.0;
+  int n = 5;
+  void check() const {
+    if (!(voxel_m >= 0.0)) throw InputError("voxel_m must be >= 0");
+    if (!(sigma_xy_m > 0.0)) throw InputError("sigma_xy_m must be finite and > 0");
+    if (n < 1) throw InputError("count must be >= 1");
+  }
+};
+struct LibTool {
+  Lib lib;
+  int count = 3;  // another field, whose option is named like the message's word
+};
+void declare(OptionSet& o, LibTool& t) {
+  o.add("voxel", &t.lib.voxel_m, "voxel [m]");
+  o.add("sigma-xy", &t.lib.sigma_xy_m, "sigma [m]");
+  o.add("n", &t.lib.n, "n");
+  o.add("count", &t.count, "count");
+}
+
+// The error validate() gives for these arguments (nullptr when none).
+template <typename E>
+std::unique_ptr<E> validate_error(const std::vector<std::string>& args, LibTool& t) {
+  OptionSet o("tool", "summary");
+  declare(o, t);
+  Args a(args);
+  EXPECT_TRUE(o.parse(a.argc(), a.argv()));
+  try {
+    o.validate([&] { t.lib.check(); });
+  } catch (const E& e) {
+    return std::make_unique<E>(e);
+  }
+  return nullptr;
+}
+
+TEST(OptionSet, ValidateNamesTheOptionAsTheUserGaveIt) {
+  roverkit::testing::TempDir dir;
+  {
+    LibTool t;
+    const auto e = validate_error<UsageError>({"--voxel", "-1"}, t);
+    ASSERT_TRUE(e);
+    EXPECT_EQ(e->message(), "--voxel must be >= 0");
+    EXPECT_EQ(e->file(), "");
+    EXPECT_DOUBLE_EQ(t.lib.voxel_m, -1.0);  // the value is left as given
+  }
+  {
+    LibTool t;
+    const auto cfg = dir.write("f.yaml", "voxel: 0.2\n\nsigma_xy: 0\n");
+    const auto e = validate_error<InputError>({"--config", cfg.string()}, t);
+    ASSERT_TRUE(e);
+    EXPECT_EQ(e->message(), "sigma_xy must be finite and > 0");
+    EXPECT_EQ(e->file(), cfg.string());
+    EXPECT_EQ(e->line(), 3);
+    EXPECT_EQ(e->describe(), "sigma_xy must be finite and > 0, in " + cfg.string() + ":3");
+  }
+  {
+    LibTool t;  // a flag overrides the config line: the flag is named
+    const auto cfg = dir.write("g.yaml", "voxel: -1\n");
+    const auto e = validate_error<UsageError>({"--config", cfg.string(), "--voxel", "-2"}, t);
+    ASSERT_TRUE(e);
+    EXPECT_EQ(e->message(), "--voxel must be >= 0");
+  }
+  {
+    LibTool t;  // found by storage, not by the message's word: --n, not --count
+    const auto e = validate_error<UsageError>({"--n", "0", "--count", "0"}, t);
+    ASSERT_TRUE(e);
+    EXPECT_EQ(e->message(), "--n: count must be >= 1");
+  }
+  {
+    LibTool t;  // two bad values: the one the check reports
+    const auto e = validate_error<UsageError>({"--sigma-xy", "0", "--voxel", "-1"}, t);
+    ASSERT_TRUE(e);
+    EXPECT_EQ(e->message(), "--voxel must be >= 0");
+  }
+  {
+    LibTool t;
+    EXPECT_FALSE(validate_error<Error>({"--voxel", "0.5", "--n", "2"}, t));
+  }
+  {
+    LibTool t;  // a bad default is no option's doing: unchanged
+    t.lib.voxel_m = -1.0;
+    const auto e = validate_error<InputError>({"--n", "2"}, t);
+    ASSERT_TRUE(e);
+    EXPECT_EQ(e->message(), "voxel_m must be >= 0");
+  }
+}
+
+TEST(OptionSet, RethrowFromConfigMapsTheFieldByName) {
+  LibTool t;
+  OptionSet o("tool", "summary");
+  declare(o, t);
+  Args a({"--sigma-xy", "0"});
+  ASSERT_TRUE(o.parse(a.argc(), a.argv()));
+  const UsageError e = roverkit::testing::expect_error<UsageError>(
+      [&] { o.rethrow_from_config(InputError("sigma_xy_m must be finite and > 0")); });
+  EXPECT_EQ(e.message(), "--sigma-xy must be finite and > 0");
+}
+
+TEST(OptionSet, OutputChecksAndNoSidecarBesideASpecialOutput) {
+  namespace fs = std::filesystem;
+  roverkit::testing::TempDir dir;
+  Demo d;
+  OptionSet o("tool", "summary");
+  declare(o, d);
+  const UsageError m = roverkit::testing::expect_error<UsageError>(
+      [&] { o.check_output((dir / "nodir" / "r.csv").string()); });
+  EXPECT_NE(m.message().find("output directory does not exist"), std::string::npos);
+  fs::create_directory(dir / "out.yaml.config.yaml");
+  const UsageError s = roverkit::testing::expect_error<UsageError>(
+      [&] { o.check_output((dir / "out.yaml").string()); });
+  EXPECT_EQ(s.file(), (dir / "out.yaml.config.yaml").string());
+  EXPECT_NO_THROW(o.check_output("-"));
+  EXPECT_NO_THROW(o.check_output((dir / "fresh.yaml").string()));
+  // A symlink to /dev/null: the output check passes and no <output>.config.yaml is written.
+  const fs::path link = dir / "null.yaml";
+  fs::create_symlink("/dev/null", link);
+  EXPECT_NO_THROW(o.check_output(link.string()));
+  o.write_resolved_config(link.string());
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"null.yaml", "out.yaml.config.yaml"}));
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(link)));
+  EXPECT_TRUE(fs::is_character_file(fs::symlink_status("/dev/null")));
+  o.write_resolved_config((dir / "fresh.yaml").string());
+  EXPECT_TRUE(fs::is_regular_file(dir / "fresh.yaml.config.yaml"));
 }
 
 TEST(RunGuarded, MapsErrorsToExitCodes) {

@@ -173,6 +173,39 @@ TEST(SimArm, RefusesGoalsOutsideTheLimitsAndReachesTheOthers) {
   EXPECT_TRUE(arm.read().isApprox(Eigen::Vector3d(0.5, 1.0, -1.0)));
 }
 
+TEST(DriveLimits, MovesOutsideTheDriversRangeOrBelowTheEncodersAreNamed) {
+  DriveLimits lim;  // 4096 counts per revolution, RoboClaw's command ranges
+  const double count = lim.rad_per_count();
+  EXPECT_EQ(move_problem(WheelMove{{10 * count, -10 * count}, 1.0, 1.0}, lim), "");
+  EXPECT_EQ(move_problem(WheelMove{{5 * count, 0.0}, 1.0, 1.0}, lim), "");
+  // Audit: wheel_radius 1e-300 commanded 5e+298 rad; 1e-5 m drives were 0.1 count.
+  EXPECT_NE(move_problem(WheelMove{{5e298, 5e298}, 1.0, 1.0}, lim).find("beyond the drive's"),
+            std::string::npos);
+  EXPECT_NE(
+      move_problem(WheelMove{{0.1 * count, 0.1 * count}, 1.0, 1.0}, lim).find("below the 5 counts"),
+      std::string::npos);
+  EXPECT_NE(move_problem(WheelMove{{std::nan(""), 1.0}, 1.0, 1.0}, lim).find("not finite"),
+            std::string::npos);
+  EXPECT_NE(move_problem(WheelMove{{1.0, 1.0}, 1e12, 1.0}, lim).find("wheel rate"),
+            std::string::npos);
+  EXPECT_NE(move_problem(WheelMove{{1.0, 1.0}, 1.0, 0.0}, lim).find("acceleration"),
+            std::string::npos);
+  // The limits of a rover config: the sim encoders' counts.
+  sim::RoverConfig rover = sim::read_rover_config(data("rovers/srr-sim.yaml"));
+  rover.sim->encoder_counts_per_rev = 1024;
+  EXPECT_EQ(drive_limits(rover).counts_per_rev, 1024.0);
+}
+
+TEST(SimDrive, RefusesAMoveBeyondTheDriversRange) {
+  SimRig r(0.0);
+  SimMotorController drive(r.session);
+  drive.open();
+  drive.arm();
+  EXPECT_THROW(drive.start_move(WheelMove{{5e298, 5e298}, 1.0, 1.0}), InternalError);
+  EXPECT_THROW(drive.start_move(WheelMove{{1.0, 1.0}, 1e-12, 1.0}), InternalError);  // 1e12 s
+  EXPECT_EQ(drive.poll(), MoveState::kDone);  // nothing started
+}
+
 TEST(Backends, UnbuiltBackendsAreInputErrors) {
   sim::RoverConfig rover = sim::read_rover_config(data("rovers/srr-sim.yaml"));
   rover.devices.drive.backend = "roboclaw";

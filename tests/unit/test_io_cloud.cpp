@@ -37,6 +37,7 @@ namespace fs = std::filesystem;
 using roverkit::testing::read_file;
 using roverkit::testing::TempDir;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 const std::string kBun0 = std::string(ROVERKIT_SHARED_DATA_DIR) + "/bunny/pcl_test/bun0.pcd";
 const std::string kBun000 = std::string(ROVERKIT_SHARED_DATA_DIR) + "/bunny/bun000.ply";
@@ -635,6 +636,273 @@ TEST(PlyHeader, TruncatedBinaryIsRejectedBeforePcl) {
   EXPECT_NO_THROW(check_ply_size(h, h.header_bytes + 120, "t.ply"));
   const InputError e = expect_input_error([&] { check_ply_size(h, h.header_bytes + 119, "t.ply"); });
   EXPECT_THAT(e.what(), HasSubstr("truncated"));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Strict bodies: every token a number, every row the header's width, exactly the header's count
+
+const char* kAsciiPcdHeader =  // 11 lines: the data starts on line 12
+    "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\n"
+    "TYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n";
+const char* kAsciiPlyHeader =  // 7 lines: the data starts on line 8
+    "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float "
+    "z\n"
+    "end_header\n";
+
+InputError read_error(const TempDir& dir, const std::string& name, const std::string& content) {
+  const auto p = dir.write(name, content);
+  InputError e = expect_input_error([&] { read_range_map(p.string()); });
+  EXPECT_EQ(e.file(), p.string()) << name;
+  return e;
+}
+
+TEST(RangeMapIo, AsciiGoodFilesStillRead) {
+  const TempDir dir;
+  // Blank lines and CR LF in PCD data are skipped as PCL does; '+', exponents, an underflow to 0
+  // (PCL's stream parsing turned that whole row into 0 0 0).
+  const auto pcd =
+      dir.write("good.pcd", std::string(kAsciiPcdHeader) + "1 2 3\r\n\n+4 5e0 6\n  \n7 8 1e-50\n");
+  const RangeMap m = read_range_map(pcd.string());
+  ASSERT_EQ(m.size(), 3u);
+  EXPECT_EQ(m.points.col(1), Eigen::Vector3f(4, 5, 6));
+  EXPECT_EQ(m.points.col(2), Eigen::Vector3f(7, 8, 0));
+  const auto ply = dir.write("good.ply", std::string(kAsciiPlyHeader) + "1 2 3\n4 5 6\n7 8 9\n\n");
+  EXPECT_EQ(read_range_map(ply.string()).points.col(2), Eigen::Vector3f(7, 8, 9));
+  // A face element after the vertices, with its lists.
+  const auto faces = dir.write(
+      "faces.ply",
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_EQ(read_range_map(faces.string()).size(), 3u);
+}
+
+// Stanford's scans are organised by a range_grid: PCL's PLYReader gives each grid cell's first
+// vertex, in grid order (empty cells are NaN points, dropped); the ascii reader does the same.
+TEST(RangeMapIo, AsciiPlyRangeGridOrdersThePoints) {
+  const TempDir dir;
+  const std::string header =
+      "ply\nformat ascii 1.0\nobj_info num_cols 2\nobj_info num_rows 2\nelement vertex 3\n"
+      "property float x\nproperty float y\nproperty float z\nelement range_grid 4\n"
+      "property list uchar int vertex_indices\nend_header\n1 1 1\n2 2 2\n3 3 3\n";
+  const RangeMap m =
+      read_range_map(dir.write("grid.ply", header + "1 2\n0\n2 0 1\n1 1\n").string());
+  ASSERT_EQ(m.size(), 3u);
+  EXPECT_EQ(m.points.col(0), Eigen::Vector3f(3, 3, 3));
+  EXPECT_EQ(m.points.col(1), Eigen::Vector3f(1, 1, 1));
+  EXPECT_EQ(m.points.col(2), Eigen::Vector3f(2, 2, 2));
+  const InputError e = read_error(dir, "bad_index.ply", header + "1 2\n0\n1 3\n1 1\n");
+  EXPECT_EQ(e.line(), 17);
+  EXPECT_THAT(e.message(), HasSubstr("names vertex 3"));
+  // obj_info's grid size must be the grid's (or, without one, the vertices'): PCL sizes its cloud
+  // by it, and asserts (aborts) when it is smaller.
+  std::string small = header;
+  small.replace(small.find("num_rows 2"), 10, "num_rows 1");
+  const InputError o = read_error(dir, "small.ply", small + "1 2\n0\n2 0 1\n1 1\n");
+  EXPECT_THAT(o.message(), HasSubstr("num_cols x num_rows (2 x 1) is not the 4 range_grid rows"));
+  EXPECT_EQ(o.line(), 4);
+  const std::string binary =
+      "ply\nformat binary_little_endian 1.0\nobj_info num_cols 1\nobj_info num_rows 1\nelement "
+      "vertex 2\n"
+      "property float x\nproperty float y\nproperty float z\nend_header\n" +
+      std::string(24, '\0');
+  read_error(dir, "binary_small.ply", binary);
+}
+
+TEST(RangeMapIo, AsciiGarbledTokensAreErrorsWithTheirLine) {
+  const TempDir dir;
+  InputError e =
+      read_error(dir, "garbled.pcd", std::string(kAsciiPcdHeader) + "1 2 3\nabc def ghi\n4 5 6\n");
+  EXPECT_EQ(e.line(), 13);
+  EXPECT_THAT(e.message(), HasSubstr("field 'x': 'abc' is not a number"));
+  e = read_error(dir, "suffix.pcd", std::string(kAsciiPcdHeader) + "1 2 3\n4 5.5q 6\n4 5 6\n");
+  EXPECT_EQ(e.line(), 13);
+  EXPECT_THAT(e.message(), HasSubstr("'5.5q'"));
+  e = read_error(dir, "garbled.ply",
+                 std::string(kAsciiPlyHeader) + "1 2 3\n-0.06 abc 0.04\n4 5 6\n");
+  EXPECT_EQ(e.line(), 9);
+  EXPECT_THAT(e.message(), HasSubstr("property 'y' of element 'vertex': 'abc' is not a number"));
+  // Integer fields take integers in their type's range.
+  e = read_error(
+      dir, "int.pcd",
+      "FIELDS x y z label\nSIZE 4 4 4 1\nTYPE F F F U\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3 256\n");
+  EXPECT_EQ(e.line(), 7);
+  EXPECT_THAT(e.message(), HasSubstr("out of range"));
+  e = read_error(
+      dir, "intf.pcd",
+      "FIELDS x y z label\nSIZE 4 4 4 4\nTYPE F F F I\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3 1.5\n");
+  EXPECT_THAT(e.message(), HasSubstr("'1.5' is not an integer"));
+  // A face index list that is garbled.
+  e = read_error(
+      dir, "face.ply",
+      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0\n3 0 x 2\n");
+  EXPECT_EQ(e.line(), 11);
+}
+
+TEST(RangeMapIo, AsciiShortAndLongRowsAreErrors) {
+  const TempDir dir;
+  InputError e = read_error(dir, "short.pcd", std::string(kAsciiPcdHeader) + "1 2\n3 4 5\n6 7 8\n");
+  EXPECT_EQ(e.line(), 12);
+  EXPECT_THAT(e.message(), HasSubstr("has 2 values"));
+  e = read_error(dir, "long.pcd", std::string(kAsciiPcdHeader) + "1 2 3\n3 4 5 6\n6 7 8\n");
+  EXPECT_EQ(e.line(), 13);
+  EXPECT_THAT(e.message(), HasSubstr("has 4 values"));
+  e = read_error(dir, "short.ply", std::string(kAsciiPlyHeader) + "1 2 3\n3.25 4.25\n6 7 8\n");
+  EXPECT_EQ(e.line(), 9);
+  e = read_error(dir, "long.ply", std::string(kAsciiPlyHeader) + "1 2 3\n3 4 5\n6 7 8 9\n");
+  EXPECT_EQ(e.line(), 10);
+  e = read_error(dir, "blank.ply", std::string(kAsciiPlyHeader) + "1 2 3\n\n6 7 8\n4 5 6\n");
+  EXPECT_EQ(e.line(), 9);
+}
+
+TEST(RangeMapIo, AsciiRowsBeyondOrShortOfTheHeaderCountAreErrors) {
+  const TempDir dir;
+  InputError e =
+      read_error(dir, "more.pcd", std::string(kAsciiPcdHeader) + "1 2 3\n4 5 6\n7 8 9\n10 11 12\n");
+  EXPECT_EQ(e.line(), 15);  // where the extra data starts
+  EXPECT_THAT(e.message(), HasSubstr("goes on after the 3 points"));
+  e = read_error(dir, "fewer.pcd", std::string(kAsciiPcdHeader) + "1 2 3\n4 5 6\n");
+  EXPECT_THAT(e.message(), HasSubstr("truncated"));
+  EXPECT_GT(e.line(), 0);
+  e = read_error(dir, "more.ply", std::string(kAsciiPlyHeader) + "1 2 3\n4 5 6\n7 8 9\n10 11 12\n");
+  EXPECT_EQ(e.line(), 11);
+  EXPECT_THAT(e.message(), HasSubstr("goes on after"));
+  e = read_error(dir, "fewer.ply", std::string(kAsciiPlyHeader) + "1 2 3\n4 5 6\n");
+  EXPECT_THAT(e.message(), HasSubstr("truncated"));
+}
+
+TEST(RangeMapIo, BinaryPcdWithTrailingDataIsAnError) {
+  const TempDir dir;
+  const std::string pcd = binary_pcd("x y z", 2, {1, 2, 3, 4, 5, 6});
+  // PCL's own writer leaves zero padding (up to a page) after the data: accepted.
+  EXPECT_EQ(read_range_map(dir.write("pad.pcd", pcd + std::string(4000, '\0')).string()).size(),
+            2u);
+  // Data the header does not count: a third point, or junk.
+  const float extra[3] = {7, 8, 9};
+  InputError e =
+      read_error(dir, "point.pcd", pcd + std::string(reinterpret_cast<const char*>(extra), 12));
+  EXPECT_THAT(e.message(), HasSubstr("longer than its header says: 12 bytes"));
+  e = read_error(dir, "junk.pcd", pcd + std::string(100, '\0') + "GARBAGE");
+  EXPECT_THAT(e.message(), HasSubstr("longer than its header says"));
+  e = read_error(dir, "zeros.pcd", pcd + std::string(70000, '\0'));
+  EXPECT_THAT(e.message(), HasSubstr("longer than its header says"));
+  // Shorter than the header says: truncated, as before.
+  e = read_error(dir, "short.pcd", pcd.substr(0, pcd.size() - 1));
+  EXPECT_THAT(e.message(), HasSubstr("truncated"));
+}
+
+TEST(RangeMapIo, BinaryPlyWithTrailingDataIsAnError) {
+  const TempDir dir;
+  const float xyz[6] = {1, 2, 3, 4, 5, 6};
+  const std::string body(reinterpret_cast<const char*>(xyz), sizeof xyz);
+  const std::string header =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+      "property float z\nend_header\n";
+  EXPECT_EQ(read_range_map(dir.write("good.ply", header + body).string()).size(), 2u);
+  InputError e = read_error(dir, "more.ply", header + body + std::string(12, '\1'));
+  EXPECT_THAT(e.message(), HasSubstr("longer than its header says: 12 bytes"));
+  e = read_error(dir, "short.ply", header + body.substr(0, 20));
+  EXPECT_THAT(e.message(), HasSubstr("truncated"));
+  // With a face list, sized by reading its counts.
+  std::string faces =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty float x\n"
+      "property float y\nproperty float z\nelement face 1\n"
+      "property list uchar int vertex_indices\nend_header\n" +
+      body;
+  const std::int32_t idx[3] = {0, 1, 1};
+  faces += '\3';
+  faces.append(reinterpret_cast<const char*>(idx), sizeof idx);
+  EXPECT_EQ(read_range_map(dir.write("faces.ply", faces).string()).size(), 2u);
+  e = read_error(dir, "faces_more.ply", faces + "X");
+  EXPECT_THAT(e.message(), HasSubstr("longer than its header says: 1 bytes"));
+  e = read_error(dir, "faces_short.ply", faces.substr(0, faces.size() - 1));
+  EXPECT_THAT(e.message(), HasSubstr("truncated"));
+  // The header API without a stream still checks what it can.
+  std::istringstream in(faces);
+  const PlyHeader h = parse_ply_header(in, "f.ply");
+  EXPECT_NO_THROW(check_ply_size(h, faces.size() + 5, "f.ply"));
+  EXPECT_THROW(check_ply_size(h, faces.size() + 5, "f.ply", &in), InputError);
+}
+
+TEST(PcdHeader, DuplicateFieldIsAnError) {
+  std::string text = kGoodHeader;
+  text.replace(text.find("FIELDS x y z rgb"), 16, "FIELDS x y z x");
+  const InputError e = expect_input_error([&] { parse(text, "dup.pcd"); });
+  EXPECT_THAT(e.message(), HasSubstr("field 'x' given twice"));
+  EXPECT_EQ(e.line(), 3);
+  // PCL's padding fields may repeat.
+  const PcdHeader pad =
+      parse("FIELDS x y z _ _\nSIZE 4 4 4 1 1\nTYPE F F F U U\nWIDTH 1\nPOINTS 1\nDATA binary\n");
+  EXPECT_EQ(pad.fields.size(), 5u);
+  // And through the reader.
+  const TempDir dir;
+  read_error(dir, "dup.pcd", binary_pcd("x y z x", 1, {1, 2, 3, 4}));
+}
+
+TEST(RangeMapIo, NegativeOrNaNSigmaIsAnError) {
+  const TempDir dir;
+  // Binary: the point is named (0-based, file order).
+  InputError e =
+      read_error(dir, "neg.pcd",
+                 binary_pcd("x y z sigma", 3, {1, 2, 3, 0.01f, 4, 5, 6, -0.01f, 7, 8, 9, 0.02f}));
+  EXPECT_THAT(e.message(), HasSubstr("sigma of point 1 (0-based) is -0.01"));
+  e = read_error(dir, "nan.pcd", binary_pcd("x y z sigma", 2, {1, 2, 3, 0.01f, 4, 5, 6, kNaNf}));
+  EXPECT_THAT(e.message(), HasSubstr("sigma of point 1 (0-based) is nan"));
+  // Ascii PCD and PLY: the row's line.
+  e = read_error(dir, "neg_ascii.pcd",
+                 "FIELDS x y z sigma\nSIZE 4 4 4 4\nTYPE F F F F\nWIDTH 2\nPOINTS 2\nDATA ascii\n1 "
+                 "2 3 0.1\n4 5 6 -1\n");
+  EXPECT_EQ(e.line(), 8);
+  EXPECT_THAT(e.message(), HasSubstr("sigma is -1"));
+  e = read_error(dir, "nan_ascii.ply",
+                 "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                 "property float z\nproperty float sigma\nend_header\n1 2 3 nan\n");
+  EXPECT_EQ(e.line(), 9);
+  // Zero is a degenerate but valid deviation (exact model points); a non-finite point's sigma
+  // goes with the point.
+  const RangeMap m = read_range_map(
+      dir.write("ok.pcd",
+                binary_pcd("x y z sigma", 3, {1, 2, 3, 0, kNaNf, 5, 6, kNaNf, 7, 8, 9, 0.5f}))
+          .string());
+  ASSERT_EQ(m.size(), 2u);
+  EXPECT_EQ(m.sigma, (std::vector<float>{0.f, 0.5f}));
+}
+
+TEST(RangeMapIo, EmptyOrGarbledPlyGetsPlyMessages) {
+  const TempDir dir;
+  InputError e = read_error(dir, "empty.ply", "");
+  EXPECT_THAT(e.message(), HasSubstr("PLY"));
+  EXPECT_THAT(e.message(), Not(HasSubstr("PCD")));
+  e = read_error(dir, "EMPTY.PLY", "");
+  EXPECT_THAT(e.message(), HasSubstr("PLY"));
+  e = read_error(dir, "text.ply", "hello\n");
+  EXPECT_THAT(e.message(), HasSubstr("not a PLY file"));
+  e = read_error(dir, "empty.pcd", "");
+  EXPECT_THAT(e.message(), HasSubstr("PCD"));
+}
+
+TEST(RangeMapIo, ErrorsQuotingBinaryGarbageStayPrintable) {
+  const TempDir dir;
+  std::mt19937_64 rng(7);
+  for (const std::string name : {"garbage.pcd", "garbage.ply"}) {
+    for (int trial = 0; trial < 20; ++trial) {
+      std::string noise(300, '\0');
+      for (char& c : noise) c = static_cast<char>(rng() & 0xff);
+      if (name == "garbage.ply") noise = "ply\nformat ascii 1.0\n" + noise;
+      for (char& c : noise) {
+        if (c == '\n') c = 'x';  // one long first line (the header line quoted)
+      }
+      const InputError e = read_error(dir, name, noise);
+      const std::string what = e.what();
+      for (const char c : what) {
+        ASSERT_TRUE(c >= 0x20 && c <= 0x7e)
+            << name << ": byte " << int(static_cast<unsigned char>(c)) << " in " << what;
+      }
+      EXPECT_LT(e.message().size(), 120u) << what;
+    }
+  }
 }
 
 }  // namespace

@@ -25,6 +25,7 @@
 #include "roverkit/io/odometry_csv.hpp"
 #include "roverkit/io/plan.hpp"
 #include "roverkit/io/sha256.hpp"
+#include "roverkit/io/text_format.hpp"
 #include "roverkit/io/trajectory_io.hpp"
 #include "temp_dir.hpp"
 
@@ -553,6 +554,95 @@ TEST(Plan, BadInputIsAnInputErrorNamingTheLine) {
   EXPECT_THAT(empty.message(), HasSubstr("empty"));
 }
 
+TEST(Plan, TimesOutsidePlausibleBoundsAreRefusedNamingTheLine) {
+  // Audit: settle_s 1e12 s overflowed the nanosecond clock to no wait; 1e-12 m/s and 1e-300 m/s^2
+  // drove 0.05 m in 0 s.
+  struct Case {
+    const char* text;
+    int line;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"settle_s: 1e12\nsteps:\n  - {drive_m: 0.05}\n", 1,
+       "'settle_s' must be in [0, 3600] s (got 1e+12)"},
+      {"steps:\n  - {drive_m: 0.05,\n     settle_s: 1e10}\n", 3,
+       "'steps[0].settle_s' must be in [0, 3600] s"},
+      {"speed_mps: 1e-12\nsteps:\n  - {drive_m: 0.05}\n", 1,
+       "'speed_mps' must be in [1e-04, 10] m/s"},
+      {"steps:\n  - {drive_m: 0.05, speed_mps: 20}\n", 2,
+       "'steps[0].speed_mps' must be in [1e-04, 10] m/s"},
+      {"accel_mps2: 1e-300\nsteps:\n  - {drive_m: 0.05}\n", 1,
+       "'accel_mps2' must be in [1e-04, 100] m/s^2"},
+      {"accel_mps2: 1e300\nsteps:\n  - {drive_m: 0.05}\n", 1, "'accel_mps2' must be in"},
+  };
+  for (const Case& c : cases) {
+    const InputError e = expect_input_error([&] { parse_plan(c.text, "times.yaml"); });
+    EXPECT_EQ(e.file(), "times.yaml") << c.text;
+    EXPECT_EQ(e.line(), c.line) << c.text << " -> " << e.describe();
+    EXPECT_THAT(e.message(), HasSubstr(c.message)) << c.text;
+  }
+  // The bounds themselves are fine.
+  const Plan edge =
+      parse_plan("speed_mps: 1e-4\naccel_mps2: 100\nsettle_s: 3600\nsteps:\n  - {drive_m: 0.05}\n",
+                 "edge.yaml");
+  EXPECT_EQ(edge.steps[0].settle_s, 3600.0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Event sequence numbers
+
+TEST(EventLog, CheckEventSeqFindsALostRecord) {
+  std::string text;
+  for (long long seq : {0, 1, 2, 3, 5})
+    text += format_event_record(seq, sim_time(seq), std::nullopt, "e", {});
+  const EventLogContents log =
+      parse_event_log(text, "events.log");  // parses: seq is not its business
+  ASSERT_EQ(log.records.size(), 5u);
+  const InputError e = expect_input_error([&] { check_event_seq(log, "events.log"); });
+  EXPECT_EQ(e.message(), "seq jumps from 3 to 5 (expected 4)");
+  EXPECT_EQ(e.file(), "events.log");
+  EXPECT_EQ(e.line(), 5);
+  EXPECT_EQ(seq_problem(std::nullopt, 0), "");
+  EXPECT_EQ(seq_problem(std::nullopt, 1), "the first record has seq 1, not 0");
+  EXPECT_EQ(seq_problem(4, 5), "");
+  const std::string whole = format_event_record(0, sim_time(0), std::nullopt, "a", {}) +
+                            format_event_record(1, sim_time(1), std::nullopt, "b", {});
+  EXPECT_NO_THROW(check_event_seq(parse_event_log(whole, "ok.log"), "ok.log"));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Dataset paths
+
+TEST(Dataset, RoverPathResolvesAgainstTheDatasetThenFallsBackToThePathAsWritten) {
+  const TempDir tmp;
+  DatasetInfo info;
+  info.rover = kRoverFile;
+  info.plan = "plans/p.yaml";
+  Dataset d = Dataset::create(tmp / "ds", info, false);
+  // What drive-rover writes: the copy inside, wherever the dataset is and whatever the cwd.
+  EXPECT_EQ(d.rover_path(), tmp / "ds" / "rover.yaml");
+  write_bytes(tmp / "ds" / "rover.yaml", "name: r\n");
+  fs::rename(tmp / "ds", tmp / "moved");
+  EXPECT_EQ(Dataset::open(tmp / "moved").rover_path(), tmp / "moved" / "rover.yaml");
+  // A plan path not found in the dataset: as written (an older dataset, from the cwd).
+  EXPECT_EQ(Dataset::open(tmp / "moved").plan_path(), fs::path("plans/p.yaml"));
+  fs::create_directories(tmp / "moved" / "plans");
+  write_bytes(tmp / "moved" / "plans" / "p.yaml", "steps: []\n");
+  EXPECT_EQ(Dataset::open(tmp / "moved").plan_path(), tmp / "moved" / "plans" / "p.yaml");
+
+  // Recorded before the copy: `rover: data/rovers/srr-sim.yaml`, relative to the repository root.
+  info.rover = "data/rovers/srr-sim.yaml";
+  write_dataset_info(info, tmp / "moved" / "dataset.yaml");
+  EXPECT_EQ(Dataset::open(tmp / "moved").rover_path(), fs::path("data/rovers/srr-sim.yaml"));
+  // Absolute: as it is; none: empty.
+  info.rover = (tmp / "r.yaml").string();
+  write_dataset_info(info, tmp / "moved" / "dataset.yaml");
+  EXPECT_EQ(Dataset::open(tmp / "moved").rover_path(), tmp / "r.yaml");
+  info.rover = "";
+  write_dataset_info(info, tmp / "moved" / "dataset.yaml");
+  EXPECT_TRUE(Dataset::open(tmp / "moved").rover_path().empty());
+}
+
 // ---------------------------------------------------------------------------------------------
 // Dataset check
 
@@ -590,8 +680,12 @@ void write_events(const fs::path& dir, const std::vector<long long>& done) {
   for (const long long s : done) {
     log.append(sim_time(t += 100), s, "step_start");
     log.append(sim_time(t += 100), s, "frame", {{"camera", "left"}});
+    // The odometry row of the step, as drive-rover journals it (the check compares them).
+    const OdometryRow row = odometry_row(s);
     log.append(sim_time(t += 100), s, "step_done",
-               {{"left_rad", std::to_string(s)}, {"right_rad", std::to_string(s)}});
+               {{"time_s", format_double(row.time_s)},
+                {"left_rad", format_double(row.left_rad)},
+                {"right_rad", format_double(row.right_rad)}});
   }
   log.append(sim_time(t += 100), std::nullopt, "stop", {{"reason", "plan_done"}});
 }
@@ -881,6 +975,80 @@ TEST(DatasetCheck, MissingFilesAreProblemsNotExceptions) {
   EXPECT_THAT(expect_problem(report, "no such dataset directory").file, EndsWith("none"));
   EXPECT_EQ(describe(DatasetProblem{"a/b.csv", 3, "bad"}), "a/b.csv:3: bad");
   EXPECT_EQ(describe(DatasetProblem{"a/b.csv", 0, "bad"}), "a/b.csv: bad");
+}
+
+TEST(DatasetCheck, ATruncatedFrameWithAGoodSignature) {
+  // Audit: a frame cut to 3000 bytes kept its PNG signature and passed; frames are decoded now.
+  const TempDir tmp;
+  const fs::path dir = make_dataset(tmp);
+  const cv::Mat noise = [] {
+    cv::Mat m(480, 640, CV_8UC1);
+    cv::randu(m, 0, 255);
+    return m;
+  }();
+  ASSERT_TRUE(cv::imwrite((dir / "frames" / "000001_left.png").string(), noise));
+  const std::string bytes = read_file(dir / "frames" / "000001_left.png");
+  write_bytes(dir / "frames" / "000001_left.png", bytes.substr(0, 3000));
+  const DatasetCheckReport report = check_dataset(dir);
+  ASSERT_EQ(report.problems.size(), 1u) << all_problems(report);
+  const DatasetProblem p = expect_problem(report, "cannot decode image");
+  EXPECT_EQ(p.file, (dir / "frames" / "000001_left.png").string());
+  EXPECT_THAT(p.message, HasSubstr("frames/000001_left.png"));
+}
+
+TEST(DatasetCheck, FrameSizesAgainstTheRigAndEachOther) {
+  const TempDir tmp;
+  const fs::path dir = make_dataset(tmp);
+  // Without sizes in rig.yaml: every frame like the first, left like right.
+  ASSERT_TRUE(cv::imwrite((dir / "frames" / "000002_right.png").string(),
+                          cv::Mat(4, 5, CV_8UC1, cv::Scalar(1))));
+  DatasetCheckReport report = check_dataset(dir);
+  ASSERT_EQ(report.problems.size(), 2u) << all_problems(report);
+  EXPECT_EQ(expect_problem(report, "but the left image of step 2").message,
+            "frame frames/000002_right.png is 5x4 but the left image of step 2 is 6x4");
+  EXPECT_THAT(expect_problem(report, "frames/000000_right.png is 6x4").message,
+              HasSubstr("000002_right.png is 5x4"));
+  // With them (as write_stereo_rig writes a rig): each camera against its own size.
+  write_bytes(dir / "rig.yaml",
+              "name: r\nleft: {model: pinhole, width: 6, height: 4}\n"
+              "right: {model: pinhole, width: 6, height: 4}\n");
+  report = check_dataset(dir);
+  ASSERT_EQ(report.problems.size(), 2u) << all_problems(report);
+  EXPECT_EQ(expect_problem(report, "rig.yaml's right camera").message,
+            "frame frames/000002_right.png is 5x4 but rig.yaml's right camera is 6x4");
+  ASSERT_TRUE(cv::imwrite((dir / "frames" / "000002_right.png").string(),
+                          cv::Mat(4, 6, CV_8UC1, cv::Scalar(1))));
+  EXPECT_TRUE(check_dataset(dir).ok()) << all_problems(check_dataset(dir));
+}
+
+TEST(DatasetCheck, OdometryRowDiffersFromItsStepDoneRecord) {
+  const TempDir tmp;
+  const fs::path dir = make_dataset(tmp);
+  std::vector<OdometryRow> rows = odometry_rows(all_steps());
+  rows[1].left_rad += 0.4;  // an edited odometry.csv
+  write_odometry_csv(rows, (dir / "odometry.csv").string());
+  const DatasetCheckReport report = check_dataset(dir);
+  ASSERT_EQ(report.problems.size(), 1u) << all_problems(report);
+  const DatasetProblem p = expect_problem(report, "odometry.csv step 1 has left_rad");
+  EXPECT_THAT(p.message, HasSubstr("but its step_done record (events.log:"));
+  EXPECT_EQ(p.file, (dir / "odometry.csv").string());
+  EXPECT_EQ(p.line, 3);  // header, step 0, step 1
+}
+
+TEST(DatasetCheck, TheRoverCopyInsideMustBeTheRecordedOne) {
+  const TempDir tmp;
+  const fs::path dir = make_dataset(tmp);
+  DatasetInfo info = read_dataset_info(dir / "dataset.yaml");
+  info.rover = kRoverFile;
+  info.rover_sha256 = sha256_hex("name: r\n");
+  write_dataset_info(info, dir / "dataset.yaml");
+  EXPECT_THAT(expect_problem(check_dataset(dir), "missing: the rover config").file,
+              EndsWith("rover.yaml"));
+  write_bytes(dir / "rover.yaml", "name: r\n");
+  EXPECT_TRUE(check_dataset(dir).ok()) << all_problems(check_dataset(dir));
+  write_bytes(dir / "rover.yaml", "name: s\n");
+  EXPECT_THAT(expect_problem(check_dataset(dir), "is not the one recorded").message,
+              HasSubstr("rover_sha256"));
 }
 
 }  // namespace

@@ -174,6 +174,26 @@ TEST(Pfm, TruncatedAndCorrupt) {
   }
 }
 
+TEST(Pfm, TrailingBytesAndAThreeValueSizeLineAreRefused) {
+  // Audit: garbage after the pixels, and a size line "384 288 5" (whose 5 was taken as the
+  // scale, the real scale line as pixels), were accepted.
+  const std::string pixels = float_bytes({1.f, 2.f, 3.f, 4.f});
+  std::istringstream good("Pf\n2 2\n-1\n" + pixels);
+  EXPECT_NO_THROW(read_pfm(good, "good.pfm"));
+  std::istringstream trailing("Pf\n2 2\n-1\n" + pixels + "garbage");
+  const InputError t = expect_input_error([&] { read_pfm(trailing, "t.pfm"); });
+  EXPECT_THAT(t.message(), HasSubstr("7 bytes after the 2x2 pixels"));
+  std::istringstream three("Pf\n2 2 5\n-1\n" + pixels);
+  const InputError d = expect_input_error([&] { read_pfm(three, "d.pfm"); });
+  EXPECT_THAT(d.message(), HasSubstr("bad PFM size line"));
+  std::istringstream two_scales("Pf\n2 2\n-1 1\n" + pixels);
+  EXPECT_THAT(expect_input_error([&] { read_pfm(two_scales, "s.pfm"); }).message(),
+              HasSubstr("scale"));
+  // Trailing spaces and CRLF line ends in the header are fine.
+  std::istringstream crlf("Pf \r\n2 2\r\n-1.0\r\n" + pixels);
+  EXPECT_NO_THROW(read_pfm(crlf, "crlf.pfm"));
+}
+
 TEST(Pfm, HugeHeaderWithoutDataIsTruncatedNotAnAllocation) {
   // 100000 x 100000 colour floats would be 120 GB: the missing data must be noticed first.
   std::istringstream in("PF\n100000 100000\n-1\n" + float_bytes({1, 2, 3}));
@@ -475,8 +495,8 @@ TEST(OdometryCsv, FileAndStdio) {
   expect_same(read_odometry_csv("-"), rows);
 }
 
-TEST(OdometryCsv, NonConsecutiveStepsAndEqualTimesAreFine) {
-  std::istringstream in("step,time_s,left_rad,right_rad\n0,0,0,0\n2,1,0.5,0.5\n7,1,0.5,0.6\n");
+TEST(OdometryCsv, NonConsecutiveStepsAreFine) {
+  std::istringstream in("step,time_s,left_rad,right_rad\n0,0,0,0\n2,1,0.5,0.5\n7,1.5,0.5,0.6\n");
   const auto rows = read_odometry_csv(in, "o.csv");
   ASSERT_EQ(rows.size(), 3u);
   EXPECT_EQ(rows[2].step, 7);
@@ -502,15 +522,18 @@ TEST_P(OdometryCsvBad, IsAnInputErrorWithTheLine) {
 
 INSTANTIATE_TEST_SUITE_P(
     Odometry, OdometryCsvBad,
-    ::testing::Values(BadOdoCase{"repeated_step", "1,1,1,1\n1,2,2,2\n", "out of order or repeated", 4},
-                      BadOdoCase{"step_out_of_order", "3,1,1,1\n2,2,2,2\n", "out of order or repeated", 4},
-                      BadOdoCase{"negative_step", "-1,1,1,1\n", "negative step", 3},
-                      BadOdoCase{"time_backwards", "1,5,1,1\n2,4,1,1\n", "time_s goes backwards", 4},
-                      BadOdoCase{"nan_wheel", "1,1,nan,1\n", "column 'left_rad'", 3},
-                      BadOdoCase{"inf_time", "1,inf,1,1\n", "column 'time_s'", 3},
-                      BadOdoCase{"fractional_step", "1.5,1,1,1\n", "column 'step'", 3},
-                      BadOdoCase{"empty_cell", "1,1,,1\n", "column 'left_rad'", 3},
-                      BadOdoCase{"short_row", "\n# c\n1,1,1\n", "expected 4 cells", 5}),
+    ::testing::Values(
+        BadOdoCase{"repeated_step", "1,1,1,1\n1,2,2,2\n", "out of order or repeated", 4},
+        BadOdoCase{"step_out_of_order", "3,1,1,1\n2,2,2,2\n", "out of order or repeated", 4},
+        BadOdoCase{"negative_step", "-1,1,1,1\n", "negative step", 3},
+        BadOdoCase{"time_backwards", "1,5,1,1\n2,4,1,1\n", "time_s does not increase", 4},
+        // Equal times would repeat a timestamp in the trajectory (TUM).
+        BadOdoCase{"time_repeated", "1,5,1,1\n2,5,1,1\n", "time_s does not increase", 4},
+        BadOdoCase{"nan_wheel", "1,1,nan,1\n", "column 'left_rad'", 3},
+        BadOdoCase{"inf_time", "1,inf,1,1\n", "column 'time_s'", 3},
+        BadOdoCase{"fractional_step", "1.5,1,1,1\n", "column 'step'", 3},
+        BadOdoCase{"empty_cell", "1,1,,1\n", "column 'left_rad'", 3},
+        BadOdoCase{"short_row", "\n# c\n1,1,1\n", "expected 4 cells", 5}),
     [](const ::testing::TestParamInfo<BadOdoCase>& p) { return std::string(p.param.name); });
 
 TEST(OdometryCsv, WrongHeader) {

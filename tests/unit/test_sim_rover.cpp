@@ -136,6 +136,43 @@ TEST(RoverConfig, UnknownKeysHaveTheirLine) {
   EXPECT_EQ(backend.line(), 8);
 }
 
+TEST(RoverConfig, ImplausibleGeometryAndLimitsAreRefusedNamingTheKeyAndLine) {
+  // Audit: wheel_radius 1e-300 passed and commanded 5e+298 rad to the motors.
+  const std::string m = kMinimalYaml;
+  const auto replaced = [&](const std::string& from, const std::string& to) {
+    std::string t = m;
+    t.replace(t.find(from), from.size(), to);
+    return t;
+  };
+  struct Case {
+    std::string text;
+    std::string key;
+    int line;
+  };
+  const Case cases[] = {
+      {replaced("wheel_radius: 0.1", "wheel_radius: 1e-300"),
+       "'wheel_radius' must be a finite number in [0.01, 1] m (got 1e-300)", 3},
+      {replaced("wheel_radius: 0.1", "wheel_radius: 1e300"), "'wheel_radius'", 3},
+      {replaced("track_width: 0.5", "track_width: 500"), "'track_width'", 4},
+      {replaced("wheelbase: 0.6", "wheelbase: 0.001"), "'wheelbase'", 5},
+      {m + "effective_track_factor: 50\n", "'effective_track_factor'", 10},
+      {m + "safety: {max_speed_mps: 1e9}\n", "'safety.max_speed_mps'", 10},
+      {m + "safety:\n  max_step_m: 0.25\n  deadline_factor: 1e6\n", "'safety.deadline_factor'", 12},
+      {m + "sim:\n  true_wheel_radius: 1e-300\n", "'sim.true_wheel_radius'", 11},
+      {m + "sim: {encoder_counts_per_rev: 2000000000}\n", "'sim.encoder_counts_per_rev'", 10},
+  };
+  for (const Case& c : cases) {
+    const InputError e = expect_input_error([&] { parse_rover_config(c.text, "bounds.yaml"); });
+    EXPECT_NE(e.message().find(c.key), std::string::npos) << e.what();
+    EXPECT_EQ(e.file(), "bounds.yaml") << e.what();
+    EXPECT_EQ(e.line(), c.line) << e.what();
+  }
+  // The data rovers lie well inside.
+  EXPECT_NO_THROW(read_rover_config(kRovers + "lsr-sim.yaml"));
+  EXPECT_NO_THROW(
+      parse_rover_config(replaced("wheel_radius: 0.1", "wheel_radius: 0.01"), "edge.yaml"));
+}
+
 TEST(RoverConfig, RejectsBadValuesNamingTheKey) {
   const auto message_of = [](const std::string& text) {
     return expect_input_error([&] { parse_rover_config(text, "bad.yaml"); }).message();

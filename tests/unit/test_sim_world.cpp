@@ -57,6 +57,20 @@ TEST(WorldConfig, RefusesBadObjectsAndStarts) {
   expect_bad([&] { c.start("b"); }, "known: origin, a");
 }
 
+TEST(WorldConfig, AStartOutsideTheMapIsRefused) {
+  // Audit: drive-rover --start 1000,0,0 recorded featureless frames off the 12 m world.
+  const WorldConfig c = parse_world_config(kFlat, "w.yaml");
+  EXPECT_TRUE(c.inside_start_area(StartPose{"custom", 4.9, -4.9, 30.0}));
+  EXPECT_NO_THROW(c.check_start(StartPose{"custom", 0.0, 0.0, 0.0}));
+  expect_bad(
+      [&] {
+        c.check_start(StartPose{"custom", 1000.0, 0.0, 0.0});
+      },
+      "start 'custom' at (1000, 0) m lies outside the world's extent: its map is 12 m square");
+  expect_bad([&] { c.check_start(StartPose{"custom", 0.0, -5.5, 0.0}); }, "below 5 m");
+  expect_bad([&] { c.check_start(StartPose{"custom", 0.0, 0.0, std::nan("")}); }, "heading");
+}
+
 TEST(World, PlacesTheScienceRoverAndCastsRaysAtIt) {
   const World world(parse_world_config(std::string(kFlat) +
                                            "objects:\n  - {model: science_rover, x_m: 2.0, y_m: 0.0, yaw_deg: 90, sink_m: 0}\n",

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <iostream>
 #include <optional>
 #include <sstream>
@@ -167,6 +168,36 @@ void check_plan_safety(const io::Plan& plan, const sim::RoverConfig& rover) {
   }
 }
 
+/// Every step's wheel move against the drive's limits before anything moves (hardware.md §5):
+/// finite, within what the drive can execute, and long enough for the encoders to measure
+/// (DriveLimits::min_counts); exit 2 naming the plan line.
+void check_plan_moves(const io::Plan& plan, const sim::RoverConfig& rover,
+                      const devices::DriveLimits& limits) {
+  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+    const io::PlanStep& s = plan.steps[i];
+    if (s.kind == io::PlanStep::Kind::kApproach) continue;
+    const devices::WheelMove m = wheel_move(s, rover);
+    const std::string problem = devices::move_problem(m, limits);
+    if (problem.empty()) continue;
+    const bool drive = s.kind == io::PlanStep::Kind::kDrive;
+    std::string what = "step " + std::to_string(i + 1) + ": " +
+                       (drive ? "drive of " + fmt(s.drive_m) + " m"
+                              : "turn of " + fmt(s.turn_rad * 180.0 / kPi) + " deg") +
+                       " cannot be commanded: " + problem;
+    // The shortest step the encoders resolve, in the plan's unit.
+    const double peak = std::max(std::abs(m.delta.left_rad), std::abs(m.delta.right_rad));
+    const double value = drive ? std::abs(s.drive_m) : std::abs(s.turn_rad) * 180.0 / kPi;
+    const double shortest = limits.min_counts * limits.rad_per_count() * value / peak;
+    if (std::isfinite(shortest) && peak * limits.counts_per_rad() < limits.min_counts) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.3g", shortest);
+      what += "; the shortest " + std::string(drive ? "drive" : "turn") + " of this rover is " +
+              buf + (drive ? " m" : " deg");
+    }
+    throw InputError(what + " (rover " + rover.source_file + ")", plan.source_file, s.line);
+  }
+}
+
 /// --start: a name from the world, or "x,y,yaw_deg" in the map.
 sim::StartPose parse_start(const std::string& text, const sim::World& world) {
   if (text.find(',') == std::string::npos) return world.start(text);
@@ -286,6 +317,13 @@ class PlanRun {
   devices::WheelRad move(long long step, const io::PlanStep& s) {
     const devices::WheelRad before = dev_.drive->read();
     const devices::WheelMove m = wheel_move(s, rover_);
+    // Checked for the whole plan up front (check_plan_moves); again here, before the command.
+    if (const std::string problem = devices::move_problem(m, devices::drive_limits(rover_));
+        !problem.empty()) {
+      throw InputError(
+          "step " + std::to_string(step) + ": the move cannot be commanded: " + problem,
+          plan_.source_file, s.line);
+    }
     log_event(step, "move_cmd",
               {{"left_before", fmt(before.left_rad)}, {"right_before", fmt(before.right_rad)},
                {"dleft", fmt(m.delta.left_rad)}, {"dright", fmt(m.delta.right_rad)}});
@@ -453,12 +491,17 @@ int drive(int argc, char** argv) {
   for (const char* key : {"rover", "plan", "out"}) {
     if (!opts.given(key)) throw UsageError(std::string("--") + key + " is required (or give --check DIR)");
   }
+  if (o.out.empty() || io::is_stdio(o.out)) {
+    throw UsageError("--out must name a dataset directory ('" + o.out +
+                     "': a dataset is a directory of files, it cannot go to standard output)");
+  }
   if (o.resume && o.force) throw UsageError("--resume and --force conflict");
   if (o.max_steps < -1) throw UsageError("--max-steps must be -1 (all) or >= 0");
 
   const sim::RoverConfig rover = sim::read_rover_config(o.rover);
   const io::Plan plan = io::read_plan(o.plan);
   check_plan_safety(plan, rover);
+  check_plan_moves(plan, rover, devices::drive_limits(rover));
   const bool simulated = devices::is_simulated(rover);
   if (!simulated && !o.arm && !plan.steps.empty()) {
     throw UsageError("hardware backends move only with --arm");
@@ -479,6 +522,11 @@ int drive(int argc, char** argv) {
     }
     world.emplace(sim::World::from_file(world_path));
     const sim::StartPose start = parse_start(o.start, *world);
+    try {
+      world->config().check_start(start);
+    } catch (const InputError& e) {
+      throw InputError("--start: " + e.message(), world_path);
+    }
     const std::uint64_t seed = o.seed + (rover.sim ? rover.sim->seed_offset : 0);
     session.emplace(rover, *world, rig, start, seed);
   } else if (opts.given("start") || opts.given("world")) {
@@ -572,9 +620,16 @@ int drive(int argc, char** argv) {
     return kExitOk;
   }
 
+  // The rover config goes into the dataset byte for byte (its SHA-256 is dataset.yaml's
+  // rover_sha256), so that the tools reading the dataset (register, fuse-odometry, through
+  // Dataset::rover_path) need nothing outside it. Read before anything is written.
+  const std::string rover_bytes = io::read_input_text(o.rover);
+  if (io::sha256_hex(rover_bytes) != rover_sha) {
+    throw InputError("the rover config changed while drive-rover read it", o.rover);
+  }
   io::DatasetInfo info;
   info.source = simulated ? "simulation" : "hardware";
-  info.rover = o.rover;
+  info.rover = io::kRoverFile;  // the copy below: the dataset is self-contained
   info.plan = o.plan;
   info.seed = o.seed;
   info.start_time = clock.wall_utc(clock.now_mono_ns());
@@ -584,6 +639,7 @@ int drive(int argc, char** argv) {
   io::Dataset::create(dir, info, o.force);
   lock.emplace(dir);
   camera::write_stereo_rig(rig, (dir / "rig.yaml").string());
+  io::write_binary_atomically(dir / io::kRoverFile, [&](std::ostream& out) { out << rover_bytes; });
   // The resolved options inside the dataset: `drive-rover --config DIR/drive-rover.config.yaml`
   // replays the run (into another --out, or with --force).
   opts.write_resolved_config((dir / "drive-rover").string());

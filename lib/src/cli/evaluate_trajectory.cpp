@@ -67,7 +67,8 @@ int evaluate(int argc, char** argv) {
   opts.add_choice("rpe-pairs", &o.rpe_pairs, {"all", "consecutive"},
                   "RPE pairs: every pose (TUM fixed delta) or consecutive (evo)");
   opts.add("kitti", &o.kitti, "also compute the KITTI odometry metric");
-  opts.add("kitti-lengths", &o.kitti_lengths, "KITTI metric: segment lengths [m], comma-separated");
+  opts.add_number_list("kitti-lengths", &o.kitti_lengths,
+                       "KITTI metric: segment lengths [m], comma-separated");
   opts.add("plot", &o.plot, "write a PNG plot: paths from above, error over time");
   opts.add_choice("plot-plane", &o.plot_plane, {"xy", "xz", "yz"}, "plot: the top view's axes");
   opts.add(
@@ -95,6 +96,8 @@ int evaluate(int argc, char** argv) {
   if (io::is_stdio(o.estimate) && io::is_stdio(o.reference)) {
     throw UsageError("only one of --estimate and --reference can be standard input");
   }
+  opts.check_output(o.output);
+  if (!o.plot.empty()) io::check_output_path(o.plot);
 
   const Trajectory estimate = read_trajectory(o.estimate, o.estimate_times, o.format);
   const Trajectory reference = read_trajectory(o.reference, o.reference_times, o.format);
@@ -126,6 +129,10 @@ int evaluate(int argc, char** argv) {
   if (report.matched < std::min(estimate.size(), reference.size()) / 2) {
     log_warning("only ", report.matched, " of ", estimate.size(),
                 " estimated poses matched a reference pose");
+  }
+  if (report.kitti && report.kitti->segments == 0) {
+    log_warning("--kitti: no segment of the lengths asked for fits in the reference path (",
+                report.reference_length_m, " m): its figures are .nan in the report");
   }
   const std::string yaml = evaluation::report_yaml(report, eo);
   if (!o.plot.empty()) {

@@ -89,13 +89,17 @@ int fuse(int argc, char** argv) {
             registration_path);
       }
     }
-    if (rover_path.empty()) rover_path = d.info().rover;
+    if (rover_path.empty()) rover_path = d.rover_path().string();
     if (output.empty()) output = d.trajectory_path().string();
   }
   if (rover_path.empty()) throw UsageError("--rover is required with --odometry");
   if (output.empty()) throw UsageError("--output is required with --odometry");
   if (by_registration && registration_path.empty()) {
     throw UsageError("--registration is required with --odometry and --mode " + o.mode);
+  }
+  opts.check_output(output);
+  if (o.mode == "ekf" && !io::is_special_output(output)) {
+    io::check_output_path(io::covariance_sidecar_path(output).string());
   }
 
   const sim::RoverConfig rover = sim::read_rover_config(rover_path);
@@ -113,11 +117,7 @@ int fuse(int argc, char** argv) {
   const std::vector<io::RegistrationRow> regs = io::read_registration_csv(registration_path);
   if (o.mode == "ekf") {
     o.ekf.meas_mode = fusion::parse_measurement_mode(o.meas_mode);
-    try {
-      o.ekf.check();
-    } catch (const InputError& e) {
-      opts.rethrow_from_config(e);
-    }
+    opts.validate([&] { o.ekf.check(); });
     // Every odometry step is an image step (design.md): those after the first that no row
     // ends at are propagated through, which is not an error but is said.
     std::vector<long long> image_steps;
@@ -143,7 +143,7 @@ int fuse(int argc, char** argv) {
                what, e.kind == fusion::EkfEvent::Kind::kGated ? " (chi2 " + std::to_string(e.chi2) + ")" : std::string());
     }
     // The sidecar first (it goes only beside a file), then the trajectory: both or an error.
-    if (output != "-") {
+    if (!io::is_special_output(output)) {
       io::write_text_atomically(io::covariance_sidecar_path(output),
                                 [&](std::ostream& out) { io::write_planar_covariance(cov, out); });
     }

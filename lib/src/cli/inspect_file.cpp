@@ -4,28 +4,29 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 
+#include "roverkit/camera/stereo_rig.hpp"
 #include "roverkit/cli/options.hpp"
 #include "roverkit/cli/tool.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/pose.hpp"
 #include "roverkit/io/atomic_file.hpp"
-#include "roverkit/camera/stereo_rig.hpp"
 #include "roverkit/io/dataset.hpp"
 #include "roverkit/io/dataset_check.hpp"
 #include "roverkit/io/event_log.hpp"
-#include "roverkit/io/plan.hpp"
-#include "roverkit/io/yaml.hpp"
-#include "roverkit/sim/rover_config.hpp"
-#include "roverkit/sim/world_config.hpp"
 #include "roverkit/io/image_io.hpp"
 #include "roverkit/io/odometry_csv.hpp"
+#include "roverkit/io/plan.hpp"
 #include "roverkit/io/range_map_io.hpp"
 #include "roverkit/io/registration_csv.hpp"
 #include "roverkit/io/text_format.hpp"
 #include "roverkit/io/trajectory_io.hpp"
 #include "roverkit/io/transform_yaml.hpp"
+#include "roverkit/io/yaml.hpp"
+#include "roverkit/sim/rover_config.hpp"
+#include "roverkit/sim/world_config.hpp"
 
 namespace roverkit::cli {
 
@@ -34,7 +35,19 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kTool = "inspect-file";
+constexpr const char* kResolvedConfigLine = "# resolved configuration of ";
 using io::format_double;
+
+// A dataset's problems, found while summarising it: the summary is written, then the run ends
+// with this error (exit 2), as drive-rover --check does. One per run_inspect_file call.
+thread_local std::optional<InputError> t_dataset_verdict;
+
+// YAML kinds that detect_kind guesses from the top-level keys, not from the name: an error reading
+// one says which kind was assumed.
+bool guessed_from_keys(const std::string& kind) {
+  return kind == "plan" || kind == "rig" || kind == "rover" || kind == "world" ||
+         kind == "transform";
+}
 
 std::string vec3(const Eigen::Vector3d& v) {
   return "[" + format_double(v.x()) + ", " + format_double(v.y()) + ", " + format_double(v.z()) + "]";
@@ -54,6 +67,17 @@ std::string detect_kind(const std::string& path) {
   if (ext == ".log") return "events";
   if (ext == ".yaml" || ext == ".yml") {
     if (p.filename() == "dataset.yaml") return "dataset";
+    // A tool's resolved configuration (design.md: `<output>.config.yaml`), by name or by the
+    // first line every one starts with.
+    const std::string name = p.filename().string();
+    if (name.size() > 12 && name.compare(name.size() - 12, 12, ".config.yaml") == 0)
+      return "config";
+    {
+      std::ifstream in = io::open_input(path);
+      std::string first;
+      std::getline(in, first);
+      if (first.rfind(kResolvedConfigLine, 0) == 0) return "config";
+    }
     // By the top-level keys: a plan has steps, a rig left and right, a rover wheels, a world
     // terrain/rocks/soil/...; anything else is read as a transform.
     const YAML::Node root = io::load_yaml_file(path);
@@ -68,13 +92,23 @@ std::string detect_kind(const std::string& path) {
     return "transform";
   }
   if (ext == ".csv") {
+    // The header is the first line that is neither blank nor a '#' comment (the CSV readers
+    // skip those too).
     std::string line;
     std::ifstream in = io::open_input(path);
-    std::getline(in, line);
+    int line_no = 0;
+    while (std::getline(in, line)) {
+      ++line_no;
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      const std::size_t first = line.find_first_not_of(" \t");
+      if (first != std::string::npos && line[first] != '#') break;
+      line.clear();
+    }
     if (line.rfind("step,time_s", 0) == 0) return "odometry";
     if (line.rfind("from,to", 0) == 0) return "registration";
     if (line.rfind("step,alpha", 0) == 0) return "covariance";
-    throw InputError("unrecognised CSV header (not odometry, registration or covariance)", path, 1);
+    throw InputError("unrecognised CSV header (not odometry, registration or covariance)", path,
+                     std::max(line_no, 1));
   }
   if (ext == ".txt") return "tum";
   throw UsageError("cannot tell the kind of '" + path + "' from its name: give --kind");
@@ -135,14 +169,60 @@ std::string summarise_dataset(const std::string& dir) {
     o << "registration_rows: " << io::read_registration_csv(d.registration_path().string()).size()
       << '\n';
   }
-  // The validator's verdict (drive-rover --check lists the problems).
-  o << "check_problems: " << io::check_dataset(dir).problems.size() << '\n';
+  // The validator's verdict: the same checks as drive-rover --check, and exit 2 on a problem.
+  const io::DatasetCheckReport report = io::check_dataset(dir);
+  o << "check_problems: " << report.problems.size() << '\n';
+  if (!report.ok()) {
+    o << "problems:\n";
+    for (const io::DatasetProblem& p : report.problems) {
+      YAML::Emitter e;
+      e << YAML::DoubleQuoted << io::describe(p);
+      o << "  - " << e.c_str() << '\n';
+    }
+    t_dataset_verdict =
+        InputError("the dataset has " + std::to_string(report.problems.size()) +
+                       " problem(s), the first: " + io::describe(report.problems.front()),
+                   dir);
+  }
   return o.str();
 }
 
+// A resolved configuration: the tool it replays and its options (read as plain YAML).
+std::string summarise_config(const std::string& path) {
+  const std::string text = io::read_input_text(path);
+  const YAML::Node root = io::load_yaml_string(text, io::display_name(path));
+  if (!root.IsMap())
+    throw InputError("a resolved configuration is a mapping of options", io::display_name(path), 1);
+  std::string tool;
+  if (text.rfind(kResolvedConfigLine, 0) == 0) {
+    const std::string rest = text.substr(std::string(kResolvedConfigLine).size());
+    tool = rest.substr(0, rest.find_first_of(" \n"));
+  }
+  YAML::Emitter e;
+  e << YAML::DoubleQuoted << tool;
+  std::ostringstream o;
+  o << "kind: resolved_config\ntool: " << e.c_str() << "\noptions: " << root.size() << '\n';
+  return o.str();
+}
+
+std::string summarise_kind(const InspectFileOptions& o, const std::string& kind);
+
 std::string summarise(const InspectFileOptions& o) {
-  const std::string kind = o.kind == "auto" ? detect_kind(o.input) : o.kind;
+  if (o.kind != "auto") return summarise_kind(o, o.kind);
+  const std::string kind = detect_kind(o.input);
+  if (!guessed_from_keys(kind)) return summarise_kind(o, kind);
+  try {
+    return summarise_kind(o, kind);
+  } catch (const InputError& e) {
+    throw InputError("read as a " + kind +
+                         " file (guessed from its keys; give --kind otherwise): " + e.message(),
+                     e.file(), e.line());
+  }
+}
+
+std::string summarise_kind(const InspectFileOptions& o, const std::string& kind) {
   if (kind == "pcd") return summarise_cloud(o.input);
+  if (kind == "config") return summarise_config(o.input);
   if (kind == "tum") return summarise_trajectory(io::read_tum(o.input), "tum_trajectory");
   if (kind == "kitti") return summarise_trajectory(io::read_kitti(o.input), "kitti_trajectory");
   if (kind == "dataset") {
@@ -178,6 +258,7 @@ std::string summarise(const InspectFileOptions& o) {
       << "\ndiagnostics: " << r.diagnostics.size() << '\n';
   } else if (kind == "events") {
     const io::EventLogContents log = io::read_event_log(o.input);
+    io::check_event_seq(log, io::display_name(o.input));  // a lost record is corruption
     std::size_t steps_done = 0, faults = 0;
     for (const io::EventRecord& r : log.records) {
       steps_done += r.event == "step_done" ? 1 : 0;
@@ -240,15 +321,18 @@ int inspect(int argc, char** argv) {
                  "corrupt.");
   opts.add("input", &o.input, "file or dataset directory ('-': standard input, needs --kind)");
   opts.alias("i", "input");
-  opts.add_choice("kind", &o.kind,
-                  {"auto", "pcd", "tum", "kitti", "odometry", "registration", "covariance",
-                   "transform", "png", "pfm", "dataset", "events", "plan", "rig", "rover", "world"},
-                  "what the input is (auto: from its name or CSV header)");
+  opts.add_choice(
+      "kind", &o.kind,
+      {"auto", "pcd", "tum", "kitti", "odometry", "registration", "covariance", "transform", "png",
+       "pfm", "dataset", "events", "plan", "rig", "rover", "world", "config"},
+      "what the input is (auto: from its name, CSV header or YAML keys; config: a "
+      "tool's resolved <output>.config.yaml)");
   opts.add("output", &o.output, "summary YAML ('-': standard output)");
   opts.alias("o", "output");
   opts.require("input");
   opts.set_example("inspect-file --input runs/pit-01/maps/000012.pcd");
   if (!opts.parse(argc, argv)) return kExitOk;
+  io::check_output_path(o.output);
   const std::string summary = "# inspect-file: " + io::display_name(o.input) + "\n" + summarise(o);
   io::write_text_output(o.output, [&](std::ostream& out) { out << summary; });
   return kExitOk;
@@ -257,7 +341,16 @@ int inspect(int argc, char** argv) {
 }  // namespace
 
 int run_inspect_file(int argc, char** argv) {
-  return run_guarded(kTool, [&] { return inspect(argc, argv); });
+  return run_guarded(kTool, [&] {
+    t_dataset_verdict.reset();
+    const int rc = inspect(argc, argv);
+    if (t_dataset_verdict) {
+      const InputError verdict = *t_dataset_verdict;
+      t_dataset_verdict.reset();
+      throw verdict;  // after the summary, which lists the problems
+    }
+    return rc;
+  });
 }
 
 }  // namespace roverkit::cli

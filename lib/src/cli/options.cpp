@@ -1,10 +1,14 @@
 #include "roverkit/cli/options.hpp"
 
 #include <boost/program_options.hpp>
+#include <cctype>
+#include <cmath>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <set>
 #include <sstream>
+#include <string_view>
 
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/log.hpp"
@@ -21,6 +25,15 @@ namespace {
 
 enum class Kind { kString, kDouble, kInt, kUint64, kBool };
 
+// A bound field's value, to put a default back for a moment (OptionSet::validate).
+struct Value {
+  std::string s;
+  double d = 0.0;
+  std::int64_t i = 0;
+  std::uint64_t u = 0;
+  bool b = false;
+};
+
 struct Entry {
   std::string name;  // flag spelling, with '-'
   Kind kind = Kind::kString;
@@ -28,6 +41,8 @@ struct Entry {
   std::string help;
   std::string default_text;
   std::vector<std::string> choices;
+  bool number_list = false;  // a string of comma-separated numbers
+  Value default_value;
   std::string short_name;
   bool required = false;
   bool given = false;
@@ -59,8 +74,67 @@ std::string value_text(const Entry& e) {
   return {};
 }
 
-const char* metavar(Kind k) {
-  switch (k) {
+Value read_value(const Entry& e) {
+  Value v;
+  switch (e.kind) {
+    case Kind::kString:
+      v.s = *static_cast<std::string*>(e.ptr);
+      break;
+    case Kind::kDouble:
+      v.d = *static_cast<double*>(e.ptr);
+      break;
+    case Kind::kInt:
+      v.i = *static_cast<int*>(e.ptr);
+      break;
+    case Kind::kUint64:
+      v.u = *static_cast<std::uint64_t*>(e.ptr);
+      break;
+    case Kind::kBool:
+      v.b = *static_cast<bool*>(e.ptr);
+      break;
+  }
+  return v;
+}
+void write_value(const Entry& e, const Value& v) {
+  switch (e.kind) {
+    case Kind::kString:
+      *static_cast<std::string*>(e.ptr) = v.s;
+      break;
+    case Kind::kDouble:
+      *static_cast<double*>(e.ptr) = v.d;
+      break;
+    case Kind::kInt:
+      *static_cast<int*>(e.ptr) = static_cast<int>(v.i);
+      break;
+    case Kind::kUint64:
+      *static_cast<std::uint64_t*>(e.ptr) = v.u;
+      break;
+    case Kind::kBool:
+      *static_cast<bool*>(e.ptr) = v.b;
+      break;
+  }
+}
+bool is_default(const Entry& e) {
+  const Value v = read_value(e);
+  const Value& d = e.default_value;
+  switch (e.kind) {
+    case Kind::kString:
+      return v.s == d.s;
+    case Kind::kDouble:
+      return v.d == d.d || (std::isnan(v.d) && std::isnan(d.d));
+    case Kind::kInt:
+      return v.i == d.i;
+    case Kind::kUint64:
+      return v.u == d.u;
+    case Kind::kBool:
+      return v.b == d.b;
+  }
+  return true;
+}
+
+const char* metavar(const Entry& e) {
+  if (e.number_list) return "NUM,...";
+  switch (e.kind) {
     case Kind::kString: return "TEXT";
     case Kind::kDouble: return "NUM";
     case Kind::kInt:
@@ -84,6 +158,15 @@ void assign(Entry& e, const std::string& text, const std::string& where, const s
           std::string list;
           for (const auto& c : e.choices) list += (list.empty() ? "" : ", ") + c;
           throw Err(what + ": '" + text + "' is not one of " + list, file, line);
+        }
+        if (e.number_list && !text.empty()) {
+          // Every item, the empty one after a trailing comma included (getline would drop it).
+          for (std::size_t begin = 0;;) {
+            const std::size_t comma = text.find(',', begin);
+            io::parse_double(std::string_view(text).substr(begin, comma - begin), what, "", 0);
+            if (comma == std::string::npos) break;
+            begin = comma + 1;
+          }
         }
         *static_cast<std::string*>(e.ptr) = text;
         break;
@@ -142,6 +225,7 @@ struct OptionSet::Impl {
     index[name] = entries.size();
     entries.push_back(e);
     entries.back().default_text = value_text(entries.back());
+    entries.back().default_value = read_value(entries.back());
     return entries.back();
   }
   Entry& get(const std::string& name) {
@@ -168,6 +252,11 @@ void OptionSet::add_choice(const std::string& name, std::string* value,
   impl_->add(name, Kind::kString, value, help).choices = std::move(choices);
 }
 
+void OptionSet::add_number_list(const std::string& name, std::string* value,
+                                const std::string& help) {
+  impl_->add(name, Kind::kString, value, help).number_list = true;
+}
+
 void OptionSet::require(const std::string& name) { impl_->get(name).required = true; }
 void OptionSet::alias(const std::string& s, const std::string& name) { impl_->get(name).short_name = s; }
 void OptionSet::set_example(const std::string& example) { impl_->example = example; }
@@ -190,7 +279,7 @@ std::string OptionSet::help_text() const {
   for (const Entry& e : impl_->entries) {
     std::string flags = e.short_name.empty() ? "    " : "-" + e.short_name + ", ";
     flags += "--" + e.name;
-    if (e.kind != Kind::kBool) flags += std::string(" ") + metavar(e.kind);
+    if (e.kind != Kind::kBool) flags += std::string(" ") + metavar(e);
     std::string text = e.help;
     if (!e.choices.empty()) {
       text += " {";
@@ -291,14 +380,76 @@ bool OptionSet::parse(int argc, char** argv) {
   return true;
 }
 
-void OptionSet::rethrow_from_config(const InputError& error) const {
-  // The key is the message's first word ("q_phi must be ..."): name the config line that set it.
+namespace {
+
+// The field a check() message starts with ("voxel_m must be >= 0" -> "voxel_m"); empty when it
+// starts otherwise ("'p2' must be ...", "refinement window must be odd").
+std::string leading_field(const std::string& message) {
+  std::size_t n = 0;
+  while (n < message.size() &&
+         (std::isalnum(static_cast<unsigned char>(message[n])) || message[n] == '_'))
+    ++n;
+  if (n == 0 || n == message.size() || (message[n] != ' ' && message[n] != ':')) return {};
+  return message.substr(0, n);
+}
+
+// True when a field is option `key`'s storage by name: the key itself, or the key with a unit
+// suffix (voxel_m for voxel, registration_sigma_yaw_rad for registration_sigma_yaw).
+bool field_names_key(const std::string& field, const std::string& key) {
+  if (field == key) return true;
+  for (const char* unit : {"_m", "_rad", "_deg", "_px", "_s"}) {
+    if (field == key + unit) return true;
+  }
+  return false;
+}
+
+// The error of a failed check, reworded to name the option `e` as the user gave it: the flag, or
+// the config key with its file and line.
+[[noreturn]] void throw_about(const Entry& e, const InputError& error) {
   const std::string& message = error.message();
-  const std::string key = message.substr(0, message.find(' '));
-  const auto it = impl_->index.find(flag_of(key));
-  if (it != impl_->index.end()) {
-    const Entry& e = impl_->entries[it->second];
-    if (!e.config_file.empty()) throw InputError(message, e.config_file, e.config_line);
+  const bool from_config = !e.config_file.empty();
+  const std::string name = from_config ? key_of(e.name) : "--" + e.name;
+  const std::string field = leading_field(message);
+  // "voxel_m must be >= 0" -> "--voxel must be >= 0"; a message about another field, or none,
+  // keeps its words after the option's name: "--min-valid-disparity: min_disparity_px must ...".
+  const std::string text = !field.empty() && field_names_key(field, key_of(e.name))
+                               ? name + message.substr(field.size())
+                               : name + ": " + message;
+  if (from_config) throw InputError(text, e.config_file, e.config_line);
+  throw UsageError(text);
+}
+
+}  // namespace
+
+void OptionSet::validate(const std::function<void()>& check) const {
+  try {
+    check();
+  } catch (const InputError& error) {
+    if (!error.file().empty()) throw;  // about a file, not about an option's value
+    // The option whose storage the failure is about: with its default put back, the check passes
+    // or fails otherwise. Options left at their default cannot be it.
+    for (const Entry& e : impl_->entries) {
+      if (is_default(e)) continue;
+      const Value given = read_value(e);
+      write_value(e, e.default_value);
+      bool same = false;
+      try {
+        check();
+      } catch (const InputError& again) {
+        same = again.message() == error.message();
+      } catch (...) {  // another kind of failure: the value matters too
+      }
+      write_value(e, given);
+      if (!same) throw_about(e, error);
+    }
+    throw;
+  }
+}
+
+void OptionSet::rethrow_from_config(const InputError& error) const {
+  const std::string field = leading_field(error.message());
+  for (const Entry& e : impl_->entries) {
+    if (!field.empty() && field_names_key(field, key_of(e.name))) throw_about(e, error);
   }
   throw error;
 }
@@ -325,10 +476,17 @@ std::filesystem::path resolved_config_path(const std::string& output_path) {
 }
 
 void OptionSet::write_resolved_config(const std::string& output_path) const {
-  if (output_path.empty() || io::is_stdio(output_path)) return;
+  if (output_path.empty() || io::is_special_output(output_path)) return;
   const std::string text = resolved_yaml();
   io::write_text_atomically(resolved_config_path(output_path),
                             [&](std::ostream& out) { out << text; });
+}
+
+void OptionSet::check_output(const std::string& output_path) const {
+  if (output_path.empty()) return;
+  io::check_output_path(output_path);
+  if (!io::is_special_output(output_path))
+    io::check_output_path(resolved_config_path(output_path).string());
 }
 
 }  // namespace roverkit::cli

@@ -1,5 +1,6 @@
 #include "roverkit/cli/register.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -75,17 +76,47 @@ io::TransformRecord to_record(const registration::RegistrationResult& r, const s
   return rec;
 }
 
+/// Map-level input errors name the map's file (the library knows only "fixed" or "moving").
+template <typename Fn>
+auto naming_maps(const std::string& fixed_file, const std::string& moving_file, Fn&& fn) {
+  try {
+    return fn();
+  } catch (const registration::MapInputError& e) {
+    throw InputError(e.message(), e.map() == registration::MapInputError::Map::kFixed
+                                      ? fixed_file
+                                      : moving_file);
+  }
+}
+
+/// Says what the registration left out of a map beyond NaNs and the range limits.
+void log_dropped(const std::string& file, std::size_t far, std::size_t duplicates) {
+  if (far > 0)
+    log_warning(file, ": ", far,
+                " far outlier point(s) dropped (over 1000x the map's median radius)");
+  if (duplicates > 0) log_info(file, ": ", duplicates, " exact duplicate point(s) dropped");
+}
+
 /// Each map onto the previous one, and with pairs_back > 1 onto the ones before it too (from = j
 /// fixed, to = k moving: T_j_k directly, methods.md §2.1), the initial guess from the wheel
 /// odometry between the two steps (§2.3 item 7).
 int run_dataset(const RegisterOptions& o, const registration::RegistrationOptions& ro,
                 const OptionSet& opts) {
   const io::Dataset d = io::Dataset::open(o.dataset);
+  opts.check_output(o.output.empty() ? d.registration_path().string() : o.output);  // before work
   const std::vector<long long> steps = d.map_steps();
   if (steps.size() < 2) throw InputError("the dataset needs at least two range maps (run stereo2range --dataset)", o.dataset);
-  const std::string rover_path = o.rover.empty() ? d.info().rover : o.rover;
+  const std::string rover_path = o.rover.empty() ? d.rover_path().string() : o.rover;
   const fusion::WheelGeometry geometry = fusion::WheelGeometry::from_rover(sim::read_rover_config(rover_path));
   const std::vector<io::OdometryRow> odo = io::read_odometry_csv(d.odometry_path().string());
+  // A step between the first and the last map without a map of its own (stereo2range failed or
+  // was not run there): its neighbours are registered to each other, which is said.
+  for (const io::OdometryRow& r : odo) {
+    if (r.step > steps.front() && r.step < steps.back() &&
+        !std::binary_search(steps.begin(), steps.end(), r.step)) {
+      log_warning("step ", r.step, " has no range map (", d.map_path(r.step).string(),
+                  "): the maps around it are registered to each other");
+    }
+  }
   const auto odometry_of = [&](long long step) -> const io::OdometryRow& {
     for (const io::OdometryRow& r : odo)
       if (r.step == step) return r;
@@ -97,6 +128,7 @@ int run_dataset(const RegisterOptions& o, const registration::RegistrationOption
     io::RegistrationRow row;
     std::size_t chosen = 0;  // the guess kept (register_best_of)
     std::string failure;     // why it did not converge
+    std::size_t fixed_far = 0, fixed_duplicates = 0, moving_far = 0, moving_duplicates = 0;
   };
   const auto register_pair = [&](const registration::PreparedMap& fixed, long long from,
                                  const registration::PreparedMap& moving, long long to) {
@@ -116,8 +148,13 @@ int run_dataset(const RegisterOptions& o, const registration::RegistrationOption
       }
     }
     PairOutcome out;
-    const registration::RegistrationResult r =
-        registration::register_best_of(fixed, moving, guesses, ro, &out.chosen);
+    const registration::RegistrationResult r = naming_maps(
+        d.map_path(from).string(), d.map_path(to).string(),
+        [&] { return registration::register_best_of(fixed, moving, guesses, ro, &out.chosen); });
+    out.fixed_far = r.fixed_far_points;
+    out.fixed_duplicates = r.fixed_duplicate_points;
+    out.moving_far = r.moving_far_points;
+    out.moving_duplicates = r.moving_duplicate_points;
     io::RegistrationRow& row = out.row;
     row.from = from;
     row.to = to;
@@ -172,6 +209,11 @@ int run_dataset(const RegisterOptions& o, const registration::RegistrationOption
       },
       [&](std::size_t t, PairOutcome&& p) {
         const io::RegistrationRow& row = p.row;
+        // What each map lost, once: the first map as the first pair's fixed one, every other
+        // as the moving map of its first pair.
+        if (t == 0) log_dropped(d.map_path(row.from).string(), p.fixed_far, p.fixed_duplicates);
+        if (t == 0 || pairs[t - 1].second != pairs[t].second)
+          log_dropped(d.map_path(row.to).string(), p.moving_far, p.moving_duplicates);
         if (p.chosen != 0)
           log_info("pair ", row.from, " -> ", row.to, ": kept the guess with the turn x",
                    p.chosen == 1 ? "0.75" : "1.25");
@@ -215,7 +257,8 @@ int run(int argc, char** argv) {
   opts.add("fixed", &o.fixed, "fixed range map (PCD or PLY)");
   opts.add("moving", &o.moving, "moving range map (PCD or PLY)");
   opts.add("init", &o.init, "initial T_fixed_moving (transform YAML)");
-  opts.add("init-xyzrpy", &o.init_xyzrpy, "initial T_fixed_moving as x,y,z,roll,pitch,yaw (m, rad)");
+  opts.add_number_list("init-xyzrpy", &o.init_xyzrpy,
+                       "initial T_fixed_moving as x,y,z,roll,pitch,yaw (m, rad)");
   opts.add("output", &o.output, "transform YAML ('-': standard output), or registration.csv with --dataset");
   opts.alias("o", "output");
   opts.add("dataset", &o.dataset, "dataset directory: maps/ pairwise to registration.csv");
@@ -254,7 +297,9 @@ int run(int argc, char** argv) {
   opts.add("boundary-margin", &ro.boundary_margin,
            "with --reject-boundary, also drop pairs one ring inside the boundary");
   opts.add("weak-step-ratio", &ro.weak_step_ratio, "step directions weaker than this x the strongest are frozen");
-  opts.add("threads", &ro.threads, "threads for the matching, 0 for all cores (same result)");
+  opts.add(
+      "threads", &ro.threads,
+      "threads inside one registration (surface fans, matching), 0 for all cores (same result)");
   opts.add("covariance-scale", &ro.covariance.covariance_scale, "multiplies the covariance (methods.md §2.4)");
   opts.add("degeneracy-ratio", &ro.covariance.degeneracy_ratio, "degenerate below this eigenvalue ratio");
   opts.add("degeneracy-scale", &ro.degeneracy_scale_m, "surface scale of the degeneracy test's normals, 0 for the finest level [m]");
@@ -265,8 +310,10 @@ int run(int argc, char** argv) {
   opts.add("relative-stop", &ro.relative_stop, "paper mode: stop thresholds relative to the point spacing (methods.md §2.3)");
   opts.set_example("register --fixed maps/000000.pcd --moving maps/000001.pcd -o T.yaml");
   if (!opts.parse(argc, argv)) return kExitOk;
-  ro.check();
+  opts.validate([&] { ro.check(); });
   if (o.pairs_back < 1 || o.pairs_back > 16) throw UsageError("--pairs-back must be in [1, 16]");
+  if (!(o.turn_guesses_above_deg >= 0.0 && o.turn_guesses_above_deg <= 360.0))
+    throw UsageError("--turn-guesses-above-deg must be in [0, 360] (0: off)");
   if (o.jobs < 0 || o.jobs > 256) throw UsageError("--jobs must be in [0, 256]");
   if (!o.dataset.empty()) {
     if (!o.fixed.empty() || !o.moving.empty() || !o.init.empty() || !o.init_xyzrpy.empty()) {
@@ -277,6 +324,7 @@ int run(int argc, char** argv) {
   if (o.fixed.empty() || o.moving.empty() || o.output.empty()) {
     throw UsageError("give --fixed, --moving and -o (or --dataset DIR)");
   }
+  opts.check_output(o.output);
   if (!o.init.empty() && !o.init_xyzrpy.empty()) throw UsageError("give --init or --init-xyzrpy, not both");
   Eigen::Isometry3d T_init = Eigen::Isometry3d::Identity();
   if (!o.init.empty()) T_init = io::read_transform_yaml(o.init).T;  // rigid, or InputError
@@ -285,7 +333,10 @@ int run(int argc, char** argv) {
   const RangeMap moving = io::read_range_map(o.moving);
   if (fixed.empty()) throw InputError("no finite points", o.fixed);
   if (moving.empty()) throw InputError("no finite points", o.moving);
-  const registration::RegistrationResult r = registration::register_maps(fixed, moving, T_init, ro);
+  const registration::RegistrationResult r = naming_maps(
+      o.fixed, o.moving, [&] { return registration::register_maps(fixed, moving, T_init, ro); });
+  log_dropped(o.fixed, r.fixed_far_points, r.fixed_duplicate_points);
+  log_dropped(o.moving, r.moving_far_points, r.moving_duplicate_points);
   io::write_transform_yaml(to_record(r, ro.mode), o.output);
   opts.write_resolved_config(o.output);
   log_info("rmse ", r.rmse_m, " m, ", r.inliers, " inliers, ", r.iterations, " iterations (",

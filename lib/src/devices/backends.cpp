@@ -1,9 +1,12 @@
 #include "roverkit/devices/backends.hpp"
 
+#include <cmath>
+
 #include "roverkit/core/error.hpp"
 #include "roverkit/devices/sim_arm_servos.hpp"
 #include "roverkit/devices/sim_motor_controller.hpp"
 #include "roverkit/devices/sim_stereo_source.hpp"
+#include "roverkit/io/yaml.hpp"
 
 namespace roverkit::devices {
 namespace {
@@ -19,6 +22,33 @@ void RoverDeviceSet::stop_all() noexcept {
   if (drive) drive->stop();
   if (arm) arm->stop();
   if (cameras) cameras->stop();
+}
+
+DriveLimits drive_limits(const sim::RoverConfig& rover) {
+  DriveLimits limits;
+  if (rover.devices.drive.backend == "sim") {
+    limits.counts_per_rev = rover.sim ? rover.sim->encoder_counts_per_rev
+                                      : sim::SimRoverParams{}.encoder_counts_per_rev;
+    return limits;
+  }
+  const YAML::Node counts = rover.devices.drive.node["counts_per_wheel_rev"];
+  if (counts.IsDefined() && !counts.IsNull()) {
+    double v = 0.0;
+    try {
+      v = counts.as<double>();
+    } catch (const YAML::Exception&) {
+      v = 0.0;
+    }
+    const int lo = sim::rover_bounds::kEncoderCountsPerRev[0],
+              hi = sim::rover_bounds::kEncoderCountsPerRev[1];
+    if (!(v >= lo && v <= hi) || v != std::floor(v)) {
+      throw InputError("'devices.drive.counts_per_wheel_rev' must be an integer in [" +
+                           std::to_string(lo) + ", " + std::to_string(hi) + "]",
+                       rover.source_file, io::yaml_line(counts));
+    }
+    limits.counts_per_rev = v;
+  }
+  return limits;
 }
 
 bool is_simulated(const sim::RoverConfig& rover) {

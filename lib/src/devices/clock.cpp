@@ -4,12 +4,19 @@
 #include <cstdio>
 #include <ctime>
 
+#include "roverkit/core/error.hpp"
 #include "roverkit/io/dataset.hpp"
 
 namespace roverkit::devices {
 
 void Clock::sleep_for_s(double seconds) {
   if (!(seconds > 0.0)) return;
+  // Nanoseconds in an int64_t end after 292 years; a wait beyond 30 years is a caller's bug (plans
+  // and rover configs bound every time), never a silent overflow to no wait at all.
+  if (!(seconds <= kMaxWaitS)) {
+    throw InternalError("clock: a wait of " + std::to_string(seconds) + " s is beyond " +
+                        std::to_string(kMaxWaitS) + " s");
+  }
   sleep_until_ns(now_mono_ns() + static_cast<std::int64_t>(std::llround(seconds * 1e9)));
 }
 

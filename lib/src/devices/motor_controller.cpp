@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <utility>
 
 namespace roverkit::devices {
 
@@ -33,6 +35,56 @@ double trapezoid_position(double distance_rad, double rate_rad_s, double accel_r
     s = d - 0.5 * a * r * r;
   }
   return sign * std::clamp(s, 0.0, d);
+}
+
+double DriveLimits::counts_per_rad() const {
+  return counts_per_rev / (2.0 * 3.14159265358979323846);
+}
+
+double DriveLimits::rad_per_count() const { return 1.0 / counts_per_rad(); }
+
+namespace {
+// Three significant digits: messages, not data.
+std::string g3(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+}  // namespace
+
+std::string move_problem(const WheelMove& move, const DriveLimits& limits) {
+  const auto format_double = [](double v) { return g3(v); };
+  const double k = limits.counts_per_rad();
+  for (const auto& [side, rad] :
+       {std::pair{"left", move.delta.left_rad}, std::pair{"right", move.delta.right_rad}}) {
+    if (!std::isfinite(rad)) return std::string("the ") + side + " wheel's increment is not finite";
+    const double counts = std::abs(rad) * k;
+    if (!(counts <= limits.max_counts)) {
+      return std::string("the ") + side + " wheel's " + format_double(rad) + " rad is " +
+             format_double(counts) + " encoder counts, beyond the drive's " +
+             format_double(limits.max_counts) + " a move";
+    }
+  }
+  const double peak = std::max(std::abs(move.delta.left_rad), std::abs(move.delta.right_rad)) * k;
+  if (!(peak >= limits.min_counts)) {
+    return "the wheels turn by " + format_double(peak) + " encoder counts, below the " +
+           format_double(limits.min_counts) + " counts (" + format_double(limits.min_counts / k) +
+           " rad) that the encoders resolve (" +
+           std::to_string(std::llround(limits.counts_per_rev)) +
+           " counts per wheel revolution; a shorter move cannot be told from a stall)";
+  }
+  const double rate = move.rate_rad_s * k;
+  if (!(std::isfinite(rate) && rate > 0.0 && rate <= limits.max_rate_counts_s)) {
+    return "the wheel rate " + format_double(move.rate_rad_s) + " rad/s (" + format_double(rate) +
+           " counts/s) is not in (0, " + format_double(limits.max_rate_counts_s) + "] counts/s";
+  }
+  const double accel = move.accel_rad_s2 * k;
+  if (!(std::isfinite(accel) && accel > 0.0 && accel <= limits.max_accel_counts_s2)) {
+    return "the wheel acceleration " + format_double(move.accel_rad_s2) + " rad/s^2 (" +
+           format_double(accel) + " counts/s^2) is not in (0, " +
+           format_double(limits.max_accel_counts_s2) + "] counts/s^2";
+  }
+  return {};
 }
 
 }  // namespace roverkit::devices

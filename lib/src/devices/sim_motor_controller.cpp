@@ -58,11 +58,22 @@ void SimMotorController::start_move(const WheelMove& move) {
       !std::isfinite(move.delta.right_rad)) {
     throw InternalError("sim drive: bad move (rate and acceleration must be > 0, deltas finite)");
   }
+  // The command ranges of a real drive (RoboClaw cmd 46), which the sim keeps too.
+  DriveLimits limits;
+  limits.counts_per_rev = session_.motion().params().encoder_counts_per_rev;
+  limits.min_counts = 0.0;  // short moves are the caller's policy (drive-rover refuses them)
+  if (const std::string problem = move_problem(move, limits); !problem.empty()) {
+    throw InternalError("sim drive: move refused: " + problem);
+  }
   move_ = move;
   const sim::WheelRad w = session_.motion().wheel_rad();
   start_rad_ = {w.left_rad, w.right_rad};
   const double peak = std::max(std::abs(move.delta.left_rad), std::abs(move.delta.right_rad));
   duration_s_ = trapezoid_duration_s(peak, move.rate_rad_s, move.accel_rad_s2);
+  if (!(duration_s_ <= Clock::kMaxWaitS)) {
+    throw InternalError("sim drive: move refused: it would take " + std::to_string(duration_s_) +
+                        " s");
+  }
   start_ns_ = session_.clock().now_mono_ns();
   end_ns_ = start_ns_ + static_cast<std::int64_t>(std::llround(duration_s_ * 1e9));
   moving_ = true;

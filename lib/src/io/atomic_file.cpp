@@ -18,23 +18,107 @@ namespace roverkit::io {
 namespace fs = std::filesystem;
 
 namespace {
-// A unique temporary name beside the target, keeping its extension: ".map.pcd.tmp1234-7.pcd".
-fs::path make_temp_path(const fs::path& target) {
+// A unique temporary name in `dir`, after `target`'s name and keeping its extension:
+// ".map.pcd.tmp1234-7.pcd".
+fs::path make_temp_path(const fs::path& dir, const fs::path& target) {
   static std::atomic<unsigned> counter{0};
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   std::ostringstream name;
   name << '.' << target.filename().string() << ".tmp" << ::getpid() << '-' << counter++
        << target.extension().string();
   return dir / name.str();
 }
+
+// The directory of a path, "." for a bare name.
+fs::path directory_of(const fs::path& p) {
+  return p.has_parent_path() ? p.parent_path() : fs::path(".");
+}
+
+// A process's descriptor directory, /proc/<pid>/fd (what /dev/fd and /proc/self/fd resolve to).
+bool is_descriptor_directory(const fs::path& dir) {
+  return dir.filename() == "fd" && dir.string().rfind("/proc/", 0) == 0;
+}
+
+struct Resolved {
+  fs::path path;            // the path with its symlinks followed (the path itself if none)
+  bool descriptor = false;  // a link to an open descriptor (/dev/stdout, /proc/self/fd/1)
+};
+
+// Follows the symlinks of a path's last component (also a dangling one: its target is where the
+// output goes), stopping at an open descriptor's link, whose target is not a path.
+Resolved resolve_output(const fs::path& p) {
+  Resolved r{p};
+  std::error_code ec;
+  for (int hop = 0; hop < 40 && fs::is_symlink(fs::symlink_status(r.path, ec)); ++hop) {
+    const fs::path dir = fs::canonical(directory_of(r.path), ec);
+    if (!ec && is_descriptor_directory(dir)) {
+      r.descriptor = true;
+      return r;
+    }
+    const fs::path next = fs::read_symlink(r.path, ec);
+    if (ec) break;
+    r.path = next.is_absolute() ? next : r.path.parent_path() / next;
+  }
+  return r;
+}
+
+// An existing output that is not a regular file or a directory (following symlinks), or a
+// descriptor's link.
+bool is_special_target(const fs::path& p) {
+  const Resolved r = resolve_output(p);
+  if (r.descriptor) return true;
+  std::error_code ec;
+  const fs::file_status st = fs::status(r.path, ec);
+  return fs::exists(st) && !fs::is_regular_file(st) && !fs::is_directory(st);
+}
 }  // namespace
 
-AtomicFile::AtomicFile(fs::path target, bool binary)
-    : target_(std::move(target)), temp_(make_temp_path(target_)) {
+bool is_special_output(const std::string& path) {
+  return is_stdio(path) || (!path.empty() && is_special_target(path));
+}
+
+void check_output_path(const std::string& path) {
+  if (path.empty()) throw UsageError("empty output path");
+  if (is_special_output(path)) return;
+  const fs::path target = resolve_output(path).path;
+  std::error_code ec;
+  if (fs::is_directory(fs::status(target, ec))) throw UsageError("output is a directory", path);
+  const fs::path dir = directory_of(target);
+  const fs::file_status st = fs::status(dir, ec);
+  if (!fs::exists(st)) {
+    if (ec && ec != std::errc::no_such_file_or_directory && ec != std::errc::not_a_directory) {
+      throw UsageError("cannot reach the output directory (" + ec.message() + ")", path);
+    }
+    throw UsageError("output directory does not exist", path);
+  }
+  if (!fs::is_directory(st)) throw UsageError("output directory is not a directory", path);
+  if (::access(dir.c_str(), W_OK | X_OK) != 0) {
+    throw UsageError(std::string("output directory is not writable (") + std::strerror(errno) + ")",
+                     path);
+  }
+}
+
+AtomicFile::AtomicFile(fs::path target, bool binary) : target_(std::move(target)) {
   if (target_.empty()) throw OutputError("empty output path");
-  if (fs::is_directory(target_)) throw OutputError("output is a directory", target_.string());
-  out_.open(temp_, binary ? std::ios::out | std::ios::binary | std::ios::trunc
-                          : std::ios::out | std::ios::trunc);
+  const auto mode =
+      binary ? std::ios::out | std::ios::binary | std::ios::trunc : std::ios::out | std::ios::trunc;
+  if (!is_stdio(target_.string()) && is_special_target(target_)) {
+    // Written straight into (opened now, so that a failed run closes it empty): the content is
+    // staged in the temporary directory, since nothing may be created beside a device.
+    special_.open(target_, std::ios::out | std::ios::binary | std::ios::app);
+    if (!special_) {
+      throw OutputError(std::string("cannot open output (") + std::strerror(errno) + ")",
+                        target_.string());
+    }
+    std::error_code ec;
+    fs::path dir = fs::temp_directory_path(ec);
+    if (ec) dir = "/tmp";
+    temp_ = make_temp_path(dir, target_);
+  } else {
+    target_ = resolve_output(target_).path;  // a symlink stays a link: its target is replaced
+    if (fs::is_directory(target_)) throw OutputError("output is a directory", target_.string());
+    temp_ = make_temp_path(directory_of(target_), target_);
+  }
+  out_.open(temp_, mode);
   if (!out_) {
     throw OutputError(std::string("cannot create output (") + std::strerror(errno) + ")",
                       target_.string());
@@ -56,6 +140,23 @@ void AtomicFile::commit() {
   out_.close();
   if (!ok || out_.fail()) {
     throw OutputError("writing the output failed (disk full?)", target_.string());
+  }
+  if (special_.is_open()) {
+    std::ifstream in(temp_, std::ios::binary);
+    char buffer[1 << 16];
+    while (in && special_) {
+      in.read(buffer, sizeof buffer);
+      special_.write(buffer, in.gcount());
+    }
+    special_.flush();
+    const bool copied = in.eof() && !in.bad() && special_.good();
+    special_.close();
+    std::error_code ec;
+    fs::remove(temp_, ec);
+    if (!copied || special_.fail())
+      throw OutputError("writing the output failed", target_.string());
+    committed_ = true;
+    return;
   }
   std::error_code ec;
   fs::rename(temp_, target_, ec);

@@ -138,6 +138,25 @@ Dataset Dataset::create(const fs::path& dir, const DatasetInfo& info, bool force
   return d;
 }
 
+namespace {
+// dataset.yaml's relative paths: beside dataset.yaml first, else (older datasets) as written.
+fs::path resolve_in_dataset(const fs::path& dir, const std::string& written) {
+  if (written.empty()) return {};
+  const fs::path p(written);
+  if (p.is_absolute()) return p;
+  const fs::path inside = dir / p;
+  std::error_code ec;
+  // What drive-rover writes is always inside (a missing copy is reported there, never replaced
+  // by some rover.yaml of the current directory).
+  if (written == kRoverFile || fs::exists(inside, ec)) return inside;
+  return p;
+}
+}  // namespace
+
+fs::path Dataset::rover_path() const { return resolve_in_dataset(dir_, info_.rover); }
+
+fs::path Dataset::plan_path() const { return resolve_in_dataset(dir_, info_.plan); }
+
 fs::path Dataset::frame_path(long long step, Camera camera) const {
   return dir_ / "frames" / (step_stem(step) + (camera == Camera::kLeft ? "_left.png" : "_right.png"));
 }

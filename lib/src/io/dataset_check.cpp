@@ -1,6 +1,7 @@
 #include "roverkit/io/dataset_check.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cstring>
 #include <fstream>
 #include <functional>
@@ -15,9 +16,12 @@
 #include "roverkit/io/csv.hpp"
 #include "roverkit/io/dataset.hpp"
 #include "roverkit/io/event_log.hpp"
+#include "roverkit/io/image_io.hpp"
 #include "roverkit/io/odometry_csv.hpp"
+#include "roverkit/io/sha256.hpp"
 #include "roverkit/io/text_format.hpp"
 #include "roverkit/io/trajectory_io.hpp"
+#include "roverkit/io/yaml.hpp"
 
 namespace roverkit::io {
 
@@ -135,6 +139,39 @@ class Checker {
     const fs::path rig = dir_ / info_->rig;
     if (!fs::is_regular_file(rig, ec)) {
       add(rig, 0, "missing: the rig file that dataset.yaml names (rig: " + info_->rig + ")");
+    } else {
+      read_rig_sizes(rig);
+    }
+    // The rover config: inside the dataset, it must be there and be the one recorded. (A path
+    // outside, from datasets recorded before the copy, is the user's to keep.)
+    if (info_->rover.empty()) return;
+    const fs::path rover = Dataset::open(dir_).rover_path();
+    const fs::path rel = rover.lexically_relative(dir_);
+    if (rel.empty() || *rel.begin() == "..") return;
+    if (!fs::is_regular_file(rover, ec)) {
+      add(rover, 0,
+          "missing: the rover config that dataset.yaml names (rover: " + info_->rover + ")");
+    } else if (!info_->rover_sha256.empty() && sha256_file_hex(rover) != info_->rover_sha256) {
+      add(rover, 0,
+          "the rover config " + relative(rover) +
+              " is not the one recorded: its SHA-256 differs from "
+              "dataset.yaml's rover_sha256");
+    }
+  }
+
+  // The image sizes rig.yaml gives (plain YAML as write_stereo_rig writes it; an OpenCV
+  // FileStorage rig is left unchecked here).
+  void read_rig_sizes(const fs::path& rig) {
+    try {
+      const YAML::Node root = load_yaml_file(rig.string());
+      for (const bool left : {true, false}) {
+        const YAML::Node cam = root[left ? "left" : "right"];
+        if (!cam.IsMap() || !cam["width"] || !cam["height"]) return;
+        (left ? rig_left_ : rig_right_) = cv::Size(cam["width"].as<int>(), cam["height"].as<int>());
+      }
+    } catch (const std::exception&) {
+      rig_left_.reset();
+      rig_right_.reset();
     }
   }
 
@@ -163,6 +200,7 @@ class Checker {
     for (std::size_t r = 0; r < odometry_->size(); ++r) {
       const long long step = (*odometry_)[r].step;
       odometry_steps_.insert(step);
+      odometry_rows_.emplace(step, std::pair{r, table.line(r)});
       if (step != expected) {
         const std::string missing = steps_text(expected, step - 1) + " missing";
         add(path, table.line(r),
@@ -194,10 +232,24 @@ class Checker {
       ++report_.frames;
       (name->left ? found[name->step].first : found[name->step].second) = true;
       const std::string problem = png_problem(p);
-      if (!problem.empty()) add(p, 0, "frame " + relative(p) + " " + problem + " (a torn write?)");
+      if (!problem.empty()) {
+        add(p, 0, "frame " + relative(p) + " " + problem + " (a torn write?)");
+      } else {
+        check_frame_image(p, name->step, name->left);
+      }
       if (odometry_ && !has_step(name->step)) {
         add(p, 0, "extra frame: " + relative(p) + " is for step " + std::to_string(name->step) +
                       ", which odometry.csv does not have");
+      }
+    }
+    // Left and right of a step alike.
+    for (const auto& [step, sizes] : frame_sizes_) {
+      if (sizes.first && sizes.second && *sizes.first != *sizes.second) {
+        const fs::path p = frames / (step_stem(step) + "_right.png");
+        add(p, 0,
+            "frame " + relative(p) + " is " + size_text(*sizes.second) +
+                " but the left image of step " + std::to_string(step) + " is " +
+                size_text(*sizes.first));
       }
     }
     if (!odometry_) return;
@@ -209,6 +261,70 @@ class Checker {
         const fs::path p = frames / (step_stem(row.step) + (left ? "_left.png" : "_right.png"));
         add(p, 0, "missing frame: step " + std::to_string(row.step) + " has no " +
                       (left ? "left" : "right") + " image (" + relative(p) + ")");
+      }
+    }
+  }
+
+  // Decodes a frame whole (a truncated or garbled PNG fails here even with a good signature)
+  // and checks its size against rig.yaml's, or, without one, against the first frame's.
+  void check_frame_image(const fs::path& p, long long step, bool left) {
+    cv::Mat image;
+    try {
+      image = read_image(p.string());
+    } catch (const Error& e) {
+      add(p, 0, "frame " + relative(p) + ": " + e.message() + " (a torn write?)");
+      return;
+    }
+    const cv::Size size = image.size();
+    (left ? frame_sizes_[step].first : frame_sizes_[step].second) = size;
+    const std::optional<cv::Size>& rig = left ? rig_left_ : rig_right_;
+    if (rig) {
+      if (size != *rig) {
+        add(p, 0,
+            "frame " + relative(p) + " is " + size_text(size) + " but rig.yaml's " +
+                (left ? "left" : "right") + " camera is " + size_text(*rig));
+      }
+      return;
+    }
+    std::optional<std::pair<cv::Size, fs::path>>& first = left ? first_left_ : first_right_;
+    if (!first) {
+      first.emplace(size, p);
+    } else if (size != first->first) {
+      add(p, 0,
+          "frame " + relative(p) + " is " + size_text(size) + " but " + relative(first->second) +
+              " is " + size_text(first->first));
+    }
+  }
+  static std::string size_text(const cv::Size& s) {
+    return std::to_string(s.width) + "x" + std::to_string(s.height);
+  }
+
+  // The odometry row a step_done record carries (time_s, left_rad, right_rad; decisions.md)
+  // must be odometry.csv's row for that step, exactly: the commit wrote both from one value.
+  void check_done_against_odometry(const fs::path& journal, const EventRecord& r) {
+    if (!odometry_ || !r.step) return;
+    const auto it = odometry_rows_.find(*r.step);
+    if (it == odometry_rows_.end()) return;
+    const OdometryRow& row = (*odometry_)[it->second.first];
+    const fs::path odometry = dir_ / "odometry.csv";
+    for (const auto& [key, have] :
+         {std::pair{"time_s", row.time_s}, std::pair{"left_rad", row.left_rad},
+          std::pair{"right_rad", row.right_rad}}) {
+      const std::optional<std::string> text = r.field(key);
+      if (!text) continue;  // (journals written before step_done carried the row)
+      double logged = 0.0;
+      const auto [ptr, ec] = std::from_chars(text->data(), text->data() + text->size(), logged);
+      if (ec != std::errc() || ptr != text->data() + text->size()) {
+        add(journal, r.line,
+            "step_done for step " + std::to_string(*r.step) + " has " + key + "=" + *text +
+                ", which is not a number");
+        continue;
+      }
+      if (logged != have) {
+        add(odometry, it->second.second,
+            "odometry.csv step " + std::to_string(*r.step) + " has " + key + " " +
+                format_double(have) + " but its step_done record (events.log:" +
+                std::to_string(r.line) + ") has " + *text);
       }
     }
   }
@@ -269,13 +385,8 @@ class Checker {
     std::size_t done_records = 0;
     for (const EventRecord& r : records) {
       if (after_bad_line.count(r.line) == 0) {
-        const long long expected = previous_seq ? *previous_seq + 1 : 0;
-        if (r.seq != expected) {
-          add(path, r.line, previous_seq ? "seq jumps from " + std::to_string(*previous_seq) + " to " +
-                                               std::to_string(r.seq) + " (expected " +
-                                               std::to_string(expected) + ")"
-                                         : "the first record has seq " + std::to_string(r.seq) + ", not 0");
-        }
+        const std::string problem = seq_problem(previous_seq, r.seq);
+        if (!problem.empty()) add(path, r.line, problem);
       }
       previous_seq = r.seq;
       if (r.event != "step_done") continue;
@@ -290,6 +401,7 @@ class Checker {
       }
       previous_done = r.step;
       done.emplace(*r.step, r.line);
+      check_done_against_odometry(path, r);
     }
     if (!odometry_) return;
     const std::string counts = " (events.log has " + std::to_string(done_records) +
@@ -367,6 +479,10 @@ class Checker {
   std::optional<DatasetInfo> info_;
   std::optional<std::vector<OdometryRow>> odometry_;
   std::set<long long> odometry_steps_;
+  std::map<long long, std::pair<std::size_t, int>> odometry_rows_;  // step -> (row index, line)
+  std::optional<cv::Size> rig_left_, rig_right_;                    // rig.yaml's image sizes
+  std::optional<std::pair<cv::Size, fs::path>> first_left_, first_right_;  // without them
+  std::map<long long, std::pair<std::optional<cv::Size>, std::optional<cv::Size>>> frame_sizes_;
 };
 
 }  // namespace

@@ -248,6 +248,23 @@ EventLogContents read_event_log(const fs::path& path) {
   return parse_event_log(text, path.string());
 }
 
+std::string seq_problem(std::optional<long long> previous, long long seq) {
+  const long long expected = previous ? *previous + 1 : 0;
+  if (seq == expected) return {};
+  if (!previous) return "the first record has seq " + std::to_string(seq) + ", not 0";
+  return "seq jumps from " + std::to_string(*previous) + " to " + std::to_string(seq) +
+         " (expected " + std::to_string(expected) + ")";
+}
+
+void check_event_seq(const EventLogContents& log, const std::string& file) {
+  std::optional<long long> previous;
+  for (const EventRecord& r : log.records) {
+    const std::string problem = seq_problem(previous, r.seq);
+    if (!problem.empty()) throw InputError(problem, file, r.line);
+    previous = r.seq;
+  }
+}
+
 std::optional<PartialRecord> repair_event_log(const fs::path& path) {
   const int fd = ::open(path.c_str(), O_RDWR | O_CLOEXEC);
   if (fd < 0) {

@@ -8,7 +8,9 @@
 #include <limits>
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
 #include <sstream>
+#include <vector>
 
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/log.hpp"
@@ -105,31 +107,61 @@ bool host_is_little_endian() {
   return b == 1;
 }
 
-// Reads one whitespace-delimited header token (PFM headers are "Pf\n<w> <h>\n<scale>\n").
-std::string header_token(std::istream& in) {
-  std::string tok;
+// Reads one header line (PFM headers are three lines, "Pf\n<w> <h>\n<scale>\n"), without its
+// '\n' and trailing spaces or '\r'; nullopt when the input ends before a '\n'. A line longer than
+// 64 bytes is not a PFM header: it is returned cut there (and then fails to parse).
+std::optional<std::string> header_line(std::istream& in) {
+  std::string line;
   char c;
-  while (in.get(c) && std::isspace(static_cast<unsigned char>(c))) {
+  while (in.get(c)) {
+    if (c == '\n') {
+      while (!line.empty() && (line.back() == ' ' || line.back() == '\t' || line.back() == '\r'))
+        line.pop_back();
+      return line;
+    }
+    if (line.size() >= 64) return line;
+    line.push_back(c);
   }
-  if (!in) return tok;
-  tok.push_back(c);
-  while (tok.size() < 64 && in.get(c) && !std::isspace(static_cast<unsigned char>(c))) tok.push_back(c);
-  return tok;  // the single whitespace after the token has been consumed
+  return std::nullopt;
+}
+
+// The whitespace-separated tokens of a header line.
+std::vector<std::string> tokens_of(const std::string& line) {
+  std::vector<std::string> out;
+  std::istringstream in(line);
+  for (std::string t; in >> t;) out.push_back(t);
+  return out;
 }
 }  // namespace
 
 cv::Mat read_pfm(std::istream& in, const std::string& file) {
-  const std::string magic = header_token(in);
+  const auto line = [&](const char* what) {
+    const std::optional<std::string> l = header_line(in);
+    if (!l)
+      throw InputError(
+          std::string("truncated PFM header (the input ends in the ") + what + " line)", file);
+    return *l;
+  };
+  const std::string magic = line("magic");
   int channels = 0;
   if (magic == "Pf") channels = 1;
   else if (magic == "PF") channels = 3;
   else throw InputError("not a PFM file (magic '" + magic.substr(0, 8) + "')", file);
-  const std::string ws = header_token(in), hs = header_token(in), ss = header_token(in);
+  const std::vector<std::string> size = tokens_of(line("size"));
+  if (size.size() != 2) {
+    throw InputError("bad PFM size line: expected '<width> <height>', got " +
+                         std::to_string(size.size()) + " values",
+                     file);
+  }
+  const std::string& ws = size[0];
+  const std::string& hs = size[1];
   char* end = nullptr;
   const long w = std::strtol(ws.c_str(), &end, 10);
   if (ws.empty() || *end) throw InputError("bad PFM width", file);
   const long h = std::strtol(hs.c_str(), &end, 10);
   if (hs.empty() || *end) throw InputError("bad PFM height", file);
+  const std::vector<std::string> scale_tokens = tokens_of(line("scale"));
+  const std::string ss = scale_tokens.size() == 1 ? scale_tokens[0] : std::string();
   const double scale = std::strtod(ss.c_str(), &end);
   if (ss.empty() || *end || !std::isfinite(scale) || scale == 0.0) {
     throw InputError("bad PFM scale", file);
@@ -148,6 +180,13 @@ cv::Mat read_pfm(std::istream& in, const std::string& file) {
   const std::uint64_t need = static_cast<std::uint64_t>(row_bytes) * static_cast<std::uint64_t>(h);
   if (stop == std::streampos(-1) || static_cast<std::uint64_t>(stop - here) < need) {
     throw InputError("truncated PFM data", file);
+  }
+  // Exactly the pixels: more bytes mean a wrong size line or a file with something glued on.
+  if (static_cast<std::uint64_t>(stop - here) > need) {
+    throw InputError("PFM has " + std::to_string(static_cast<std::uint64_t>(stop - here) - need) +
+                         " bytes after the " + std::to_string(w) + "x" + std::to_string(h) +
+                         " pixels (a wrong size line, or trailing garbage)",
+                     file);
   }
   cv::Mat img(static_cast<int>(h), static_cast<int>(w), channels == 1 ? CV_32FC1 : CV_32FC3);
   for (long r = h - 1; r >= 0; --r) {  // rows are stored bottom-up

@@ -26,8 +26,9 @@ std::vector<OdometryRow> read_odometry_csv(std::istream& in, const std::string& 
         throw InputError("step " + std::to_string(row.step) + " is out of order or repeated", file,
                          t.line(r));
       }
-      if (!(row.time_s >= rows.back().time_s)) {
-        throw InputError("time_s goes backwards", file, t.line(r));
+      if (!(row.time_s > rows.back().time_s)) {
+        // Equal times too: the trajectory of these steps would repeat a timestamp (TUM).
+        throw InputError("time_s does not increase", file, t.line(r));
       }
     }
     rows.push_back(row);

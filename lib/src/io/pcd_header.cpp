@@ -21,6 +21,7 @@ constexpr std::uint64_t kMaxPoints = 1000000000ULL;
 constexpr std::size_t kMaxHeaderLine = 4096;
 constexpr std::size_t kMaxFields = 256;
 constexpr std::uint64_t kMaxLzfExpansion = 88;
+constexpr std::uint64_t kMaxPadding = 65536;
 
 std::uint64_t parse_count(std::string_view tok, const std::string& what, const std::string& file,
                           int line) {
@@ -39,6 +40,7 @@ PcdHeader parse_pcd_header(std::istream& in, const std::string& file) {
   std::vector<std::string_view> tok;
   std::set<std::string> seen;
   int line_no = 0;
+  int fields_line = 0, size_line = 0, type_line = 0, count_line = 0;
   std::uint64_t consumed = 0;
   while (true) {
     raw.clear();
@@ -71,11 +73,12 @@ PcdHeader parse_pcd_header(std::istream& in, const std::string& file) {
     // sizes the data with the point step known at that line): accept each entry once, and the
     // layout entries in the order FIELDS, SIZE, TYPE, [COUNT], POINTS, as the PCD format has them.
     if (!seen.insert(key == "COLUMNS" ? std::string("FIELDS") : key).second) {
-      throw InputError("repeated PCD header entry '" + key.substr(0, 32) + "'", file, line_no);
+      throw InputError("repeated PCD header entry '" + printable_snippet(key) + "'", file, line_no);
     }
     const auto require_before = [&](const char* earlier) {
       if (seen.count(earlier) == 0) {
-        throw InputError("PCD header entry " + key + " before " + earlier, file, line_no);
+        throw InputError("PCD header entry " + printable_snippet(key) + " before " + earlier, file,
+                         line_no);
       }
     };
     if (key == "SIZE") require_before("FIELDS");
@@ -95,14 +98,18 @@ PcdHeader parse_pcd_header(std::istream& in, const std::string& file) {
     } else if (key == "FIELDS" || key == "COLUMNS") {
       names = rest();
       have_fields = true;
+      fields_line = line_no;
     } else if (key == "SIZE") {
       sizes = rest();
       have_size = true;
+      size_line = line_no;
     } else if (key == "TYPE") {
       types = rest();
       have_type = true;
+      type_line = line_no;
     } else if (key == "COUNT") {
       counts = rest();
+      count_line = line_no;
     } else if (key == "WIDTH") {
       if (tok.size() != 2) throw InputError("WIDTH needs one value", file, line_no);
       h.width = parse_count(tok[1], "WIDTH", file, line_no);
@@ -121,20 +128,23 @@ PcdHeader parse_pcd_header(std::istream& in, const std::string& file) {
       if (tok.size() != 2) throw InputError("DATA needs one value", file, line_no);
       h.data = std::string(tok[1]);
       if (h.data != "ascii" && h.data != "binary" && h.data != "binary_compressed") {
-        throw InputError("unknown PCD DATA type '" + h.data.substr(0, 32) + "'", file, line_no);
+        throw InputError("unknown PCD DATA type '" + printable_snippet(h.data) + "'", file,
+                         line_no);
       }
       if (!got_newline) throw InputError("truncated PCD file (no data)", file);
       h.header_bytes = consumed;
+      h.header_lines = static_cast<std::uint64_t>(line_no);
       break;
     } else {
-      throw InputError("unknown PCD header entry '" + key.substr(0, 32) + "'", file, line_no);
+      throw InputError("unknown PCD header entry '" + printable_snippet(key) + "'", file, line_no);
     }
     if (!got_newline) throw InputError("truncated PCD header (no DATA line)", file);
   }
   if (!have_fields || !have_size || !have_type || !have_width || !have_points) {
     throw InputError("PCD header lacks FIELDS, SIZE, TYPE, WIDTH or POINTS", file, line_no);
   }
-  if (names.empty() || names.size() > kMaxFields) throw InputError("bad PCD FIELDS", file);
+  if (names.empty() || names.size() > kMaxFields)
+    throw InputError("bad PCD FIELDS", file, fields_line);
   if (sizes.size() != names.size() || types.size() != names.size() ||
       (!counts.empty() && counts.size() != names.size())) {
     throw InputError("PCD FIELDS, SIZE, TYPE and COUNT differ in length", file);
@@ -142,16 +152,27 @@ PcdHeader parse_pcd_header(std::istream& in, const std::string& file) {
   for (std::size_t i = 0; i < names.size(); ++i) {
     PcdField f;
     f.name = names[i];
-    const auto size = parse_int(sizes[i], "SIZE", file, 0);
-    if (size != 1 && size != 2 && size != 4 && size != 8) throw InputError("PCD SIZE must be 1, 2, 4 or 8", file);
+    // A name given twice would be read from one place by name and laid out twice by PCL; only
+    // PCL's padding fields '_' may repeat.
+    if (f.name != "_" && std::find(names.begin(), names.begin() + static_cast<std::ptrdiff_t>(i),
+                                   f.name) != names.begin() + static_cast<std::ptrdiff_t>(i)) {
+      throw InputError("PCD field '" + printable_snippet(f.name) + "' given twice", file,
+                       fields_line);
+    }
+    const auto size = parse_int(sizes[i], "SIZE", file, size_line);
+    if (size != 1 && size != 2 && size != 4 && size != 8) {
+      throw InputError("PCD SIZE must be 1, 2, 4 or 8", file, size_line);
+    }
     f.size = static_cast<int>(size);
     if (types[i].size() != 1 || std::string("IUF").find(types[i][0]) == std::string::npos) {
-      throw InputError("PCD TYPE must be I, U or F", file);
+      throw InputError("PCD TYPE must be I, U or F", file, type_line);
     }
     f.type = types[i][0];
-    if (f.type == 'F' && f.size != 4 && f.size != 8) throw InputError("PCD float fields need SIZE 4 or 8", file);
-    const auto count = counts.empty() ? 1 : parse_int(counts[i], "COUNT", file, 0);
-    if (count < 1 || count > 100000) throw InputError("PCD COUNT out of range", file);
+    if (f.type == 'F' && f.size != 4 && f.size != 8) {
+      throw InputError("PCD float fields need SIZE 4 or 8", file, size_line);
+    }
+    const auto count = counts.empty() ? 1 : parse_int(counts[i], "COUNT", file, count_line);
+    if (count < 1 || count > 100000) throw InputError("PCD COUNT out of range", file, count_line);
     f.count = static_cast<int>(count);
     h.fields.push_back(f);
   }
@@ -204,6 +225,32 @@ void check_pcd_size(const PcdHeader& h, std::uint64_t file_bytes, const std::str
                        file);
     }
   }
+}
+
+void check_pcd_data_end(std::istream& in, const PcdHeader& h, std::uint64_t file_bytes,
+                        const std::string& file, std::uint32_t compressed) {
+  if (h.data == "ascii") return;  // the ascii reader checks its rows itself
+  const std::uint64_t data =
+      h.data == "binary" ? h.points * h.point_step() : 8 + std::uint64_t{compressed};
+  const std::uint64_t end = h.header_bytes + data;
+  if (file_bytes <= end) return;  // a short file is check_pcd_size's
+  const std::uint64_t extra = file_bytes - end;
+  const auto longer = [&] {
+    return InputError("PCD file is longer than its header says: " + std::to_string(extra) +
+                          " bytes follow the data of POINTS " + std::to_string(h.points) +
+                          " (from byte " + std::to_string(end) + ")",
+                      file);
+  };
+  // PCL's PCDWriter::writeBinary stretches its file to a page past the data: up to a page of
+  // zero bytes may follow (the largest page is 64 KiB); anything else is data the header hides.
+  if (extra >= kMaxPadding) throw longer();
+  std::string tail(static_cast<std::size_t>(extra), '\0');
+  in.clear();
+  in.seekg(static_cast<std::streamoff>(end));
+  in.read(tail.data(), static_cast<std::streamsize>(extra));
+  if (static_cast<std::uint64_t>(in.gcount()) != extra)
+    throw InputError("cannot read the end of the PCD file", file);
+  if (tail.find_first_not_of('\0') != std::string::npos) throw longer();
 }
 
 void check_pcd_data_start(std::istream& in, const std::string& file) {

@@ -7,6 +7,7 @@
 #include "roverkit/core/error.hpp"
 #include "roverkit/io/atomic_file.hpp"
 #include "roverkit/io/sha256.hpp"
+#include "roverkit/io/text_format.hpp"
 #include "roverkit/io/yaml.hpp"
 
 namespace roverkit::io {
@@ -29,14 +30,26 @@ Motion read_motion(YamlMap& m, const std::string& context, const Motion& default
   v.speed_mps = m.get_double("speed_mps", defaults.speed_mps);
   v.accel_mps2 = m.get_double("accel_mps2", defaults.accel_mps2);
   v.settle_s = m.get_double("settle_s", defaults.settle_s);
-  const auto fail = [&](const char* key, const char* rule) {
+  const auto fail = [&](const char* key, const std::string& rule, double got) {
     const YAML::Node n = m.node()[key];
     const std::string where = context.empty() ? key : context + "." + key;
-    throw InputError("'" + where + "' must be " + rule, m.file(), n.IsDefined() ? yaml_line(n) : m.line());
+    throw InputError("'" + where + "' must be " + rule + " (got " + format_double(got) + ")",
+                     m.file(), n.IsDefined() ? yaml_line(n) : m.line());
   };
-  if (!(v.speed_mps > 0)) fail("speed_mps", "> 0");
-  if (!(v.accel_mps2 > 0)) fail("accel_mps2", "> 0");
-  if (!(v.settle_s >= 0)) fail("settle_s", ">= 0");
+  // Plausible bounds (plan.hpp), so that no time computed from them overflows or vanishes.
+  const auto within = [](double x, const double(&range)[2]) {
+    return x >= range[0] && x <= range[1];
+  };
+  const auto rule = [](const double(&range)[2], const char* unit) {
+    return "in [" + format_double(range[0]) + ", " + format_double(range[1]) + "] " + unit;
+  };
+  if (!(v.speed_mps > 0)) fail("speed_mps", "> 0", v.speed_mps);
+  if (!within(v.speed_mps, kSpeedMps)) fail("speed_mps", rule(kSpeedMps, "m/s"), v.speed_mps);
+  if (!(v.accel_mps2 > 0)) fail("accel_mps2", "> 0", v.accel_mps2);
+  if (!within(v.accel_mps2, kAccelMps2))
+    fail("accel_mps2", rule(kAccelMps2, "m/s^2"), v.accel_mps2);
+  if (!(v.settle_s >= 0)) fail("settle_s", ">= 0", v.settle_s);
+  if (!within(v.settle_s, kSettleS)) fail("settle_s", rule(kSettleS, "s"), v.settle_s);
   return v;
 }
 

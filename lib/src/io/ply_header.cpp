@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <map>
+#include <memory>
+#include <utility>
 
 #include "roverkit/core/error.hpp"
 #include "roverkit/io/text_format.hpp"
@@ -29,6 +31,8 @@ PlyHeader parse_ply_header(std::istream& in, const std::string& file) {
   std::string raw;
   std::vector<std::string_view> tok;
   std::uint64_t consumed = 0;
+  std::pair<std::int64_t, int> cols{0, 0},
+      rows{0, 0};  // obj_info num_cols / num_rows and their lines
   for (std::size_t line_no = 1;; ++line_no) {
     if (line_no > kMaxLines) throw InputError("PLY header too long", file);
     raw.clear();
@@ -55,12 +59,28 @@ PlyHeader parse_ply_header(std::istream& in, const std::string& file) {
     }
     if (tok.empty()) throw InputError("empty PLY header line", file, ln);
     const std::string key(tok[0]);
-    if (key == "comment" || key == "obj_info") continue;
+    if (key == "comment") continue;
+    if (key == "obj_info") {
+      // PCL's PLYReader sizes its cloud by obj_info num_cols x num_rows (Cyberware scans): a
+      // product under the vertex count makes it assert (abort the process), a larger one pads
+      // the cloud with points at the origin, a negative one allocates gigabytes.
+      if (tok.size() >= 3 && (tok[1] == "num_cols" || tok[1] == "num_rows")) {
+        auto& [value, line] = tok[1] == "num_cols" ? cols : rows;
+        if (line != 0)
+          throw InputError("PLY obj_info " + std::string(tok[1]) + " given twice", file, ln);
+        value = parse_int(tok[2], "PLY obj_info " + std::string(tok[1]), file, ln);
+        if (value < 0 || static_cast<std::uint64_t>(value) > kMaxCount) {
+          throw InputError("PLY obj_info " + std::string(tok[1]) + " out of range", file, ln);
+        }
+        line = ln;
+      }
+      continue;
+    }
     if (key == "format") {
       if (tok.size() != 3 || tok[2] != "1.0") throw InputError("bad PLY format line", file, ln);
       h.format = std::string(tok[1]);
       if (h.format != "ascii" && h.format != "binary_little_endian" && h.format != "binary_big_endian") {
-        throw InputError("unknown PLY format '" + h.format.substr(0, 32) + "'", file, ln);
+        throw InputError("unknown PLY format '" + printable_snippet(h.format) + "'", file, ln);
       }
     } else if (key == "element") {
       if (tok.size() != 3) throw InputError("PLY element needs a name and a count", file, ln);
@@ -73,7 +93,7 @@ PlyHeader parse_ply_header(std::istream& in, const std::string& file) {
       e.count = static_cast<std::uint64_t>(n);
       if (std::any_of(h.elements.begin(), h.elements.end(),
                       [&](const PlyElement& o) { return o.name == e.name; })) {
-        throw InputError("PLY element '" + e.name.substr(0, 32) + "' given twice", file, ln);
+        throw InputError("PLY element '" + printable_snippet(e.name) + "' given twice", file, ln);
       }
       h.elements.push_back(e);
     } else if (key == "property") {
@@ -94,18 +114,20 @@ PlyHeader parse_ply_header(std::istream& in, const std::string& file) {
       } else {
         throw InputError("bad PLY property line", file, ln);
       }
-      if (type_size(p.type) == 0) throw InputError("unknown PLY type '" + p.type.substr(0, 32) + "'", file, ln);
+      if (type_size(p.type) == 0)
+        throw InputError("unknown PLY type '" + printable_snippet(p.type) + "'", file, ln);
       auto& props = h.elements.back().properties;
       if (std::any_of(props.begin(), props.end(), [&](const PlyProperty& o) { return o.name == p.name; })) {
-        throw InputError("PLY property '" + p.name.substr(0, 32) + "' given twice", file, ln);
+        throw InputError("PLY property '" + printable_snippet(p.name) + "' given twice", file, ln);
       }
       props.push_back(p);
     } else if (key == "end_header") {
       if (tok.size() != 1) throw InputError("bad end_header line", file, ln);
       h.header_bytes = consumed;
+      h.header_lines = line_no;
       break;
     } else {
-      throw InputError("unknown PLY header keyword '" + key.substr(0, 32) + "'", file, ln);
+      throw InputError("unknown PLY header keyword '" + printable_snippet(key) + "'", file, ln);
     }
   }
   if (h.format.empty()) throw InputError("PLY header has no format line", file);
@@ -114,6 +136,17 @@ PlyHeader parse_ply_header(std::istream& in, const std::string& file) {
   if (vertex == h.elements.end()) throw InputError("PLY file has no vertex element", file);
   for (const PlyProperty& p : vertex->properties) {
     if (p.is_list) throw InputError("PLY vertex element has a list property", file);
+  }
+  if (cols.first > 0 && rows.first > 0) {
+    const auto grid = std::find_if(h.elements.begin(), h.elements.end(),
+                                   [](const PlyElement& e) { return e.name == "range_grid"; });
+    const std::uint64_t cells = grid != h.elements.end() ? grid->count : vertex->count;
+    if (static_cast<std::uint64_t>(cols.first) * static_cast<std::uint64_t>(rows.first) != cells) {
+      throw InputError("PLY obj_info num_cols x num_rows (" + std::to_string(cols.first) + " x " +
+                           std::to_string(rows.first) + ") is not the " + std::to_string(cells) +
+                           (grid != h.elements.end() ? " range_grid rows" : " vertices"),
+                       file, std::max(cols.second, rows.second));
+    }
   }
   for (const char* axis : {"x", "y", "z"}) {
     const auto it = std::find_if(vertex->properties.begin(), vertex->properties.end(),
@@ -126,10 +159,58 @@ PlyHeader parse_ply_header(std::istream& in, const std::string& file) {
   return h;
 }
 
-void check_ply_size(const PlyHeader& h, std::uint64_t file_bytes, const std::string& file) {
+namespace {
+// Reads a binary PLY body at given offsets through a 64 KiB window (list counts only).
+class BodyReader {
+ public:
+  BodyReader(std::istream& in, std::uint64_t file_bytes) : in_(in), file_bytes_(file_bytes) {}
+  // The `size`-byte unsigned or signed integer at `offset` (false: past the end of the file).
+  bool read_count(std::uint64_t offset, int size, bool is_signed, bool big_endian,
+                  std::int64_t& out) {
+    if (offset + static_cast<std::uint64_t>(size) > file_bytes_) return false;
+    if (offset < start_ || offset + static_cast<std::uint64_t>(size) > start_ + len_) {
+      in_.clear();
+      in_.seekg(static_cast<std::streamoff>(offset));
+      in_.read(buf_, sizeof buf_);
+      start_ = offset;
+      len_ = static_cast<std::uint64_t>(std::max<std::streamsize>(in_.gcount(), 0));
+      if (static_cast<std::uint64_t>(size) > len_) return false;
+    }
+    const auto* p = reinterpret_cast<const unsigned char*>(buf_ + (offset - start_));
+    std::uint64_t v = 0;
+    for (int k = 0; k < size; ++k) {
+      const unsigned byte = big_endian ? p[k] : p[size - 1 - k];
+      v = (v << 8) | byte;
+    }
+    if (is_signed && size < 8 && (v >> (8 * size - 1)) != 0) {
+      out = static_cast<std::int64_t>(v) - (std::int64_t{1} << (8 * size));
+    } else {
+      out = static_cast<std::int64_t>(v);
+    }
+    return true;
+  }
+
+ private:
+  std::istream& in_;
+  std::uint64_t file_bytes_;
+  char buf_[65536];
+  std::uint64_t start_ = 0, len_ = 0;
+};
+
+bool is_signed_type(const std::string& t) {
+  return t == "char" || t == "int8" || t == "short" || t == "int16" || t == "int" || t == "int32";
+}
+}  // namespace
+
+void check_ply_size(const PlyHeader& h, std::uint64_t file_bytes, const std::string& file,
+                    std::istream* body) {
   if (file_bytes < h.header_bytes) throw InputError("truncated PLY file", file);
   const std::uint64_t available = file_bytes - h.header_bytes;
+  const bool ascii = h.format == "ascii";
+  const bool big_endian = h.format == "binary_big_endian";
+  std::unique_ptr<BodyReader> reader;
   std::uint64_t need = 0;
+  bool exact = !ascii;
   for (const PlyElement& e : h.elements) {
     std::uint64_t step = 0;
     bool has_list = false;
@@ -137,11 +218,53 @@ void check_ply_size(const PlyHeader& h, std::uint64_t file_bytes, const std::str
       if (p.is_list) has_list = true;
       step += static_cast<std::uint64_t>(type_size(p.is_list ? p.count_type : p.type));
     }
-    // ascii: at least two characters per value; binary: the exact size. A list element has at
-    // least its count per item; nothing after it can be sized.
-    need += e.count * (h.format == "ascii" ? 2 * e.properties.size() : step);
-    if (need > available) throw InputError("truncated PLY file: element '" + e.name.substr(0, 32) + "'", file);
-    if (has_list) break;
+    const auto truncated = [&] {
+      return InputError("truncated PLY file: element '" + printable_snippet(e.name) + "'", file);
+    };
+    // ascii: at least two characters per value (a digit and a blank or the LF, which the last
+    // row may lack); binary: the exact size. A list element has at least its count per item;
+    // without `body`, nothing after it can be sized.
+    if (ascii || !has_list || body == nullptr) {
+      need += e.count * (ascii ? 2 * e.properties.size() : step);
+      if (need > available + (ascii ? 1 : 0)) throw truncated();
+      if (has_list) {
+        exact = false;
+        break;
+      }
+      continue;
+    }
+    // Binary with lists: walk the items, reading each list's count.
+    if (!reader) reader = std::make_unique<BodyReader>(*body, file_bytes);
+    for (std::uint64_t item = 0; item < e.count; ++item) {
+      for (const PlyProperty& p : e.properties) {
+        const auto size = static_cast<std::uint64_t>(type_size(p.is_list ? p.count_type : p.type));
+        if (!p.is_list) {
+          need += size;
+          continue;
+        }
+        std::int64_t n = 0;
+        if (!reader->read_count(h.header_bytes + need, static_cast<int>(size),
+                                is_signed_type(p.count_type), big_endian, n)) {
+          throw truncated();
+        }
+        if (n < 0) {
+          throw InputError("negative list count in PLY element '" + printable_snippet(e.name) +
+                               "' item " + std::to_string(item),
+                           file);
+        }
+        need +=
+            size + static_cast<std::uint64_t>(n) * static_cast<std::uint64_t>(type_size(p.type));
+        if (need > available) throw truncated();
+      }
+      if (need > available) throw truncated();
+    }
+  }
+  if (exact && need < available) {
+    throw InputError(
+        "PLY file is longer than its header says: " + std::to_string(available - need) +
+            " bytes follow the last element (from byte " + std::to_string(h.header_bytes + need) +
+            ")",
+        file);
   }
 }
 

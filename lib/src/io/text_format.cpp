@@ -8,15 +8,17 @@
 
 namespace roverkit::io {
 
-namespace {
-std::string shown(std::string_view token) {
-  std::string s(token.substr(0, 40));
-  if (token.size() > 40) s += "...";
+std::string printable_snippet(std::string_view text, std::size_t max_chars) {
+  std::string s(text.substr(0, max_chars));
+  if (text.size() > max_chars) s += "...";
   for (char& c : s) {
     if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) c = '?';
   }
   return s;
 }
+
+namespace {
+std::string shown(std::string_view token) { return printable_snippet(token); }
 }  // namespace
 
 double parse_double(std::string_view token, const std::string& what, const std::string& file,

@@ -1,5 +1,7 @@
 #include "roverkit/io/yaml.hpp"
 
+#include <vector>
+
 #include "roverkit/core/error.hpp"
 #include "roverkit/io/atomic_file.hpp"
 #include "roverkit/io/text_format.hpp"
@@ -8,8 +10,15 @@ namespace roverkit::io {
 
 YAML::Node load_yaml_string(const std::string& text, const std::string& name) {
   try {
-    YAML::Node node = YAML::Load(text);
-    return node;
+    // One document: a second one after `---` would be ignored by YAML::Load (and with it
+    // whatever its author meant to set).
+    std::vector<YAML::Node> docs = YAML::LoadAll(text);
+    if (docs.size() > 1) {
+      const int line =
+          docs[1].IsDefined() && docs[1].Mark().line >= 0 ? docs[1].Mark().line + 1 : 0;
+      throw InputError("more than one YAML document (a second one starts after '---')", name, line);
+    }
+    return docs.empty() ? YAML::Node() : docs.front();
   } catch (const YAML::Exception& e) {
     // e.msg is the bare message; the mark is 0-based.
     throw InputError("invalid YAML (" + e.msg + ")", name, e.mark.line >= 0 ? e.mark.line + 1 : 0);

@@ -6,9 +6,12 @@
 #include <limits>
 
 #include "roverkit/core/error.hpp"
+#include "roverkit/io/text_format.hpp"
 #include "roverkit/io/yaml.hpp"
 
 namespace roverkit::sim {
+
+using io::format_double;
 
 namespace {
 
@@ -96,6 +99,24 @@ SafetyLimits read_safety(io::YamlMap m) {
   return s;
 }
 
+// The line of a dotted key ("sim.true_wheel_radius") in the file, or 0 when it is not there (a
+// default, or a key of a sub-structure such as sim.cameras).
+int key_line(const YAML::Node& root, const std::string& dotted) {
+  YAML::Node node = root;
+  std::size_t pos = 0;
+  for (;;) {
+    const std::size_t dot = dotted.find('.', pos);
+    const std::string key =
+        dotted.substr(pos, dot == std::string::npos ? std::string::npos : dot - pos);
+    if (!node.IsMap()) return 0;
+    const YAML::Node next = node[key];
+    if (!next.IsDefined()) return 0;
+    if (dot == std::string::npos) return io::yaml_line(next);
+    node.reset(next);  // (operator= would assign into the node, not rebind it)
+    pos = dot + 1;
+  }
+}
+
 RoverConfig from_node(const YAML::Node& root, const std::string& file) {
   io::YamlMap m(root, file);
   RoverConfig c;
@@ -120,49 +141,59 @@ RoverConfig from_node(const YAML::Node& root, const std::string& file) {
   if (m.has("sim")) c.sim = read_sim(m.get_map("sim"));
   m.get_node("sim");
   m.finish();
-  c.check();
+  try {
+    c.check();
+  } catch (const InputError& e) {
+    // check() names the key ('safety.max_speed_mps' ...); point at its line in the file.
+    if (e.line() != 0) throw;
+    const std::string& msg = e.message();
+    const std::size_t open = msg.find('\''), close = msg.find('\'', open + 1);
+    if (open != 0 || close == std::string::npos) throw;
+    throw InputError(msg, e.file(), key_line(root, msg.substr(1, close - 1)));
+  }
   return c;
 }
 
 }  // namespace
 
 void RoverConfig::check() const {
+  namespace b = rover_bounds;
   const auto fail = [this](const std::string& key, const std::string& what) {
     throw InputError("'" + key + "' " + what, source_file);
   };
-  const auto positive = [&](const std::string& key, double v) {
-    if (!std::isfinite(v) || v <= 0.0) fail(key, "must be a finite number > 0");
+  // A finite value in [lo, hi] (rover_bounds): a plausible rover, with the unit in the message.
+  const auto within = [&](const std::string& key, double v, const double(&range)[2],
+                          const char* unit) {
+    if (!(std::isfinite(v) && v >= range[0] && v <= range[1])) {
+      std::string u = *unit ? std::string(" ") + unit : std::string();
+      fail(key, "must be a finite number in [" + format_double(range[0]) + ", " +
+                    format_double(range[1]) + "]" + u + " (got " + format_double(v) + ")");
+    }
   };
   if (name.empty()) fail("name", "must not be empty");
   if (wheels != 4 && wheels != 6) fail("wheels", "must be 4 or 6, got " + std::to_string(wheels));
-  positive("wheel_radius", wheel_radius);
-  positive("track_width", track_width);
-  positive("wheelbase", wheelbase);
-  if (!std::isfinite(effective_track_factor) || effective_track_factor < 1.0) {
-    fail("effective_track_factor", "must be a finite number >= 1");
-  }
+  within("wheel_radius", wheel_radius, b::kWheelRadiusM, "m");
+  within("track_width", track_width, b::kTrackWidthM, "m");
+  within("wheelbase", wheelbase, b::kWheelbaseM, "m");
+  within("effective_track_factor", effective_track_factor, b::kTrackFactor, "");
   if (rig.empty()) fail("rig", "must not be empty");
   if (!one_of(devices.drive.backend, kDriveBackends)) fail("devices.drive.backend", "is unknown");
   if (!one_of(devices.arm.backend, kArmBackends)) fail("devices.arm.backend", "is unknown");
   if (!one_of(devices.cameras.backend, kCameraBackends))
     fail("devices.cameras.backend", "is unknown");
-  positive("safety.max_speed_mps", safety.max_speed_mps);
-  positive("safety.max_step_m", safety.max_step_m);
-  positive("safety.max_turn_deg", safety.max_turn_deg);
-  positive("safety.max_travel_m", safety.max_travel_m);
-  if (!std::isfinite(safety.min_battery_v) || safety.min_battery_v < 0.0) {
-    fail("safety.min_battery_v", "must be a finite number >= 0");
-  }
-  if (!std::isfinite(safety.deadline_factor) || safety.deadline_factor < 1.0) {
-    fail("safety.deadline_factor", "must be a finite number >= 1");
-  }
-  positive("safety.stall_s", safety.stall_s);
+  within("safety.max_speed_mps", safety.max_speed_mps, b::kMaxSpeedMps, "m/s");
+  within("safety.max_step_m", safety.max_step_m, b::kMaxStepM, "m");
+  within("safety.max_turn_deg", safety.max_turn_deg, b::kMaxTurnDeg, "deg");
+  within("safety.max_travel_m", safety.max_travel_m, b::kMaxTravelM, "m");
+  within("safety.min_battery_v", safety.min_battery_v, b::kMinBatteryV, "V");
+  within("safety.deadline_factor", safety.deadline_factor, b::kDeadlineFactor, "");
+  within("safety.stall_s", safety.stall_s, b::kStallS, "s");
   if (!sim) return;
   const SimRoverParams& s = *sim;
-  if (s.true_wheel_radius_m) positive("sim.true_wheel_radius", *s.true_wheel_radius_m);
-  if (s.true_track_factor && (!std::isfinite(*s.true_track_factor) || *s.true_track_factor < 1.0)) {
-    fail("sim.true_track_factor", "must be a finite number >= 1");
-  }
+  if (s.true_wheel_radius_m)
+    within("sim.true_wheel_radius", *s.true_wheel_radius_m, b::kWheelRadiusM, "m");
+  if (s.true_track_factor)
+    within("sim.true_track_factor", *s.true_track_factor, b::kTrackFactor, "");
   const auto fraction = [&](const std::string& key, double v, double hi) {
     if (!std::isfinite(v) || v < 0.0 || v > hi) {
       fail(key, "must be a finite number in [0, " + std::to_string(hi).substr(0, 4) + "]");
@@ -173,12 +204,16 @@ void RoverConfig::check() const {
   if (s.firm_slip + s.soil_slip_gain > 0.25) {
     fail("sim.soil_slip_gain", "with sim.firm_slip must total at most 0.25 (25 % slip)");
   }
-  if (!std::isfinite(s.track_factor_soil_gain) || s.track_factor_soil_gain < 0.0) {
-    fail("sim.track_factor_soil_gain", "must be a finite number >= 0");
-  }
+  within("sim.track_factor_soil_gain", s.track_factor_soil_gain, b::kTrackFactorSoilGain, "");
   fraction("sim.dig_in_std", s.dig_in_std, 0.2);
-  if (s.encoder_counts_per_rev <= 0) fail("sim.encoder_counts_per_rev", "must be > 0");
-  positive("sim.substep_wheel_rad", s.substep_wheel_rad);
+  if (s.encoder_counts_per_rev < b::kEncoderCountsPerRev[0] ||
+      s.encoder_counts_per_rev > b::kEncoderCountsPerRev[1]) {
+    fail("sim.encoder_counts_per_rev", "must be an integer in [" +
+                                           std::to_string(b::kEncoderCountsPerRev[0]) + ", " +
+                                           std::to_string(b::kEncoderCountsPerRev[1]) + "] (got " +
+                                           std::to_string(s.encoder_counts_per_rev) + ")");
+  }
+  within("sim.substep_wheel_rad", s.substep_wheel_rad, b::kSubstepWheelRad, "rad");
   try {
     s.cameras.check();
   } catch (const InputError& e) {

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -33,6 +34,9 @@ class OptionSet {
   /// A string restricted to `choices` (listed in --help; anything else is a UsageError).
   void add_choice(const std::string& name, std::string* value, std::vector<std::string> choices,
                   const std::string& help);
+  /// A comma-separated list of numbers kept as its text ("0,0,0.1"): each item is checked when
+  /// parsed, so an empty item (",", "1,,2", a trailing "1,2,") is a bad value; "" means unset.
+  void add_number_list(const std::string& name, std::string* value, const std::string& help);
   /// Marks an option as required (a UsageError names it when absent after merging the config).
   void require(const std::string& name);
   /// Shorthand flags, e.g. alias("o", "output") gives `-o FILE`.
@@ -46,15 +50,27 @@ class OptionSet {
 
   /// True when the option was set on the command line or in the config file.
   bool given(const std::string& name) const;
-  /// Re-throws an options struct's check() error (whose message starts with the key, as
-  /// "q_phi must be >= 0") naming the --config file and line that set that key, if one did.
+  /// Runs a library options struct's check() on the bound fields. Its InputError names a struct
+  /// field ("voxel_m must be >= 0"); the option whose storage the failure is about (the one
+  /// whose default, put back, changes the outcome) is named instead as the user gave it:
+  /// "--voxel must be >= 0" (UsageError), or "voxel must be >= 0, in f.yaml:3" (InputError) when
+  /// a --config file set it. Without such an option the error is rethrown unchanged.
+  void validate(const std::function<void()>& check) const;
+  /// Re-throws an options struct's check() error (whose message starts with a field name, as
+  /// "q_phi must be >= 0") naming the option with that key, or that key and a unit suffix
+  /// ("voxel_m": voxel), as validate() does. Prefer validate(), which finds it by storage.
   [[noreturn]] void rethrow_from_config(const InputError& error) const;
   /// The full --help text.
   std::string help_text() const;
   /// Every option after merging defaults, config and flags, as YAML that `--config` accepts.
   std::string resolved_yaml() const;
-  /// Writes resolved_yaml() atomically to `<output>.config.yaml` (nothing for output `-`).
+  /// Writes resolved_yaml() atomically to `<output>.config.yaml` (nothing for output `-` or
+  /// another special output, io::is_special_output: no `/dev/null.config.yaml`).
   void write_resolved_config(const std::string& output_path) const;
+  /// Checks before any work that `output_path` and the `<output>.config.yaml` that
+  /// write_resolved_config() will write can be written (io::check_output_path: a UsageError
+  /// naming the path). Nothing for an empty path.
+  void check_output(const std::string& output_path) const;
   const std::string& tool() const;
 
  private:

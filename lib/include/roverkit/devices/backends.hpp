@@ -24,6 +24,12 @@ struct RoverDeviceSet {
 /// `sim` (InputError naming the rover file otherwise); it must outlive the devices.
 RoverDeviceSet make_devices(const sim::RoverConfig& rover, SimSession* session);
 
+/// The limits of the drive the rover config names (before any device is made, so a plan can be
+/// checked first): counts per wheel revolution from `sim.encoder_counts_per_rev` (sim) or
+/// `devices.drive.counts_per_wheel_rev` (roboclaw; hardware.md §1), the command ranges of
+/// RoboClaw cmd 46 for both. InputError naming the rover file for a bad counts_per_wheel_rev.
+DriveLimits drive_limits(const sim::RoverConfig& rover);
+
 /// Whether every backend of the rover is `sim` (or the arm is none): a simulated run.
 bool is_simulated(const sim::RoverConfig& rover);
 

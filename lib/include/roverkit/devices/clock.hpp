@@ -17,7 +17,9 @@ class Clock {
   virtual void sleep_until_ns(std::int64_t t_ns) = 0;
   /// UTC wall-clock time of mono time t_ns, ISO 8601 with milliseconds.
   virtual std::string wall_utc(std::int64_t t_ns) const = 0;
+  /// Waits `seconds` (nothing for <= 0 or NaN); beyond kMaxWaitS is an InternalError.
   void sleep_for_s(double seconds);
+  static constexpr double kMaxWaitS = 1e9;
 };
 
 /// Simulated time: starts at 0 ns, which is `epoch_utc` on the wall clock (default J2000.0, a

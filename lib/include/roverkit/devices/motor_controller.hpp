@@ -2,6 +2,8 @@
 /// @file The skid-steer drive (hardware.md §1): cumulative wheel rotations per side, and
 /// distance-bounded moves. Backends: `sim` (here), `roboclaw` (hardware issue).
 
+#include <string>
+
 #include "roverkit/devices/device.hpp"
 
 namespace roverkit::devices {
@@ -22,6 +24,30 @@ struct WheelMove {
 };
 
 enum class MoveState { kRunning, kDone };
+
+/// What a drive can execute, in encoder counts (hardware.md §2.1: RoboClaw cmd 46 takes u32
+/// distances and accelerations and i32 speeds in counts per second; the sim backend keeps the
+/// same limits). A move outside them must never be sent: drive-rover checks every step of the
+/// plan against them before the first move (exit 2), and again before each start_move.
+struct DriveLimits {
+  double counts_per_rev = 4096.0;             ///< encoder counts per wheel revolution
+  double max_counts = 4294967295.0;           ///< largest distance of one move (u32)
+  double max_rate_counts_s = 2147483647.0;    ///< largest speed (i32 QPPS)
+  double max_accel_counts_s2 = 4294967295.0;  ///< largest acceleration (u32)
+  /// Fewest counts a move must span on its longer side. The encoders resolve one count, and the
+  /// shortfall check (20 % short is a fault, hardware.md §2.1) needs that count to be at most 20 %
+  /// of the move; anything shorter could not be told from a stalled wheel.
+  double min_counts = 5.0;
+
+  double counts_per_rad() const;
+  /// One encoder count, in wheel radians.
+  double rad_per_count() const;
+};
+
+/// Empty when `move` is finite and within `limits` (deltas, rate and acceleration), else what is
+/// wrong, in one phrase ("the left wheel's 5e+298 rad is 3.3e+302 encoder counts, beyond the
+/// drive's 4294967295 a move"). Moves too short for the encoders count as wrong too.
+std::string move_problem(const WheelMove& move, const DriveLimits& limits);
 
 /// Duration (s) of the trapezoidal profile that covers `distance_rad` at `rate` and `accel`.
 double trapezoid_duration_s(double distance_rad, double rate_rad_s, double accel_rad_s2);

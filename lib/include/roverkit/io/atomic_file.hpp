@@ -2,6 +2,9 @@
 /// @file Atomic outputs (design.md: a failed or interrupted run never leaves a half-written file).
 /// Each output is written to a temporary file in the target's directory, checked, then renamed
 /// over the target. `-` as a path means standard output (no atomicity needed, nothing to clean).
+/// A target that exists and is not a regular file (a device, a FIFO, `/dev/stdout`, or a symlink
+/// to one: is_special_output) is written straight into, like `-`: nothing is created beside it or
+/// renamed over it. A symlink to a regular file stays a link: its resolved target is replaced.
 
 #include <filesystem>
 #include <fstream>
@@ -12,7 +15,10 @@
 namespace roverkit::io {
 
 /// A temporary file beside `target`; commit() renames it over the target, the destructor removes
-/// it when commit() was not reached (an exception unwinding, a failed computation).
+/// it when commit() was not reached (an exception unwinding, a failed computation). For a special
+/// target (is_special_output) the temporary file is in the system's temporary directory and
+/// commit() copies it into the target, which is opened (for appending) at construction, so a
+/// failed run writes nothing into it and a FIFO's reader sees the end of the file.
 class AtomicFile {
  public:
   explicit AtomicFile(std::filesystem::path target, bool binary = false);
@@ -29,9 +35,10 @@ class AtomicFile {
   void commit();
 
  private:
-  std::filesystem::path target_;
+  std::filesystem::path target_;  // a symlink resolved
   std::filesystem::path temp_;
   std::ofstream out_;
+  std::ofstream special_;  // open on a special target
   bool committed_ = false;
 };
 
@@ -51,6 +58,17 @@ void write_text_output(const std::string& path_or_dash,
 
 /// True for the path `-` (standard input or output).
 inline bool is_stdio(const std::string& path) { return path == "-"; }
+
+/// True for `-` and for an output that exists and is not a regular file or a directory, following
+/// symlinks (a character device such as /dev/null, a FIFO, a socket), or is an open descriptor's
+/// link (/dev/stdout, /dev/fd/N, /proc/self/fd/N): written straight into, with no temporary file,
+/// no rename and no sidecar files (`<output>.config.yaml`, `.cov.csv`) next to it.
+bool is_special_output(const std::string& path);
+
+/// Checks, before any work, that `path` can be written as an output: throws UsageError naming it
+/// when its directory does not exist, is not a directory or is not writable, or when a directory
+/// sits at the path itself. `-` and special outputs pass; a symlink is checked at its target.
+void check_output_path(const std::string& path);
 
 /// Opens an input for reading, with a clear InputError when missing or unreadable. `-` is not
 /// handled here (see read_input_text).

@@ -13,9 +13,11 @@ namespace roverkit::io {
 /// What made a dataset (dataset.yaml).
 struct DatasetInfo {
   std::string source = "simulation";  ///< "hardware" or "simulation"
-  std::string rover;                  ///< rover config it was driven with (path or name)
+  /// Rover config it was driven with. drive-rover copies the config into the dataset and writes
+  /// "rover.yaml" (kRoverFile); older datasets name the file as given on the command line.
+  std::string rover;
   std::string rig = "rig.yaml";       ///< stereo rig file, relative to the dataset
-  std::string plan;                   ///< plan file it followed
+  std::string plan;                   ///< plan file it followed (as given to drive-rover)
   std::uint64_t seed = 1;             ///< simulation / run seed
   std::string start_time;             ///< ISO 8601 UTC
   std::string tool_version;           ///< roverkit version that wrote it
@@ -25,6 +27,11 @@ struct DatasetInfo {
   /// SHA-256 of the rover config file's bytes (empty: not recorded, and then not written).
   std::string rover_sha256;
 };
+
+/// The name of the verbatim copy of the rover config inside a dataset (dataset.yaml `rover:`).
+/// Its own relative paths (rig, sim.world) refer to where it came from; the dataset's rig is
+/// rig.yaml.
+constexpr const char* kRoverFile = "rover.yaml";
 
 enum class Camera { kLeft, kRight };
 
@@ -42,6 +49,16 @@ class Dataset {
 
   std::filesystem::path info_path() const { return dir_ / "dataset.yaml"; }
   std::filesystem::path rig_path() const { return dir_ / info_.rig; }
+  /// The rover config that dataset.yaml's `rover:` names, so that a dataset is self-contained
+  /// and relocatable: an absolute path as it is; a relative one against the dataset directory
+  /// (drive-rover writes `rover: rover.yaml`, its copy of the config); and, for datasets
+  /// recorded before drive-rover copied the config, when nothing is there, the path as written,
+  /// relative to the current directory (`rover: data/rovers/srr-sim.yaml` from the repository
+  /// root); `rover: rover.yaml` always resolves inside. Empty when dataset.yaml names no rover.
+  /// The file is not checked to exist.
+  std::filesystem::path rover_path() const;
+  /// The same resolution for `plan:` (the plan is not copied: only its SHA-256 identifies it).
+  std::filesystem::path plan_path() const;
   std::filesystem::path odometry_path() const { return dir_ / "odometry.csv"; }
   std::filesystem::path events_path() const { return dir_ / "events.log"; }
   std::filesystem::path groundtruth_path() const { return dir_ / "groundtruth.tum"; }

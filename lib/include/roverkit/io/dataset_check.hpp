@@ -26,14 +26,19 @@ struct DatasetCheckReport {
 
 /// Checks a dataset directory. Never throws for a bad dataset: every defect found becomes a
 /// problem. Checked:
-/// - dataset.yaml reads (read_dataset_info), and the rig file it names exists;
+/// - dataset.yaml reads (read_dataset_info), and the rig file it names exists; a rover config it
+///   names inside the dataset (`rover: rover.yaml`, Dataset::rover_path) exists and has the
+///   recorded rover_sha256;
 /// - odometry.csv reads, and its steps are exactly 0, 1, ..., N;
-/// - every odometry step has frames/NNNNNN_left.png and _right.png (PNG files), no frame exists
-///   for another step, and no temporary file (`*.tmp`, or an atomic write's `.name.tmpPID-N.ext`)
+/// - every odometry step has frames/NNNNNN_left.png and _right.png, no frame exists for another
+///   step; every frame decodes whole as an image, left and right of a step have one size, which
+///   is rig.yaml's (when it gives width and height; else every frame has the first's); and no
+///   temporary file (`*.tmp`, or an atomic write's `.name.tmpPID-N.ext`)
 ///   remains anywhere in the dataset;
 /// - events.log reads, every CRC is valid, seq runs 0, 1, 2, ... with no gap, and it ends in a
-///   whole record; there is one step_done record per odometry step, none for another step, and
-///   step_done steps increase;
+///   whole record; there is one step_done record per odometry step, none for another step,
+///   step_done steps increase, and the odometry row a step_done carries (time_s, left_rad,
+///   right_rad) is exactly odometry.csv's row;
 /// - for source: simulation, groundtruth.tum reads, has one pose per odometry row, and its
 ///   timestamps equal odometry.csv's time_s column in order (for hardware, when it exists, that it
 ///   reads).

@@ -74,10 +74,17 @@ std::optional<EventRecord> parse_event_record(std::string_view line, std::string
 
 /// Parses a whole log; `file` is used in messages. A bad record before the last line is an
 /// InputError naming the file and line; a bad last line, or one without '\n', is returned as
-/// `partial`. Sequence numbers are not checked here (dataset_check.hpp does).
+/// `partial`. Sequence numbers are not checked here (check_event_seq, dataset_check.hpp).
 EventLogContents parse_event_log(std::string_view text, const std::string& file);
 /// Reads and parses a log file (missing or unreadable: InputError).
 EventLogContents read_event_log(const std::filesystem::path& path);
+
+/// Empty when a record's `seq` follows `previous` (nullopt: it is the first record, which has
+/// seq 0), else what is wrong ("seq jumps from 3 to 5 (expected 4)": a record was lost).
+std::string seq_problem(std::optional<long long> previous, long long seq);
+/// Checks that the records' seq run 0, 1, 2, ... with no gap (what dataset_check does for a
+/// whole dataset); InputError naming `file` and the line of the first break.
+void check_event_seq(const EventLogContents& log, const std::string& file);
 
 /// Truncates a torn last line (ftruncate, then fsync) and returns what it removed, or nullopt
 /// when the log was whole (then nothing is written). Throws InputError for a missing file or a

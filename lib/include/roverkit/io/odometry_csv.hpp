@@ -16,7 +16,8 @@ struct OdometryRow {
   double right_rad = 0.0;  ///< cumulative right wheel rotation [rad]
 };
 
-/// Steps must be non-negative and strictly increasing, times non-decreasing, all values finite.
+/// Steps must be non-negative and strictly increasing, times strictly increasing, all values
+/// finite.
 std::vector<OdometryRow> read_odometry_csv(std::istream& in, const std::string& file);
 std::vector<OdometryRow> read_odometry_csv(const std::string& path_or_dash);
 void write_odometry_csv(const std::vector<OdometryRow>& rows, std::ostream& out);

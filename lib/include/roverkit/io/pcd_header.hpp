@@ -24,13 +24,14 @@ struct PcdHeader {
   std::uint64_t points = 0;
   std::string data;                 ///< "ascii", "binary" or "binary_compressed"
   std::uint64_t header_bytes = 0;   ///< offset of the first data byte
+  std::uint64_t header_lines = 0;   ///< lines up to and including DATA (data starts on the next)
   std::uint64_t point_step() const;
 };
 
 /// Parses the header from the start of `in` (up to and including the DATA line). Throws
 /// InputError naming the line for unknown, repeated, out-of-order (FIELDS, SIZE, TYPE, [COUNT]
-/// before POINTS) or missing entries, white-space-only lines, inconsistent counts, fields
-/// without x/y/z, or a point count over 1e9.
+/// before POINTS) or missing entries, white-space-only lines, inconsistent counts, a field name
+/// given twice (except PCL's padding '_'), fields without x/y/z, or a point count over 1e9.
 PcdHeader parse_pcd_header(std::istream& in, const std::string& file);
 /// Checks that a file of `file_bytes` can hold the data the header promises (binary: exactly
 /// enough bytes; ascii: at least one byte per value). Throws InputError ("truncated").
@@ -39,6 +40,12 @@ PcdHeader parse_pcd_header(std::istream& in, const std::string& file);
 /// largest expansion of each other.
 void check_pcd_size(const PcdHeader& header, std::uint64_t file_bytes, const std::string& file,
                     std::uint32_t compressed = 0, std::uint32_t uncompressed = 0);
+/// Binary data must end where the header says: after the points (binary) or the compressed
+/// block (binary_compressed, `compressed` bytes), only the zero padding PCL's writer leaves (up
+/// to a page, under 64 KiB) may follow. Throws InputError ("longer than its header says")
+/// otherwise; reads the tail from `in`. Ascii data is checked row by row by the reader.
+void check_pcd_data_end(std::istream& in, const PcdHeader& header, std::uint64_t file_bytes,
+                        const std::string& file, std::uint32_t compressed = 0);
 /// PCL's reader keeps applying header entries after the DATA line (skipping empty and '#'
 /// lines) until a line it does not know. With `in` just after the DATA line, throws InputError
 /// when the data begins with such an entry, so PCL and parse_pcd_header agree on the layout.

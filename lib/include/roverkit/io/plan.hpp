@@ -3,22 +3,30 @@
 ///
 ///     name: paper-35          # optional, default the file stem
 ///     description: "..."      # optional
-///     speed_mps: 0.05         # default wheel rim speed of every step [m/s], > 0
-///     accel_mps2: 0.1         # default acceleration [m/s^2], > 0
-///     settle_s: 0.5           # default settle time after a move, before the stereo grab [s], >= 0
-///     steps:
+///     speed_mps: 0.05         # default wheel rim speed of every step [m/s], in [1e-4, 10]
+///     accel_mps2: 0.1         # default acceleration [m/s^2], in [1e-4, 100]
+///     settle_s: 0.5           # default settle time after a move, before the stereo grab [s], in
+///     [0, 3600] steps:
 ///       - {drive_m: 0.10}                 # negative reverses
 ///       - {turn_deg: 10, settle_s: 1.0}   # counter-clockwise positive
 ///       - {approach: goal}                # resolved later by the goal-localization tool
 ///
 /// Each step has exactly one of drive_m, turn_deg, approach, and may override speed_mps,
 /// accel_mps2 and settle_s. Unknown keys, a zero-length drive or turn, NaN or out-of-range values
-/// and an empty step list are InputErrors with the file and line.
+/// and an empty step list are InputErrors with the file and line. The bounds on speed,
+/// acceleration and settle time are physical plausibility (a step then lasts between
+/// microseconds and days, never a time that overflows the clocks' nanoseconds); the rover's own
+/// limits (`safety:`, the encoder resolution) are drive-rover's to check.
 
 #include <string>
 #include <vector>
 
 namespace roverkit::io {
+
+/// Bounds of a plan's motion settings, {lowest, highest}.
+constexpr double kSpeedMps[2] = {1e-4, 10.0};
+constexpr double kAccelMps2[2] = {1e-4, 100.0};
+constexpr double kSettleS[2] = {0.0, 3600.0};
 
 struct PlanStep {
   enum class Kind { kDrive, kTurn, kApproach };

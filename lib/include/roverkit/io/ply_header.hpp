@@ -27,14 +27,19 @@ struct PlyHeader {
   std::string format;  ///< ascii, binary_little_endian or binary_big_endian
   std::vector<PlyElement> elements;
   std::uint64_t header_bytes = 0;  ///< offset of the first data byte
+  std::uint64_t header_lines = 0;  ///< lines up to and including end_header
 };
 
 /// Parses the header from the start of `in` (through end_header). Throws InputError naming the
 /// line for unknown keywords or types, a missing vertex element, a vertex element without float
 /// x, y, z or with a list property, counts over 1e9, or a missing end_header.
 PlyHeader parse_ply_header(std::istream& in, const std::string& file);
-/// Checks that a binary file of `file_bytes` can hold the elements before the first one with a
-/// list property (their size is fixed). Throws InputError ("truncated").
-void check_ply_size(const PlyHeader& header, std::uint64_t file_bytes, const std::string& file);
+/// Checks that a file of `file_bytes` holds the data the header promises. Binary: exactly, so
+/// missing bytes are "truncated" and extra bytes "longer than its header says" (InputError);
+/// elements with list properties are sized by reading their counts from `body` (the file, any
+/// position), or, without it, only the elements before the first such element are checked and
+/// only for truncation. Ascii: at least two characters per value (the reader checks the rows).
+void check_ply_size(const PlyHeader& header, std::uint64_t file_bytes, const std::string& file,
+                    std::istream* body = nullptr);
 
 }  // namespace roverkit::io

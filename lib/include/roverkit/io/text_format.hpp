@@ -2,6 +2,7 @@
 /// @file Strict number parsing and round-trip formatting for every text format (classic locale,
 /// 17 significant digits, design.md "Files").
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -16,6 +17,10 @@ double parse_double(std::string_view token, const std::string& what, const std::
 /// Parses a whole token as a signed 64-bit integer; same errors.
 std::int64_t parse_int(std::string_view token, const std::string& what, const std::string& file,
                        int line);
+
+/// Text quoted from a file, fit for a one-line message: at most `max_chars` characters (then
+/// "..."), every byte outside printable ASCII (controls, DEL, bytes >= 0x80) shown as '?'.
+std::string printable_snippet(std::string_view text, std::size_t max_chars = 40);
 
 /// Shortest text that round-trips the double ("%.17g" semantics, classic locale).
 std::string format_double(double v);

@@ -106,6 +106,13 @@ struct WorldConfig {
   /// listing the known names when there is none.
   StartPose start(const std::string& name) const;
 
+  /// Whether a start pose lies within the map, 1 m from its edge (so the rover and what its
+  /// cameras see are on the terrain), with a finite heading. Named starts must (check());
+  /// drive-rover --start x,y,yaw must too (check_start).
+  bool inside_start_area(const StartPose& start) const;
+  /// InputError (no file: the caller adds it) saying where the map is, when !inside_start_area.
+  void check_start(const StartPose& start) const;
+
   /// Throws InputError naming the key ("rocks.max_diameter_m ...") for a bad or non-finite value.
   void check() const;
 };

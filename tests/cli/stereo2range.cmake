@@ -61,3 +61,69 @@ roverkit_add_cli_test(s2r_no_rig EXIT 2 STDERR "give --rig"
 roverkit_add_cli_test(s2r_config EXIT 0 PRESENT "@W@/map.pcd"
                       COMMAND ${S2R} -q --config ${PROJECT_SOURCE_DIR}/data/configs/stereo-hazcam.yaml
                               --rig ${EXRIG} ${PAIR} -o @W@/map.pcd)
+
+# Outputs checked before the matching: the map's and the disparity's directories.
+roverkit_add_cli_test(s2r_output_dir_missing EXIT 2 STDERR "output directory does not exist, in .*nodir/map.pcd"
+                      ABSENT "@W@/nodir" "@W@/d.pfm"
+                      COMMAND ${S2R} --rig ${EXRIG} ${PAIR} -o @W@/nodir/map.pcd --disparity @W@/d.pfm)
+roverkit_add_cli_test(s2r_disparity_dir_missing EXIT 2 STDERR "output directory does not exist, in .*nodir/d.pfm"
+                      ABSENT "@W@/map.pcd*" "@W@/nodir"
+                      COMMAND ${S2R} --rig ${EXRIG} ${PAIR} -o @W@/map.pcd --disparity @W@/nodir/d.pfm)
+
+# Audit fixes (one test per defect).
+set(S2RD ${CLI_DATA}/stereo2range)
+set(EX4 ${PROJECT_SOURCE_DIR}/data/datasets/example-4)
+# 1. The images' size is compared with the rig's before any map of the rig's size (a plausible
+#    20000x20000 rig took 12 GB before; run under a 2 GB address-space limit, not under ASan).
+set(S2R_MEMCAP "ldd @BIN@/${S2R} | grep -q libasan || ulimit -v 2000000")  # then && ...
+roverkit_add_cli_test(s2r_rig_size_before_maps EXIT 2
+                      STDERR "image is 640x480 but the rig's cameras are 20000x20000, in .*000000_left.png"
+                      ABSENT "@W@/map.pcd*"
+                      COMMAND sh -c "${S2R_MEMCAP} && @BIN@/${S2R} -q --rig ${S2RD}/rig_20k.yaml --left ${EXF}/000000_left.png --right ${EXF}/000000_right.png -o @W@/map.pcd")
+roverkit_add_cli_test(s2r_dataset_rig_size_before_maps EXIT 2
+                      STDERR "image is 640x480 but the rig's cameras are 20000x20000, in ds/frames/000000_left.png"
+                      ABSENT "@W@/ds/maps/*.pcd"
+                      COMMAND sh -c "cp -r ${EX4} ds && ${S2R_MEMCAP} && @BIN@/${S2R} -q --dataset ds --rig ${S2RD}/rig_20k.yaml")
+# 2. A nonsense calibration is bad input naming the rig file and line, not "no valid points".
+roverkit_add_cli_test(s2r_rig_implausible EXIT 2
+                      STDERR "'left.K': cx = 99999 px is not near a 640x480 image.*, in .*rig_cx_out.yaml:7"
+                      ABSENT "@W@/map.pcd*"
+                      COMMAND ${S2R} --rig ${S2RD}/rig_cx_out.yaml ${PAIR} -o @W@/map.pcd)
+# 3. A voxel too small for the map's extent (voxel indices overflow) is bad input, not a map
+#    that silently lost 90 % of its points.
+roverkit_add_cli_test(s2r_voxel_too_small EXIT 2
+                      STDERR "voxel size 1e-20 m is too small for the map's extent.*, in .*scene1.row3.col3.ppm"
+                      ABSENT "@W@/v.pcd*"
+                      COMMAND ${S2R} --rectified --left ${SHARED}/middlebury/tsukuba/scene1.row3.col3.ppm
+                              --right ${SHARED}/middlebury/tsukuba/scene1.row3.col4.ppm --focal 615 --baseline 0.1
+                              --num-disparities 16 --voxel 1e-20 -o @W@/v.pcd)
+# 4. --disparity - writes the PFM to standard output (no file named '-'); both on standard
+#    output is a usage error.
+roverkit_add_cli_test(s2r_disparity_stdout EXIT 0 STDOUT "kind: pfm\nwidth: 640\nheight: 480"
+                      ABSENT "@W@/-" "@W@/.-*" PRESENT "@W@/map.pcd"
+                      COMMAND sh -c "@BIN@/${S2R} -q --rig ${EXRIG} --left ${EXF}/000000_left.png --right ${EXF}/000000_right.png -o @W@/map.pcd --disparity - | @BIN@/inspect-file -i - --kind pfm")
+roverkit_add_cli_test(s2r_both_stdout EXIT 2 STDERR "-o - and --disparity - would both go to standard output"
+                      ABSENT "@W@/-" "@W@/.-*"
+                      COMMAND ${S2R} --rig ${EXRIG} ${PAIR} -o - --disparity -)
+# 5. A run that fails late (the map cannot be written: /dev/full) leaves no disparity either.
+roverkit_add_cli_test(s2r_late_failure_no_outputs EXIT 1 STDERR "writing the output failed, in /dev/full"
+                      ABSENT "@W@/d.pfm" "@W@/.d.pfm*"
+                      COMMAND ${S2R} -q --rig ${EXRIG} ${PAIR} -o /dev/full --disparity @W@/d.pfm)
+# 6. Every odometry step needs both frames; stray frames are a warning.
+roverkit_add_cli_test(s2r_dataset_missing_frame EXIT 2
+                      STDERR "missing frame: odometry.csv has step 2.*, in ds/frames/000002_right.png"
+                      ABSENT "@W@/ds/maps/*.pcd"
+                      COMMAND sh -c "cp -r ${EX4} ds && rm ds/frames/000002_right.png && @BIN@/${S2R} -q --dataset ds")
+roverkit_add_cli_test(s2r_dataset_stray_frame EXIT 0
+                      STDERR "warning: ds/frames: 2 files are no odometry step's frame \\(ignored\\): 000005_left.png, foo_left.png"
+                      PRESENT "@W@/ds/maps/000004.pcd" ABSENT "@W@/ds/maps/000005.pcd"
+                      COMMAND sh -c "cp -r ${EX4} ds && cp ds/frames/000004_left.png ds/frames/000005_left.png && cp ds/frames/000004_left.png ds/frames/foo_left.png && @BIN@/${S2R} --dataset ds --jobs 2")
+# 7. A pair failing part-way leaves the maps one job leaves: none here, where step 0 fails after
+#    the workers for steps 1 and 2 have started (they wrote their maps before); no temporary file.
+roverkit_add_cli_test(s2r_dataset_failure_as_one_job EXIT 2 STDERR "differ in size.*, in ds/frames/000000_right.png"
+                      ABSENT "@W@/ds/maps/*.pcd" "@W@/ds/maps/.*"
+                      COMMAND sh -c "cp -r ${EX4} ds && cp ${SHARED}/middlebury/cones/im6.png ds/frames/000000_right.png && @BIN@/${S2R} -q --dataset ds --jobs 3")
+# 8. --help states disp12-max-diff's range as checked (it has no "off").
+roverkit_add_cli_test(s2r_help_ranges EXIT 0
+                      STDOUT "--disp12-max-diff INT +SGBM's left-right check \\[px\\], 1\\.\\.4096.*--pre-filter-cap INT +prefilter clip, 15\\.\\.63"
+                      COMMAND ${S2R} --help)

@@ -365,6 +365,62 @@ TEST(StereoRigYaml, BadInputsNameTheFileAndLine) {
   }
 }
 
+// Values that parse but are no camera (RigLimits): an InputError at their line, not a run that
+// finds no points (audit: cx 99999, fx 1e308 or 1e-300, k1 1e10 gave "no valid points").
+TEST(StereoRigYaml, ImplausibleCalibrationNamesTheLine) {
+  const BadCase cases[] = {
+      {"absurd width", 3, "  width: 2000000", 4, "'left.width' must be at most 32767 px"},
+      {"principal point far outside", 5, "  K: [260, 0, 99999, 0, 260, 239.5, 0, 0, 1]", 6,
+       "'left.K': cx = 99999 px is not near a 640x480 image"},
+      {"principal point above the image", 12, "  K: [260, 0, 319.5, 0, 260, -500, 0, 0, 1]", 13,
+       "'right.K': cy = -500 px is not near"},
+      {"huge focal length", 5, "  K: [1e308, 0, 319.5, 0, 260, 239.5, 0, 0, 1]", 6,
+       "'left.K': fx = 1e+308 px is not a plausible focal length for a 640x480 image"},
+      {"tiny focal length", 5, "  K: [1e-300, 0, 319.5, 0, 260, 239.5, 0, 0, 1]", 6,
+       "fx = 1e-300 px is not a plausible focal length"},
+      {"tiny fy", 12, "  K: [260, 0, 319.5, 0, 1, 239.5, 0, 0, 1]", 13, "'right.K': fy = 1 px"},
+      {"focal length of another image size", 3, "  width: 20000", 6,
+       "fx = 260 px is not a plausible focal length for a 20000x480 image"},
+      {"huge k1", 6, "  distortion: [1e10, 0.008, 0, 0, 0]", 7,
+       "'left.distortion': k1 = 1e+10 is outside the plausible range [-1000, 1000]"},
+      {"huge p2", 13, "  distortion: [-0.12, 0.008, 0, 2]", 14,
+       "'right.distortion': p2 = 2 is outside the plausible range [-1, 1]"},
+      {"no baseline", 14,
+       "  T_rover_camera: [1, 0, 0, 0.2, 0, 1, 0, 0.05, 0, 0, 1, 0.2, 0, 0, 0, 1]", 15,
+       "the baseline (the distance between the optical centres) is 0 m"},
+      {"a kilometre baseline", 14,
+       "  T_rover_camera: [1, 0, 0, 0.2, 0, 1, 0, -1000, 0, 0, 1, 0.2, 0, 0, 0, 1]", 15,
+       "not a plausible stereo rig"},
+  };
+  for (const BadCase& c : cases) {
+    SCOPED_TRACE(c.what);
+    const std::string text = edited(valid_lines(), c);
+    const InputError e = expect_input_error([&] { parse_stereo_rig(text, "bad-rig.yaml"); });
+    EXPECT_EQ(e.file(), "bad-rig.yaml");
+    EXPECT_EQ(e.line(), c.expected_line) << e.describe();
+    EXPECT_NE(e.message().find(c.message_part), std::string::npos) << e.describe();
+  }
+  // The limits themselves are plausible: 0.05 and 1000 times the larger side, half an image
+  // beyond each edge.
+  for (const char* k : {"  K: [32, 0, 319.5, 0, 640000, 239.5, 0, 0, 1]",
+                        "  K: [260, 0, -320.5, 0, 260, 719.5, 0, 0, 1]"}) {
+    SCOPED_TRACE(k);
+    std::vector<std::string> lines = valid_lines();
+    lines[5] = k;
+    EXPECT_NO_THROW(parse_stereo_rig(join(lines), "edge.yaml"));
+  }
+}
+
+// Every rig the project ships reads within the limits.
+TEST(StereoRigYaml, ShippedRigsArePlausible) {
+  const std::string data = ROVERKIT_DATA_DIR;
+  for (const std::string& path :
+       {data + "/rigs/hazcam.yaml", data + "/datasets/example-4/rig.yaml"}) {
+    SCOPED_TRACE(path);
+    EXPECT_NO_THROW(read_stereo_rig(path));
+  }
+}
+
 TEST(StereoRigYaml, FileErrorsNameTheFile) {
   TempDir dir;
   const auto bad = dir.write("bad.yaml", join(valid_lines()) + "extra: 1\n");
@@ -532,6 +588,32 @@ TEST(CahvRig, WriteReadRoundTripIsBitIdentical) {
   EXPECT_EQ(format_stereo_rig(read_stereo_rig(kHazcam)).find("# cahv"), std::string::npos);
 }
 
+// CAHV(OR) intrinsics outside RigLimits, at the line of H or V.
+TEST(CahvRig, ImplausibleIntrinsicsNameTheLine) {
+  const auto l = sol767("left_NAVCAM_LEFT");
+  const auto r = sol767("right_NAVCAM_RIGHT");
+  struct Case {
+    const char* what;
+    int line_index;
+    std::string replacement;
+    const char* message_part;
+  };
+  const Case cases[] = {
+      {"tiny hs", 7, "  H: " + vec(1e-3 * l->H()), "'left.H': hs = "},
+      {"hc far outside", 7, "  H: " + vec(l->H() + 5000.0 * l->A()), "'left.H': hc = "},
+      {"huge vs", 18, "  V: " + vec(1e4 * r->V()), "'right.V': vs = "},
+      {"vc far outside", 18, "  V: " + vec(r->V() - 3000.0 * r->A()), "'right.V': vc = "},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    std::vector<std::string> lines = cahv_lines();
+    lines[static_cast<std::size_t>(c.line_index)] = c.replacement;
+    const InputError e = expect_input_error([&] { parse_stereo_rig(join(lines), "bad-rig.yaml"); });
+    EXPECT_EQ(e.line(), c.line_index + 1) << e.describe();
+    EXPECT_NE(e.message().find(c.message_part), std::string::npos) << e.describe();
+  }
+}
+
 TEST(CahvRig, BadInputsNameTheFileAndLine) {
   const BadCase cases[] = {
       {"zero A", 6, "  A: [0, 0, 0]", 7, "'left.A' has zero length"},
@@ -545,6 +627,9 @@ TEST(CahvRig, BadInputsNameTheFileAndLine) {
       {"NaN in H", 7, "  H: [1262.81, .nan, 185.71]", 8, "left.H"},
       {"H along A", 17, "  H: [0.311825, -0.875514, 0.369109]", 13, "parallel to A"},
       {"1 + r0 <= 0", 10, "  R: [-1, 0, 0]", 3, "1 + r0 > 0"},
+      {"huge r0", 10, "  R: [1e6, 0, 0]", 11,
+       "'left.R': r0 = 1e+06 is outside the plausible range"},
+      {"huge r2", 10, "  R: [0.01, 0.02, -5000]", 11, "'left.R': r2 = -5000"},
   };
   for (const BadCase& c : cases) {
     SCOPED_TRACE(c.what);

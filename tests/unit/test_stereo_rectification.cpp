@@ -7,7 +7,9 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
+#include "expect_error.hpp"
 #include "roverkit/camera/pds_model_io.hpp"
+#include "roverkit/camera/pinhole_model.hpp"
 #include "roverkit/camera/stereo_rig.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/stereo/rectification.hpp"
@@ -154,6 +156,54 @@ TEST(Triangulation, FiltersAndVoxels) {
   m = triangulate_disparity(disp, grey, r, o);
   ASSERT_EQ(m.size(), 1u);
   EXPECT_NEAR(m.points(0, 0), ((50 + 54) / 2.0 - r.cx_px) * 2.0 / 100.0, 1e-6);
+}
+
+// A voxel so small that coordinate / voxel leaves the 64-bit keys was undefined behaviour: the
+// audit's tsukuba map kept 594 of 6347 points at 1e-20 m. Now an InputError; 1e-15 keeps all.
+TEST(Triangulation, VoxelTooSmallForTheExtentIsAnInputError) {
+  RangeMap m;
+  const int n = 1000;
+  m.points.resize(3, n);
+  for (int i = 0; i < n; ++i) {
+    const float t = static_cast<float>(i);
+    m.points.col(i) = Eigen::Vector3f(-5.0f + 0.01f * t, 0.002f * t, 4.9f);
+  }
+  const InputError e = roverkit::testing::expect_input_error([&] { voxel_downsample(m, 1e-20); });
+  EXPECT_NE(std::string(e.what()).find("too small for the map's extent"), std::string::npos)
+      << e.what();
+  EXPECT_EQ(voxel_downsample(m, 1e-15).size(), static_cast<std::size_t>(n));
+  EXPECT_EQ(voxel_downsample(m, 5.0 / kMaxVoxelIndex * 1.01).size(), static_cast<std::size_t>(n));
+  EXPECT_THROW(voxel_downsample(m, 5.0 / kMaxVoxelIndex * 0.99), InputError);
+  EXPECT_TRUE(voxel_downsample(RangeMap{}, 1e-30).empty());
+  // Through triangulate_disparity too.
+  const RectifiedRig r = from_rectified(cv::Size(100, 80), 100.0, 0.2);
+  cv::Mat disp(r.size, CV_32FC1, cv::Scalar(10.0f));
+  RangeOptions o;
+  o.frame = "camera";
+  o.voxel_size_m = 1e-20;
+  const cv::Mat grey(r.size, CV_8UC1, cv::Scalar(3));
+  EXPECT_THROW(triangulate_disparity(disp, grey, r, o), InputError);
+}
+
+// The image size is checked against the rig before any map of the rig's size is built (audit: a
+// rig of 2000000x480 px grew past 23 GB before "image is 640x480 but ...").
+TEST(Rectification, ImageSizeCheckedBeforeTheMaps) {
+  const camera::StereoRig rig = hazcam();
+  EXPECT_NO_THROW(check_image_size(rig, cv::Size(640, 480), "l.png"));
+  const InputError e = roverkit::testing::expect_input_error(
+      [&] { check_image_size(rig, cv::Size(450, 375), "l.png"); });
+  EXPECT_EQ(e.file(), "l.png");
+  EXPECT_NE(std::string(e.what()).find("image is 450x375 but the rig's cameras are 640x480"),
+            std::string::npos);
+  camera::StereoRig big = rig;
+  big.left.model =
+      std::make_shared<camera::PinholeModel>(20000, 20000, 8000.0, 8000.0, 9999.5, 9999.5);
+  big.right.model = big.left.model;
+  EXPECT_THROW(check_image_size(big, cv::Size(640, 480), "l.png"), InputError);
+  // Cameras of two sizes: build_rectification's own error (before any map).
+  big.right.model = rig.right.model;
+  EXPECT_NO_THROW(check_image_size(big, cv::Size(640, 480), "l.png"));
+  EXPECT_THROW(build_rectification(big, RectificationOptions{}), InputError);
 }
 
 TEST(Triangulation, RejectsBadOptions) {

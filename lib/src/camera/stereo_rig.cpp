@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <sstream>
@@ -59,7 +60,55 @@ namespace {
 int read_size(io::YamlMap& m, const std::string& key, const std::string& where) {
   const int v = m.get_int(key);
   if (v <= 0) fail_at(m, key, "'" + where + "' must be > 0, got " + std::to_string(v));
+  if (v > RigLimits::kMaxImageSidePx) {
+    fail_at(m, key,
+            "'" + where + "' must be at most " + std::to_string(RigLimits::kMaxImageSidePx) +
+                " px, got " + std::to_string(v));
+  }
   return v;
+}
+
+std::string size_text(int width, int height) {
+  return std::to_string(width) + "x" + std::to_string(height);
+}
+
+// A focal length [px] within RigLimits for the image (`name`: fx, fy, hs, vs).
+void check_focal(const io::YamlMap& m, const std::string& key, const std::string& where,
+                 const char* name, double f, int width, int height) {
+  const double side = static_cast<double>(std::max(width, height));
+  const double lo = RigLimits::kMinFocalPerSide * side;
+  const double hi = RigLimits::kMaxFocalPerSide * side;
+  if (!(f >= lo && f <= hi)) {
+    fail_at(m, key,
+            "'" + where + "': " + name + " = " + io::format_double(f) +
+                " px is not a plausible focal length for a " + size_text(width, height) +
+                " image (" + io::format_double(lo) + " to " + io::format_double(hi) + " px)");
+  }
+}
+
+// A principal point coordinate [px] within RigLimits of the image centre along an axis of
+// `size` pixels (`name`: cx, cy, hc, vc).
+void check_centre(const io::YamlMap& m, const std::string& key, const std::string& where,
+                  const char* name, double c, int size, int width, int height) {
+  const double mid = 0.5 * (size - 1);
+  const double reach = RigLimits::kMaxPrincipalOffset * size;
+  if (!(std::abs(c - mid) <= reach)) {
+    fail_at(m, key,
+            "'" + where + "': " + name + " = " + io::format_double(c) + " px is not near a " +
+                size_text(width, height) + " image (" + io::format_double(mid - reach) + " to " +
+                io::format_double(mid + reach) + " px: within one image size of its centre)");
+  }
+}
+
+// A distortion coefficient within [-limit, limit].
+void check_coefficient(const io::YamlMap& m, const std::string& key, const std::string& where,
+                       const std::string& name, double k, double limit) {
+  if (!(std::abs(k) <= limit)) {
+    fail_at(m, key,
+            "'" + where + "': " + name + " = " + io::format_double(k) +
+                " is outside the plausible range [-" + io::format_double(limit) + ", " +
+                io::format_double(limit) + "]");
+  }
 }
 
 Eigen::Matrix3d read_k(io::YamlMap& m, const std::string& where) {
@@ -111,7 +160,17 @@ RigCamera read_pinhole(io::YamlMap& m, const std::string& side) {
   const int width = read_size(m, "width", side + ".width");
   const int height = read_size(m, "height", side + ".height");
   const Eigen::Matrix3d K = read_k(m, side + ".K");
+  check_focal(m, "K", side + ".K", "fx", K(0, 0), width, height);
+  check_focal(m, "K", side + ".K", "fy", K(1, 1), width, height);
+  check_centre(m, "K", side + ".K", "cx", K(0, 2), width, width, height);
+  check_centre(m, "K", side + ".K", "cy", K(1, 2), height, width, height);
   std::vector<double> distortion = read_distortion(m, side + ".distortion");
+  static const char* const kNames[8] = {"k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"};
+  for (std::size_t i = 0; i < distortion.size() && i < 8; ++i) {
+    const bool tangential = i == 2 || i == 3;
+    check_coefficient(m, "distortion", side + ".distortion", kNames[i], distortion[i],
+                      tangential ? RigLimits::kMaxTangential : RigLimits::kMaxRadial);
+  }
   RigCamera cam;
   cam.T_rover_camera = read_pose(m, "T_rover_camera", side + ".T_rover_camera");
   m.finish();
@@ -170,6 +229,19 @@ RigCamera read_cahv(io::YamlMap& m, const std::string& side, bool with_or) {
   } catch (const InputError& e) {
     throw InputError("'" + side + "': " + e.message(), m.file(), m.line());
   }
+  // Plausibility of the intrinsics (RigLimits), at the lines of H, V and R.
+  const CahvModel& cahv = with_or ? dynamic_cast<const CahvorModel&>(*cam.model).cahv()
+                                  : dynamic_cast<const CahvModel&>(*cam.model);
+  check_focal(m, "H", side + ".H", "hs", cahv.hs(), width, height);
+  check_centre(m, "H", side + ".H", "hc", cahv.hc(), width, width, height);
+  check_focal(m, "V", side + ".V", "vs", cahv.vs(), width, height);
+  check_centre(m, "V", side + ".V", "vc", cahv.vc(), height, width, height);
+  if (with_or) {
+    static const char* const kNames[3] = {"r0", "r1", "r2"};
+    for (int i = 0; i < 3; ++i) {
+      check_coefficient(m, "R", side + ".R", kNames[i], R(i), RigLimits::kMaxRadial);
+    }
+  }
   cam.T_rover_camera = model_frame(*cam.model);
   if (given) {
     double dt_m = 0.0;
@@ -209,6 +281,17 @@ StereoRig parse_stereo_rig(const std::string& yaml_text, const std::string& name
   rig.left = read_camera(doc.get_map("left"), "left");
   rig.right = read_camera(doc.get_map("right"), "right");
   doc.finish();
+  const double b = rig.baseline_m();
+  if (!(b >= RigLimits::kMinBaselineM && b <= RigLimits::kMaxBaselineM)) {
+    const YAML::Node right = root["right"];
+    YAML::Node at = right["T_rover_camera"];
+    if (!at.IsDefined()) at = right["C"];
+    throw InputError("the baseline (the distance between the optical centres) is " +
+                         io::format_double(b) + " m: not a plausible stereo rig (" +
+                         io::format_double(RigLimits::kMinBaselineM) + " to " +
+                         io::format_double(RigLimits::kMaxBaselineM) + " m)",
+                     name, at.IsDefined() ? io::yaml_line(at) : io::yaml_line(right));
+  }
   return rig;
 }
 

@@ -1,6 +1,20 @@
 #include "roverkit/cli/stereo2range.hpp"
 
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <utility>
+#include <vector>
 
 #include "roverkit/camera/stereo_rig.hpp"
 #include "roverkit/cli/options.hpp"
@@ -12,6 +26,7 @@
 #include "roverkit/io/atomic_file.hpp"
 #include "roverkit/io/dataset.hpp"
 #include "roverkit/io/image_io.hpp"
+#include "roverkit/io/odometry_csv.hpp"
 #include "roverkit/io/range_map_io.hpp"
 
 namespace roverkit::cli {
@@ -25,37 +40,41 @@ constexpr const char* kTool = "stereo2range";
 void bind_stereo_options(OptionSet& opts, stereo::StereoOptions& s) {
   stereo::MatcherOptions& m = s.matcher;
   opts.add_choice("mode", &m.mode, {"sgbm", "sgbm_3way", "hh", "hh4"}, "SGBM variant (methods.md §1.3)");
-  opts.add("block-size", &m.block_size, "matched block side [px], odd");
+  opts.add("block-size", &m.block_size, "matched block side [px], odd, 1..31");
   opts.add("num-disparities", &m.num_disparities,
            "disparities searched [px], a multiple of 16 (with a rig, default: enough for level "
            "ground down to the image bottom)");
   opts.add("min-disparity", &m.min_disparity, "smallest disparity searched [px]");
   opts.add("p1", &m.p1, "SGM penalty for +-1 px changes (0: 8 cn block^2)");
   opts.add("p2", &m.p2, "SGM penalty for larger changes (0: 32 cn block^2)");
-  opts.add("disp12-max-diff", &m.disp12_max_diff, "SGBM's left-right check [px] (< 0: off)");
-  opts.add("pre-filter-cap", &m.pre_filter_cap, "prefilter clip, 1..63");
-  opts.add("uniqueness-ratio", &m.uniqueness_ratio, "uniqueness margin [%]");
+  opts.add("disp12-max-diff", &m.disp12_max_diff,
+           "SGBM's left-right check [px], 1..4096 (OpenCV's SGBM cannot turn it off)");
+  opts.add("pre-filter-cap", &m.pre_filter_cap, "prefilter clip, 15..63");
+  opts.add("uniqueness-ratio", &m.uniqueness_ratio, "uniqueness margin [%], 0..100 (0: off)");
   opts.add("speckle-window", &m.speckle_window_size, "speckle filter: smallest kept region [px^2] (0: off)");
-  opts.add("speckle-range", &m.speckle_range, "speckle filter: connected within this disparity [px]");
+  opts.add("speckle-range", &m.speckle_range,
+           "speckle filter: connected within this disparity [px], 0..64");
   opts.add("lr-check", &m.left_right_check, "explicit left-right check (methods.md §1.4; doubles the time)");
   opts.add("lr-max-diff", &m.lr_max_diff,
            "explicit left-right check and vertical-symmetric tolerance [px]");
   opts.add("vertical-symmetric", &m.vertical_symmetric,
            "also match the pair upside down and average (cancels SGBM's top-down path bias on the "
            "ground; doubles the matching time)");
-  opts.add("threads", &m.threads, "OpenCV threads while matching (1: single thread)");
+  opts.add("threads", &m.threads,
+           "OpenCV threads while matching (1: single thread, 0: OpenCV's default)");
   stereo::RefinementOptions& f = s.refinement;
   opts.add("subpixel-refinement", &f.enabled,
            "refine each disparity by Gauss-Newton on a slanted zero-mean SSD window (past SGBM's "
            "parabola)");
-  opts.add("refinement-window", &f.window, "subpixel refinement: window side [px], odd");
+  opts.add("refinement-window", &f.window, "subpixel refinement: window side [px], odd, 3..31");
   opts.add("refinement-iterations", &f.iterations,
-           "subpixel refinement: Gauss-Newton steps at most");
+           "subpixel refinement: Gauss-Newton steps at most, 1..20");
   stereo::RectificationOptions& r = s.rectification;
   opts.add_choice("rectification", &r.method, {"auto", "opencv", "generic"},
                   "rectification (auto: opencv for pinhole rigs, generic for CAHV/CAHVOR)");
   opts.add("alpha", &r.alpha, "opencv rectification: free scaling in [-1, 1] (0: valid pixels only)");
-  opts.add("rectify-scale", &r.rectify_scale, "generic rectification: focal = this x the cameras' central focal");
+  opts.add("rectify-scale", &r.rectify_scale,
+           "generic rectification: focal = this x the cameras' central focal, in (0, 2]");
   stereo::RangeOptions& g = s.range;
   opts.add("sigma-disparity", &g.sigma_disparity_px, "disparity precision for the sigma field [px]");
   opts.add("min-valid-disparity", &g.min_disparity_px, "drop points with a smaller disparity [px]");
@@ -63,7 +82,8 @@ void bind_stereo_options(OptionSet& opts, stereo::StereoOptions& s) {
   opts.add("max-sigma", &g.max_sigma_m, "drop points with a larger range sigma [m]");
   opts.add("min-height", &g.min_height_m, "rover frame: drop points below this height [m]");
   opts.add("max-height", &g.max_height_m, "rover frame: drop points above this height [m]");
-  opts.add("voxel", &g.voxel_size_m, "voxel downsampling edge [m] (0: off)");
+  opts.add("voxel", &g.voxel_size_m,
+           "voxel downsampling edge [m] (0: off; too small for the map's extent is an error)");
   opts.add_choice("frame", &g.frame, {"rover", "camera"}, "output frame (camera: the rectified left camera)");
 }
 
@@ -85,25 +105,150 @@ bool up_to_date(const fs::path& map, const std::vector<fs::path>& inputs) {
   return true;
 }
 
+/// The steps of a dataset's pairs: every row of odometry.csv (design.md: every odometry step is
+/// an image step). A step without both frames is an InputError naming the missing file; files in
+/// frames/ that are no step's frame are left alone, with a warning.
+std::vector<long long> dataset_steps(const io::Dataset& d) {
+  const std::vector<io::OdometryRow> rows = io::read_odometry_csv(d.odometry_path().string());
+  if (rows.empty()) {
+    throw InputError("odometry.csv has no steps (every step is a stereo pair)",
+                     d.odometry_path().string());
+  }
+  std::vector<long long> steps;
+  std::set<std::string> frames;
+  for (const io::OdometryRow& row : rows) {
+    for (const io::Camera camera : {io::Camera::kLeft, io::Camera::kRight}) {
+      const fs::path p = d.frame_path(row.step, camera);
+      std::error_code ec;
+      if (!fs::exists(p, ec)) {
+        throw InputError("missing frame: odometry.csv has step " + std::to_string(row.step) +
+                             ", and every step needs both frames",
+                         p.string());
+      }
+      frames.insert(p.filename().string());
+    }
+    steps.push_back(row.step);
+  }
+  std::vector<std::string> stray;
+  std::error_code ec;
+  for (fs::directory_iterator it(d.dir() / "frames", ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (frames.count(name) == 0) stray.push_back(name);
+  }
+  if (!stray.empty()) {
+    std::sort(stray.begin(), stray.end());
+    std::string names;
+    for (std::size_t i = 0; i < stray.size() && i < 5; ++i) names += (i ? ", " : "") + stray[i];
+    if (stray.size() > 5) names += ", ...";
+    log_warning((d.dir() / "frames").string(), ": ", stray.size(),
+                stray.size() == 1 ? " file is" : " files are",
+                " no odometry step's frame (ignored): ", names);
+  }
+  return steps;
+}
+
+/// The size in a PNG's header (IHDR), without decoding the image; nullopt for anything else.
+std::optional<cv::Size> png_header_size(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char h[24];
+  if (!in.read(reinterpret_cast<char*>(h), sizeof h)) return std::nullopt;
+  static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (std::memcmp(h, kSignature, 8) != 0 || std::memcmp(h + 12, "IHDR", 4) != 0) {
+    return std::nullopt;
+  }
+  const auto be32 = [&](int at) {
+    return (std::uint32_t{h[at]} << 24) | (std::uint32_t{h[at + 1]} << 16) |
+           (std::uint32_t{h[at + 2]} << 8) | std::uint32_t{h[at + 3]};
+  };
+  const std::uint32_t w = be32(16), hgt = be32(20);
+  if (w == 0 || hgt == 0 || w > 0x7fffffffu || hgt > 0x7fffffffu) return std::nullopt;
+  return cv::Size(static_cast<int>(w), static_cast<int>(hgt));
+}
+
+/// A map encoded to a temporary file beside its target by a worker, renamed into place by the
+/// in-order take (so the maps left by a failed run are those one job leaves); removed when
+/// never committed (a task after a failed one).
+class StagedMap {
+ public:
+  StagedMap() = default;
+  StagedMap(const RangeMap& map, fs::path target, io::CloudFormat format)
+      : target_(std::move(target)) {
+    static std::atomic<unsigned> counter{0};
+    // AtomicFile's pattern (".name.tmp<pid>-..."), so that `drive-rover --check` reports one
+    // an interrupted run left; "-s<n>" cannot meet AtomicFile's own "-<n>".
+    temp_ = target_.parent_path() /
+            ("." + target_.filename().string() + ".tmp" + std::to_string(::getpid()) + "-s" +
+             std::to_string(counter++) + target_.extension().string());
+    try {
+      io::write_range_map(map, temp_.string(), format);
+    } catch (...) {
+      remove();
+      throw;
+    }
+  }
+  StagedMap(StagedMap&& other) noexcept
+      : target_(std::move(other.target_)), temp_(std::exchange(other.temp_, fs::path())) {}
+  StagedMap& operator=(StagedMap&& other) noexcept {
+    if (this != &other) {
+      remove();
+      target_ = std::move(other.target_);
+      temp_ = std::exchange(other.temp_, fs::path());
+    }
+    return *this;
+  }
+  StagedMap(const StagedMap&) = delete;
+  StagedMap& operator=(const StagedMap&) = delete;
+  ~StagedMap() { remove(); }
+
+  bool empty() const { return temp_.empty(); }
+  void commit() {
+    std::error_code ec;
+    fs::rename(temp_, target_, ec);
+    if (ec) throw OutputError("cannot rename into place (" + ec.message() + ")", target_.string());
+    temp_.clear();
+  }
+
+ private:
+  void remove() {
+    if (temp_.empty()) return;
+    std::error_code ec;
+    fs::remove(temp_, ec);
+    temp_.clear();
+  }
+  fs::path target_;
+  fs::path temp_;
+};
+
 int run_dataset(const Stereo2RangeOptions& o, const OptionSet& opts, io::CloudFormat format) {
   const io::Dataset d = io::Dataset::open(o.dataset);
+  io::check_output_path(resolved_config_path((d.dir() / "maps").string()).string());
   const std::string rig_path = o.rig.empty() ? d.rig_path().string() : o.rig;
   const camera::StereoRig rig = camera::read_stereo_rig(rig_path);
+  const std::vector<long long> steps = dataset_steps(d);
+  // The frames' size against the rig's before the maps, which grow with the rig's size.
+  const fs::path first = d.frame_path(steps.front(), io::Camera::kLeft);
+  const std::optional<cv::Size> header = png_header_size(first);
+  stereo::check_image_size(rig, header ? *header : io::read_image(first.string()).size(),
+                           first.string());
   stereo::RectifiedRig rect = stereo::build_rectification(rig, o.stereo.rectification, rig_path);
   stereo::StereoOptions so = o.stereo;
   if (!opts.given("num-disparities")) so.matcher.num_disparities = stereo::ground_num_disparities(rect);
   log_info("rectification ", rect.method, ": f ", rect.f_px, " px, baseline ", rect.baseline_m,
            " m; ", so.matcher.num_disparities, " disparities");
   const stereo::StereoPipeline pipeline(std::move(rect), so);
-  const std::vector<long long> steps = d.frame_steps();
-  if (steps.empty()) throw InputError("the dataset has no stereo frames", o.dataset);
   std::error_code ec;
   fs::create_directories(d.dir() / "maps", ec);
   if (ec) throw OutputError("cannot create maps/ (" + ec.message() + ")", (d.dir() / "maps").string());
   ProgressBar progress("maps", steps.size());
   std::size_t made = 0, skipped = 0, empty = 0;
-  // Each pair on its own thread, the outcomes taken in step order (the log as with one job).
+  // Each pair on its own thread, encoded there to a temporary file; the outcomes are taken in
+  // step order, and only then is a map renamed into place: the maps, the log and the exit code
+  // are one job's, also when a pair fails part-way.
   enum class Outcome { kSkipped, kMade, kEmpty };
+  struct PairResult {
+    Outcome outcome = Outcome::kSkipped;
+    StagedMap map;
+  };
   ordered_parallel(
       steps.size(), o.jobs,
       [&](std::size_t k) {
@@ -111,17 +256,19 @@ int run_dataset(const Stereo2RangeOptions& o, const OptionSet& opts, io::CloudFo
         const fs::path lp = d.frame_path(step, io::Camera::kLeft),
                        rp = d.frame_path(step, io::Camera::kRight);
         const fs::path out = d.map_path(step);
-        if (!o.force && up_to_date(out, {lp, rp, rig_path})) return Outcome::kSkipped;
+        if (!o.force && up_to_date(out, {lp, rp, rig_path})) return PairResult{};
         const stereo::StereoResult r = pipeline.process(
             io::read_image(lp.string()), io::read_image(rp.string()), lp.string(), rp.string());
-        if (r.map.empty()) return Outcome::kEmpty;
-        io::write_range_map(r.map, out.string(), format);
-        return Outcome::kMade;
+        if (r.map.empty()) return PairResult{Outcome::kEmpty, StagedMap()};
+        return PairResult{Outcome::kMade, StagedMap(r.map, out, format)};
       },
-      [&](std::size_t k, Outcome outcome) {
-        if (outcome == Outcome::kSkipped) ++skipped;
-        if (outcome == Outcome::kMade) ++made;
-        if (outcome == Outcome::kEmpty) {
+      [&](std::size_t k, PairResult result) {
+        if (result.outcome == Outcome::kSkipped) ++skipped;
+        if (result.outcome == Outcome::kMade) {
+          result.map.commit();
+          ++made;
+        }
+        if (result.outcome == Outcome::kEmpty) {
           log_warning("step ", steps[k],
                       ": no valid points after matching and filtering; no map written");
           ++empty;
@@ -139,6 +286,68 @@ int run_dataset(const Stereo2RangeOptions& o, const OptionSet& opts, io::CloudFo
   return kExitOk;
 }
 
+/// One pair's outputs, every one encoded in full before any is written (design.md: a failed run
+/// leaves no output), then put in place: standard output and special files first (they cannot
+/// be taken back), then the files by rename, the resolved config, the disparity and the map
+/// last. Should a rename fail, the files this run already renamed into place are removed.
+void write_pair_outputs(const Stereo2RangeOptions& o, const OptionSet& opts, io::CloudFormat format,
+                        const cv::Mat& disparity, const RangeMap& map) {
+  struct Staged {
+    std::unique_ptr<io::AtomicFile> file;
+    fs::path path;
+    bool special = false;
+  };
+  std::vector<Staged> staged;  // in the order of the renames
+  if (!io::is_special_output(o.output)) {
+    const fs::path config = resolved_config_path(o.output);
+    auto file = std::make_unique<io::AtomicFile>(config, false);
+    file->stream() << opts.resolved_yaml();
+    staged.push_back({std::move(file), config, false});
+  }
+  std::string disparity_stdout;
+  if (io::is_stdio(o.disparity)) {
+    std::ostringstream bytes;
+    io::write_pfm(disparity, bytes);
+    disparity_stdout = bytes.str();
+  } else if (!o.disparity.empty()) {
+    auto file = std::make_unique<io::AtomicFile>(o.disparity, true);
+    io::write_pfm(disparity, file->stream());
+    staged.push_back({std::move(file), o.disparity, io::is_special_output(o.disparity)});
+  }
+  if (!io::is_stdio(o.output)) {
+    auto file = std::make_unique<io::AtomicFile>(o.output, true);
+    file->stream().flush();
+    io::write_range_map(map, file->temp_path().string(), format);  // commit() renames it
+    staged.push_back({std::move(file), o.output, io::is_special_output(o.output)});
+  }
+
+  if (!disparity_stdout.empty()) {
+    std::cout.write(disparity_stdout.data(), static_cast<std::streamsize>(disparity_stdout.size()));
+    std::cout.flush();
+    if (!std::cout) throw OutputError("writing the disparity to standard output failed");
+  }
+  if (io::is_stdio(o.output)) io::write_range_map(map, "-", format);
+  for (Staged& s : staged) {
+    if (s.special) s.file->commit();
+  }
+  std::vector<fs::path> renamed;
+  try {
+    for (Staged& s : staged) {
+      if (s.special) continue;
+      s.file->commit();
+      std::error_code ec;
+      const fs::path real = fs::canonical(s.path, ec);  // a symlink's target was replaced
+      renamed.push_back(ec ? s.path : real);
+    }
+  } catch (...) {
+    for (const fs::path& p : renamed) {
+      std::error_code ec;
+      fs::remove(p, ec);
+    }
+    throw;
+  }
+}
+
 int run(int argc, char** argv) {
   Stereo2RangeOptions o;
   OptionSet opts(kTool,
@@ -151,7 +360,9 @@ int run(int argc, char** argv) {
   opts.add("output", &o.output, "range map, PCD or PLY ('-': standard output)");
   opts.alias("o", "output");
   opts.add("dataset", &o.dataset, "dataset directory: every pair to maps/NNNNNN.pcd");
-  opts.add("disparity", &o.disparity, "also write the disparity map (PFM, +inf invalid; one pair)");
+  opts.add("disparity", &o.disparity,
+           "also write the disparity map (PFM, +inf invalid; one pair; '-': standard output, "
+           "then -o names a file)");
   opts.add_choice("format", &o.format, {"pcd", "pcd-ascii", "ply"}, "range map format");
   opts.add("rectified", &o.rectified, "the pair is already rectified: give --focal and --baseline");
   opts.add("focal", &o.focal, "--rectified: focal length [px]");
@@ -165,10 +376,12 @@ int run(int argc, char** argv) {
       "stereo2range --rig rig.yaml --left frames/000000_left.png --right frames/000000_right.png "
       "-o map.pcd");
   if (!opts.parse(argc, argv)) return kExitOk;
-  o.stereo.matcher.check();
-  o.stereo.refinement.check();
-  o.stereo.rectification.check();
-  o.stereo.range.check();
+  opts.validate([&] {
+    o.stereo.matcher.check();
+    o.stereo.refinement.check();
+    o.stereo.rectification.check();
+    o.stereo.range.check();
+  });
   const io::CloudFormat format = io::parse_cloud_format(o.format);
   if (o.jobs < 0 || o.jobs > 256) throw UsageError("--jobs must be in [0, 256]");
 
@@ -180,6 +393,20 @@ int run(int argc, char** argv) {
   }
   if (o.left.empty() || o.right.empty() || o.output.empty()) {
     throw UsageError("give --left, --right and -o (or --dataset DIR)");
+  }
+  if (io::is_stdio(o.output) && io::is_stdio(o.disparity)) {
+    throw UsageError("-o - and --disparity - would both go to standard output: give one a file");
+  }
+  opts.check_output(o.output);
+  if (!o.disparity.empty()) io::check_output_path(o.disparity);
+  if (!o.disparity.empty() && !io::is_special_output(o.output) &&
+      !io::is_special_output(o.disparity)) {
+    std::error_code e1, e2;
+    const fs::path a = fs::weakly_canonical(o.output, e1);
+    const fs::path b = fs::weakly_canonical(o.disparity, e2);
+    if (!e1 && !e2 && (a == b || b == fs::weakly_canonical(resolved_config_path(o.output), e2))) {
+      throw UsageError("--disparity names the same file as -o or its resolved config", o.disparity);
+    }
   }
   const cv::Mat left = io::read_image(o.left);
   const cv::Mat right = io::read_image(o.right);
@@ -193,7 +420,10 @@ int run(int argc, char** argv) {
     rect = stereo::from_rectified(left.size(), o.focal, o.baseline, o.doffs);
   } else {
     if (o.rig.empty()) throw UsageError("give --rig (or --rectified with --focal and --baseline)");
-    rect = stereo::build_rectification(camera::read_stereo_rig(o.rig), o.stereo.rectification, o.rig);
+    const camera::StereoRig rig = camera::read_stereo_rig(o.rig);
+    // Before the maps, which grow with the rig's image size (the right image: process()).
+    stereo::check_image_size(rig, left.size(), o.left);
+    rect = stereo::build_rectification(rig, o.stereo.rectification, o.rig);
     // Enough disparities to see level ground down to the image bottom, unless given.
     if (!opts.given("num-disparities")) o.stereo.matcher.num_disparities = stereo::ground_num_disparities(rect);
   }
@@ -203,9 +433,7 @@ int run(int argc, char** argv) {
   const stereo::StereoPipeline pipeline(std::move(rect), o.stereo);
   const stereo::StereoResult r = pipeline.process(left, right, o.left, o.right);
   const RangeMap map = require_points(r, o.left);
-  if (!o.disparity.empty()) io::write_pfm(r.disparity, o.disparity);
-  io::write_range_map(map, o.output, format);
-  opts.write_resolved_config(o.output);
+  write_pair_outputs(o, opts, format, r.disparity, map);
   log_info(map.size(), " points written to ", io::display_name(o.output));
   return kExitOk;
 }

@@ -162,6 +162,17 @@ RectifiedRig build_rectification(const camera::StereoRig& rig, const Rectificati
   return method == "opencv" ? rectify_opencv(rig, o, file) : rectify_generic(rig, o);
 }
 
+void check_image_size(const camera::StereoRig& rig, cv::Size size, const std::string& image_name) {
+  const int w = rig.left.model->width(), h = rig.left.model->height();
+  if (w != rig.right.model->width() || h != rig.right.model->height()) return;
+  if (size.width != w || size.height != h) {
+    throw InputError("image is " + std::to_string(size.width) + "x" + std::to_string(size.height) +
+                         " but the rig's cameras are " + std::to_string(w) + "x" +
+                         std::to_string(h),
+                     image_name);
+  }
+}
+
 RectifiedRig from_rectified(cv::Size size, double f_px, double baseline_m, double doffs_px,
                             double cx_px, double cy_px) {
   if (!(f_px > 0.0) || !std::isfinite(f_px)) throw InputError("--focal must be > 0 px");

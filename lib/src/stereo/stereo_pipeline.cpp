@@ -49,7 +49,13 @@ StereoResult StereoPipeline::process(const cv::Mat& left, const cv::Mat& right,
   if (options_.refinement.enabled)
     out.disparity = refine_disparity(out.disparity, l, r, options_.refinement);
   if (!unmatchable_.empty()) out.disparity.setTo(std::numeric_limits<float>::infinity(), unmatchable_);
-  out.map = triangulate_disparity(out.disparity, l, rig_, options_.range);
+  try {
+    out.map = triangulate_disparity(out.disparity, l, rig_, options_.range);
+  } catch (const InputError& e) {
+    // Options that do not suit this pair's points (a voxel too small for its extent): name it.
+    if (!e.file().empty()) throw;
+    throw InputError(e.message(), left_name);
+  }
   return out;
 }
 

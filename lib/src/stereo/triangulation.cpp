@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "roverkit/core/error.hpp"
+#include "roverkit/io/text_format.hpp"
 
 namespace roverkit::stereo {
 
@@ -87,6 +88,16 @@ RangeMap triangulate_disparity(const cv::Mat& disparity, const cv::Mat& intensit
 
 RangeMap voxel_downsample(const RangeMap& map, double voxel) {
   ROVERKIT_ASSERT(voxel > 0.0, "voxel size must be > 0");
+  if (map.size() > 0) {
+    // Every voxel index floor(p / voxel) must fit the 64-bit keys: beyond, the conversion is
+    // undefined and distinct points fall into one key (594 of 6347 points kept at 1e-20 m).
+    const double reach = static_cast<double>(map.points.cwiseAbs().maxCoeff());
+    if (!(reach / voxel < kMaxVoxelIndex)) {
+      throw InputError("voxel size " + io::format_double(voxel) +
+                       " m is too small for the map's extent (a coordinate reaches " +
+                       io::format_double(reach) + " m: voxel indices would pass 2^62)");
+    }
+  }
   using Key = std::tuple<std::int64_t, std::int64_t, std::int64_t>;
   std::vector<std::pair<Key, std::size_t>> keyed(map.size());
   for (std::size_t i = 0; i < map.size(); ++i) {

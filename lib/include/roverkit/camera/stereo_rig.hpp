@@ -35,6 +35,20 @@
 /// T_rover_camera's rotation must be orthonormal within 1e-6 (determinant +1) and its last row 0 0
 /// 0 1. A rotation already orthonormal to 1e-12 is kept exactly as written (so a rig written by
 /// write_stereo_rig reads back bit for bit); a less exact one is replaced by the nearest rotation.
+///
+/// Plausibility bounds (RigLimits below; InputError at the line of the value): a calibration
+/// outside them is a wrong file, not a scene in which nothing matches. With S = max(width,
+/// height) of that camera:
+/// - width and height: 1 .. 32767 px (OpenCV's fixed-point remap tables hold 16-bit pixel
+///   coordinates);
+/// - focal length (pinhole fx, fy; CAHV(OR) hs, vs): 0.05 S .. 1000 S (0.05 S puts the image
+///   edge 84 degrees off axis; 1000 S is a 0.06 degree field);
+/// - principal point (pinhole cx, cy; CAHV(OR) hc, vc): within one image size of the image centre
+///   ((width - 1) / 2 +- width, (height - 1) / 2 +- height), i.e. at most half an image outside;
+/// - distortion: pinhole radial k1..k6 in [-1000, 1000] (OpenCV's rational model fits reach tens),
+///   tangential p1, p2 in [-1, 1]; CAHVOR r0, r1, r2 in [-1000, 1000] (and 1 + r0 > 0);
+/// - baseline (the distance between the two optical centres): 1 mm .. 100 m, reported at the
+///   right camera's T_rover_camera (or C) line.
 
 #include <Eigen/Geometry>
 #include <memory>
@@ -61,6 +75,19 @@ struct StereoRig {
   Eigen::Isometry3d T_left_right() const;
 };
 
+/// The plausibility bounds of a rig file (see the file comment); read_stereo_rig enforces them.
+struct RigLimits {
+  static constexpr int kMaxImageSidePx = 32767;       ///< width, height [px]
+  static constexpr double kMinFocalPerSide = 0.05;    ///< focal / max(width, height)
+  static constexpr double kMaxFocalPerSide = 1000.0;  ///< focal / max(width, height)
+  /// |principal point - image centre| / image size, per axis.
+  static constexpr double kMaxPrincipalOffset = 1.0;
+  static constexpr double kMaxRadial = 1000.0;    ///< |k1..k6| (pinhole), |r0..r2| (CAHVOR)
+  static constexpr double kMaxTangential = 1.0;   ///< |p1|, |p2| (pinhole)
+  static constexpr double kMinBaselineM = 1e-3;   ///< [m]
+  static constexpr double kMaxBaselineM = 100.0;  ///< [m]
+};
+
 /// How far a given T_rover_camera may be from a CAHV(OR) model's own frame.
 constexpr double kFrameToleranceM = 1e-3;   ///< [m]
 constexpr double kFrameToleranceDeg = 0.1;  ///< [deg]
@@ -74,7 +101,8 @@ bool frames_agree(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double
 /// A rig camera from a CAHV or CAHVOR model in the rover frame: T_rover_camera = model_frame().
 RigCamera rig_camera_from_model(std::shared_ptr<const CameraModel> model);
 
-/// Reads a rig file (`-` reads standard input). Throws InputError with the file and line.
+/// Reads a rig file (`-` reads standard input). Throws InputError with the file and line, also
+/// for a value outside RigLimits.
 StereoRig read_stereo_rig(const std::string& path);
 /// Parses rig YAML text; `name` is the file name used in messages.
 StereoRig parse_stereo_rig(const std::string& yaml_text, const std::string& name);

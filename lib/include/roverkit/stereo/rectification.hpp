@@ -56,6 +56,13 @@ struct RectifiedRig {
 RectifiedRig build_rectification(const camera::StereoRig& rig, const RectificationOptions& options,
                                  const std::string& rig_file = {});
 
+/// Throws InputError naming `image_name` unless an image of `size` has the size of the rig's
+/// cameras ("image is 640x480 but the rig's cameras are 20000x20000"). Call it before
+/// build_rectification, whose maps grow with the rig's image size: a rig of absurd size is
+/// then refused at once, not after gigabytes of maps. Nothing for a rig whose two cameras
+/// differ in size (build_rectification refuses it, before any map).
+void check_image_size(const camera::StereoRig& rig, cv::Size size, const std::string& image_name);
+
 /// For a pair that is already rectified (Middlebury, KITTI): identity maps, the given focal
 /// length, baseline and disparity offset, principal point at the image centre unless given.
 RectifiedRig from_rectified(cv::Size size, double f_px, double baseline_m, double doffs_px = 0.0,

@@ -23,7 +23,9 @@ struct RangeOptions {
   /// Height window in the rover frame (z up, origin on the ground) [m]; frame rover only.
   double min_height_m = -1e9;
   double max_height_m = 1e9;
-  double voxel_size_m = 0.0;        ///< > 0: one point per voxel (the centroid) [m]
+  /// > 0: one point per voxel (the centroid) [m]; too small for the map's extent is an
+  /// InputError (voxel_downsample).
+  double voxel_size_m = 0.0;
   std::string frame = "rover";      ///< output frame: rover, or camera (the rectified left camera)
 
   void check() const;
@@ -35,8 +37,14 @@ struct RangeOptions {
 RangeMap triangulate_disparity(const cv::Mat& disparity, const cv::Mat& intensity,
                                const RectifiedRig& rig, const RangeOptions& options);
 
+/// Largest |voxel index| (coordinate / voxel size) voxel_downsample accepts: 2^62, inside its
+/// 64-bit keys.
+constexpr double kMaxVoxelIndex = 4611686018427387904.0;
+
 /// One point per voxel: the mean position, intensity and sigma of the points in it, in a fixed
-/// order (sorted voxel keys), so the output is deterministic.
+/// order (sorted voxel keys), so the output is deterministic. Throws InputError when the voxel is
+/// too small for the map's extent (some |coordinate| / voxel_size_m reaches kMaxVoxelIndex);
+/// down to that, every distinct point keeps a voxel of its own.
 RangeMap voxel_downsample(const RangeMap& map, double voxel_size_m);
 
 }  // namespace roverkit::stereo

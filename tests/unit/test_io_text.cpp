@@ -360,6 +360,25 @@ TEST(Yaml, SyntaxErrorHasTheLine) {
   EXPECT_LE(f.line(), 3);
 }
 
+TEST(Yaml, OneDocumentOnly) {
+  // A second document after `---` was silently ignored (audit, 18 Dec 2026).
+  const InputError e =
+      expect_input_error([] { load_yaml_string("a: 1\n---\nname: x\n", "two.yaml"); });
+  EXPECT_EQ(e.file(), "two.yaml");
+  EXPECT_EQ(e.line(), 2);
+  EXPECT_THAT(e.message(), HasSubstr("more than one YAML document"));
+  EXPECT_EQ(expect_input_error([] { load_yaml_string("---\na: 1\n---\n", "y"); }).line(), 3);
+  // One document may open with a marker (after comments and directives); `---` inside an
+  // indented block scalar is text; a lone end marker is fine.
+  EXPECT_EQ(load_yaml_string("# c\n%YAML 1.2\n---\na: 1\n", "y")["a"].as<int>(), 1);
+  EXPECT_EQ(load_yaml_string("a: |\n  x\n  ---\nb: 2\n", "y")["b"].as<int>(), 2);
+  EXPECT_EQ(load_yaml_string("a: 1\n...\n", "y")["a"].as<int>(), 1);
+  // A hostile stream of markers is refused at once (YAML::LoadAll built every document).
+  std::string many;
+  for (int i = 0; i < 100000; ++i) many += "--- [\n";
+  EXPECT_THROW(load_yaml_string(many, "y"), InputError);
+}
+
 TEST(Yaml, FileMissingOrEmpty) {
   const TempDir dir;
   const InputError m = expect_input_error([&] { load_yaml_file((dir / "none.yaml").string()); });

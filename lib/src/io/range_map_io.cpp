@@ -268,15 +268,20 @@ std::size_t parse_row(const char* b, const char* e, const std::vector<Slot>& slo
   const char* p = b;
   std::size_t values = 0;
   ok = false;
-  for (const Slot& s : slots) {
+  // The next token as a number of type t into x; false at the end of the row.
+  const auto next = [&](const Slot& s, Num t, double& x) {
     p = skip_blanks(p, e);
-    if (p == e) return values;
-    const char* t = token_end(p, e);
-    double x = 0.0;
-    const Parsed r = parse_number(p, t, s.type, x);
-    if (r != Parsed::kOk) bad_token(s, s.type, p, t, r, file, line);
+    if (p == e) return false;
+    const char* u = token_end(p, e);
+    const Parsed r = parse_number(p, u, t, x);
+    if (r != Parsed::kOk) bad_token(s, t, p, u, r, file, line);
     ++values;
-    p = t;
+    p = u;
+    return true;
+  };
+  for (const Slot& s : slots) {
+    double x = 0.0;
+    if (!next(s, s.type, x)) return values;
     if (!s.is_list) {
       if (s.target != kNone) v[s.target] = x;
       continue;
@@ -284,14 +289,8 @@ std::size_t parse_row(const char* b, const char* e, const std::vector<Slot>& slo
     if (x < 0) throw InputError(s.what + ": negative list count", file, line);
     const auto n = static_cast<std::uint64_t>(x);
     for (std::uint64_t k = 0; k < n; ++k) {
-      p = skip_blanks(p, e);
-      if (p == e) return values;
-      const char* u = token_end(p, e);
       double y = 0.0;
-      const Parsed q = parse_number(p, u, s.list_type, y);
-      if (q != Parsed::kOk) bad_token(s, s.list_type, p, u, q, file, line);
-      ++values;
-      p = u;
+      if (!next(s, s.list_type, y)) return values;
       if (k == 0 && s.target != kNone) v[s.target] = y;
     }
   }

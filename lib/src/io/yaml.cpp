@@ -1,6 +1,7 @@
 #include "roverkit/io/yaml.hpp"
 
-#include <vector>
+#include <algorithm>
+#include <string_view>
 
 #include "roverkit/core/error.hpp"
 #include "roverkit/io/atomic_file.hpp"
@@ -8,17 +9,43 @@
 
 namespace roverkit::io {
 
-YAML::Node load_yaml_string(const std::string& text, const std::string& name) {
-  try {
-    // One document: a second one after `---` would be ignored by YAML::Load (and with it
-    // whatever its author meant to set).
-    std::vector<YAML::Node> docs = YAML::LoadAll(text);
-    if (docs.size() > 1) {
-      const int line =
-          docs[1].IsDefined() && docs[1].Mark().line >= 0 ? docs[1].Mark().line + 1 : 0;
-      throw InputError("more than one YAML document (a second one starts after '---')", name, line);
+namespace {
+
+// The 1-based line where a second YAML document starts, 0 when there is one document. A line
+// that begins with "---" and then a blank or its end is a document marker wherever it stands
+// (YAML 1.2 forbids it inside scalars); the first document may open with one. A text scan:
+// YAML::LoadAll would build every document of a hostile stream of markers.
+int second_document_line(const std::string& text) {
+  bool content = false;  // something other than blanks, comments and directives so far
+  int markers = 0, line = 1;
+  for (std::size_t i = 0; i < text.size(); ++line) {
+    const std::size_t end = std::min(text.find('\n', i), text.size());
+    const std::string_view l(text.data() + i, end - i);
+    const bool marker = l.size() >= 3 && l.compare(0, 3, "---") == 0 &&
+                        (l.size() == 3 || l[3] == ' ' || l[3] == '\t' || l[3] == '\r');
+    if (marker) {
+      if (content || markers > 0) return line;
+      ++markers;
+    } else {
+      const std::size_t first = l.find_first_not_of(" \t\r");
+      if (first != std::string_view::npos && l[first] != '#' && l[first] != '%') content = true;
     }
-    return docs.empty() ? YAML::Node() : docs.front();
+    i = end + 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+YAML::Node load_yaml_string(const std::string& text, const std::string& name) {
+  // One document: a second one after `---` would be ignored by YAML::Load (and with it
+  // whatever its author meant to set).
+  if (const int line = second_document_line(text)) {
+    throw InputError("more than one YAML document (a second one starts at '---')", name, line);
+  }
+  try {
+    YAML::Node node = YAML::Load(text);
+    return node;
   } catch (const YAML::Exception& e) {
     // e.msg is the bare message; the mark is 0-based.
     throw InputError("invalid YAML (" + e.msg + ")", name, e.mark.line >= 0 ? e.mark.line + 1 : 0);

@@ -10,6 +10,27 @@ namespace roverkit::registration {
 
 namespace {
 
+/// Keeps the points of `cloud` (and their sigma) for which keep(i, m) holds, in order, where m
+/// points are kept so far (columns [0, m) already compacted); returns how many went.
+template <class Keep>
+std::size_t keep_points(SigmaCloud& cloud, Keep&& keep) {
+  const Eigen::Index n = cloud.points.cols();
+  Eigen::Index m = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!keep(i, m)) continue;
+    if (m != i) {
+      cloud.points.col(m) = cloud.points.col(i);
+      if (!cloud.sigma.empty())
+        cloud.sigma[static_cast<std::size_t>(m)] = cloud.sigma[static_cast<std::size_t>(i)];
+    }
+    ++m;
+  }
+  if (m == n) return 0;
+  cloud.points.conservativeResize(3, m);
+  if (!cloud.sigma.empty()) cloud.sigma.resize(static_cast<std::size_t>(m));
+  return static_cast<std::size_t>(n - m);
+}
+
 /// Drops kFarOutlierFactor's far outliers from `cloud` in place, keeping the order; returns how
 /// many. The median centre and radius come from at most 4096 evenly strided points (exact for
 /// smaller clouds), so this costs well under a millisecond on a 100k-point map.
@@ -33,20 +54,9 @@ std::size_t drop_far_outliers(SigmaCloud& cloud) {
   for (Eigen::Index i = 0; i < n; i += stride) v.push_back((cloud.points.col(i) - centre).norm());
   const double limit = kFarOutlierFactor * median();
   if (!(limit > 0.0)) return 0;  // at least half the points at the centre: nothing to measure by
-  Eigen::Index m = 0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if ((cloud.points.col(i) - centre).norm() > limit) continue;
-    if (m != i) {
-      cloud.points.col(m) = cloud.points.col(i);
-      if (!cloud.sigma.empty())
-        cloud.sigma[static_cast<std::size_t>(m)] = cloud.sigma[static_cast<std::size_t>(i)];
-    }
-    ++m;
-  }
-  if (m == n) return 0;
-  cloud.points.conservativeResize(3, m);
-  if (!cloud.sigma.empty()) cloud.sigma.resize(static_cast<std::size_t>(m));
-  return static_cast<std::size_t>(n - m);
+  return keep_points(cloud, [&](Eigen::Index i, Eigen::Index) {
+    return (cloud.points.col(i) - centre).norm() <= limit;
+  });
 }
 
 /// Drops exact duplicates (a scan that repeats its points) from a cloud in Morton order, where
@@ -54,24 +64,11 @@ std::size_t drop_far_outliers(SigmaCloud& cloud) {
 /// before it. Returns how many went; keeps the order.
 std::size_t drop_duplicates(SigmaCloud& cloud) {
   constexpr Eigen::Index kWindow = 8;
-  const Eigen::Index n = cloud.points.cols();
-  Eigen::Index m = 0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    bool twin = false;
-    for (Eigen::Index j = std::max<Eigen::Index>(0, m - kWindow); j < m && !twin; ++j)
-      twin = cloud.points.col(j) == cloud.points.col(i);
-    if (twin) continue;
-    if (m != i) {
-      cloud.points.col(m) = cloud.points.col(i);
-      if (!cloud.sigma.empty())
-        cloud.sigma[static_cast<std::size_t>(m)] = cloud.sigma[static_cast<std::size_t>(i)];
-    }
-    ++m;
-  }
-  if (m == n) return 0;
-  cloud.points.conservativeResize(3, m);
-  if (!cloud.sigma.empty()) cloud.sigma.resize(static_cast<std::size_t>(m));
-  return static_cast<std::size_t>(n - m);
+  return keep_points(cloud, [&](Eigen::Index i, Eigen::Index m) {
+    for (Eigen::Index j = std::max<Eigen::Index>(0, m - kWindow); j < m; ++j)
+      if (cloud.points.col(j) == cloud.points.col(i)) return false;
+    return true;
+  });
 }
 
 }  // namespace

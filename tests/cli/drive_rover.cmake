@@ -57,7 +57,9 @@ roverkit_add_cli_test(dr_hardware_needs_arm EXIT 2 STDERR "hardware backends mov
                       ABSENT "@W@/ds" COMMAND ${DR} -q --rover ${DRD}/roboclaw_rover.yaml --plan ${EX4} --out ds)
 roverkit_add_cli_test(dr_missing_rover EXIT 2 STDERR "no such file, in .*nosuch.yaml"
                       ABSENT "@W@/ds" COMMAND ${DR} -q --rover @W@/nosuch.yaml --plan ${EX4} --out ds)
-roverkit_add_cli_test(dr_bad_start EXIT 2 STDERR "no start pose 'moon'"
+roverkit_add_cli_test(dr_start_trailing_comma EXIT 2 STDERR "--start takes a name or x,y,yaw_deg"
+                      ABSENT "@W@/ds" COMMAND ${DR} -q --rover ${SRR} --plan ${EX4} --out ds --start 0,0,0,)
+roverkit_add_cli_test(dr_bad_start EXIT 2 STDERR "no start pose 'moon'.*, in .*\\.yaml"
                       ABSENT "@W@/ds" COMMAND ${DR} -q --rover ${SRR} --plan ${EX4} --out ds --start moon)
 roverkit_add_cli_test(dr_needs_out EXIT 2 STDERR "--out is required"
                       COMMAND ${DR} -q --rover ${SRR} --plan ${EX4})

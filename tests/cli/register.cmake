@@ -103,3 +103,6 @@ roverkit_add_cli_test(reg_one_place_names_the_file EXIT 2
 roverkit_add_cli_test(reg_bad_turn_guesses EXIT 2 STDERR "--turn-guesses-above-deg must be in \\[0, 360\\]"
                       ABSENT "@W@/r.csv*"
                       COMMAND ${REG} --dataset ${PROJECT_SOURCE_DIR}/data/datasets/example-4 --turn-guesses-above-deg -5 -o @W@/r.csv)
+roverkit_add_cli_test(reg_voxel_too_small_names_the_map EXIT 2
+                      STDERR "over 2\\^21 voxels.*, in .*bun000.ply" ABSENT "@W@/T.yaml*"
+                      COMMAND ${REG} --fixed ${BUN} --moving ${BUN} --voxel 1e-30 -o @W@/T.yaml)

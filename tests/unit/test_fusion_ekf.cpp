@@ -755,7 +755,6 @@ TEST(EkfBadInput, OptionsNameTheKey) {
       {"max_substep_rad", &EkfOptions::max_substep_rad},
       {"registration_sigma_xy_m", &EkfOptions::registration_sigma_xy_m},
       {"registration_sigma_yaw_rad", &EkfOptions::registration_sigma_yaw_rad},
-      {"gate_chi2", &EkfOptions::gate_chi2},
       {"q_slip", &EkfOptions::q_slip},
       {"q_track", &EkfOptions::q_track},
       {"sigma_slip0", &EkfOptions::sigma_slip0},
@@ -766,8 +765,16 @@ TEST(EkfBadInput, OptionsNameTheKey) {
       {"slip_bias_sigma", &EkfOptions::slip_bias_sigma},
   };
   EkfOptions{}.check();
+  EkfOptions wide;
+  wide.gate_chi2 = 1e9;  // a gate off: no cap on it
+  EXPECT_NO_THROW(wide.check());
+  for (const double bad : {-1.0, std::numeric_limits<double>::quiet_NaN()}) {
+    wide.gate_chi2 = bad;
+    EXPECT_THROW(wide.check(), InputError);
+  }
   for (const auto& [key, field] : keys) {
-    for (const double bad : {-1.0, std::numeric_limits<double>::quiet_NaN()}) {
+    // 1e300: finite, but its square overflows the covariance (audit, 18 Dec 2026).
+    for (const double bad : {-1.0, std::numeric_limits<double>::quiet_NaN(), 1e300}) {
       EkfOptions o;
       o.*field = bad;
       const InputError e = testing::expect_input_error([&] { o.check(); });

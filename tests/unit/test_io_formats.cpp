@@ -529,6 +529,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadOdoCase{"time_backwards", "1,5,1,1\n2,4,1,1\n", "time_s does not increase", 4},
         // Equal times would repeat a timestamp in the trajectory (TUM).
         BadOdoCase{"time_repeated", "1,5,1,1\n2,5,1,1\n", "time_s does not increase", 4},
+        // Finite but absurd: the filters propagate in sub-steps of the turn.
+        BadOdoCase{"huge_wheel", "1,1,1e10,1e10\n", "over 1e9 rad", 3},
+        BadOdoCase{"huge_step", "1,1,1,20001\n", "over 1e4 rad since the row before", 3},
         BadOdoCase{"nan_wheel", "1,1,nan,1\n", "column 'left_rad'", 3},
         BadOdoCase{"inf_time", "1,inf,1,1\n", "column 'time_s'", 3},
         BadOdoCase{"fractional_step", "1.5,1,1,1\n", "column 'step'", 3},

@@ -211,7 +211,8 @@ sim::StartPose parse_start(const std::string& text, const sim::World& world) {
       throw UsageError(e.message());
     }
   }
-  if (v.size() != 3) throw UsageError("--start takes a name or x,y,yaw_deg");
+  // getline drops an empty last item: "0,0,0," would pass for three numbers.
+  if (v.size() != 3 || text.back() == ',') throw UsageError("--start takes a name or x,y,yaw_deg");
   return sim::StartPose{"custom", v[0], v[1], v[2]};
 }
 
@@ -521,11 +522,12 @@ int drive(int argc, char** argv) {
       world_path = rover.resolve(rover.sim->world);
     }
     world.emplace(sim::World::from_file(world_path));
-    const sim::StartPose start = parse_start(o.start, *world);
+    sim::StartPose start;
     try {
+      start = parse_start(o.start, *world);
       world->config().check_start(start);
     } catch (const InputError& e) {
-      throw InputError("--start: " + e.message(), world_path);
+      throw InputError("--start: " + e.message(), world_path);  // the world it is looked up in
     }
     const std::uint64_t seed = o.seed + (rover.sim ? rover.sim->seed_offset : 0);
     session.emplace(rover, *world, rig, start, seed);

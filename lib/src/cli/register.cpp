@@ -108,13 +108,16 @@ int run_dataset(const RegisterOptions& o, const registration::RegistrationOption
   const std::string rover_path = o.rover.empty() ? d.rover_path().string() : o.rover;
   const fusion::WheelGeometry geometry = fusion::WheelGeometry::from_rover(sim::read_rover_config(rover_path));
   const std::vector<io::OdometryRow> odo = io::read_odometry_csv(d.odometry_path().string());
-  // A step between the first and the last map without a map of its own (stereo2range failed or
-  // was not run there): its neighbours are registered to each other, which is said.
+  // A step without a map of its own (stereo2range failed or was not run there) is said: between
+  // the first and the last map its neighbours are registered to each other.
   for (const io::OdometryRow& r : odo) {
-    if (r.step > steps.front() && r.step < steps.back() &&
-        !std::binary_search(steps.begin(), steps.end(), r.step)) {
+    if (std::binary_search(steps.begin(), steps.end(), r.step)) continue;
+    if (r.step > steps.front() && r.step < steps.back()) {
       log_warning("step ", r.step, " has no range map (", d.map_path(r.step).string(),
                   "): the maps around it are registered to each other");
+    } else {
+      log_warning("step ", r.step, " has no range map (", d.map_path(r.step).string(),
+                  "): it is before the first map or after the last, and has no row");
     }
   }
   const auto odometry_of = [&](long long step) -> const io::OdometryRow& {
@@ -186,8 +189,15 @@ int run_dataset(const RegisterOptions& o, const registration::RegistrationOption
       const auto found = maps.find(k);
       if (found != maps.end()) return found->second;
     }
-    auto prepared = std::make_shared<const registration::PreparedMap>(
-        std::make_shared<const RangeMap>(io::read_range_map(d.map_path(steps[k]).string())), ro);
+    const std::string path = d.map_path(steps[k]).string();
+    std::shared_ptr<const registration::PreparedMap> prepared;
+    try {
+      prepared = std::make_shared<const registration::PreparedMap>(
+          std::make_shared<const RangeMap>(io::read_range_map(path)), ro);
+    } catch (const InputError& e) {
+      if (!e.file().empty()) throw;
+      throw InputError(e.message(), path);  // what preparing the map found wrong with it
+    }
     std::lock_guard<std::mutex> lock(maps_mutex);
     return maps.emplace(k, std::move(prepared)).first->second;
   };

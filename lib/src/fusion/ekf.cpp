@@ -525,11 +525,21 @@ MeasurementMode parse_measurement_mode(const std::string& name) {
 }
 
 void EkfOptions::check() const {
-  auto non_negative = [](double v, const char* key) {
-    if (!(v >= 0.0 && std::isfinite(v))) throw InputError(std::string(key) + " must be finite and >= 0");
+  // Noise and tolerances past 1e6 (in their units: m, rad, per rad of wheel turn) mean nothing
+  // and overflow the covariance once squared and propagated (a 1e300 sigma).
+  constexpr double kMax = 1e6;
+  auto at_most = [](double v, const char* key) {
+    if (v > kMax) throw InputError(std::string(key) + " must be at most 1e6");
   };
-  auto positive = [](double v, const char* key) {
-    if (!(v > 0.0 && std::isfinite(v))) throw InputError(std::string(key) + " must be finite and > 0");
+  auto non_negative = [&](double v, const char* key) {
+    if (!(v >= 0.0 && std::isfinite(v)))
+      throw InputError(std::string(key) + " must be finite and >= 0");
+    at_most(v, key);
+  };
+  auto positive = [&](double v, const char* key) {
+    if (!(v > 0.0 && std::isfinite(v)))
+      throw InputError(std::string(key) + " must be finite and > 0");
+    at_most(v, key);
   };
   non_negative(q_long, "q_long");
   non_negative(q_lat, "q_lat");
@@ -539,7 +549,9 @@ void EkfOptions::check() const {
   positive(max_substep_rad, "max_substep_rad");
   positive(registration_sigma_xy_m, "registration_sigma_xy_m");
   positive(registration_sigma_yaw_rad, "registration_sigma_yaw_rad");
-  positive(gate_chi2, "gate_chi2");
+  // A gate this wide (1e9, say) turns the gate off: no cap.
+  if (!(gate_chi2 > 0.0 && std::isfinite(gate_chi2)))
+    throw InputError("gate_chi2 must be finite and > 0");
   if (update_iterations < 1) throw InputError("update_iterations must be >= 1");
   non_negative(iteration_tolerance, "iteration_tolerance");
   non_negative(slip_bias_sigma, "slip_bias_sigma");

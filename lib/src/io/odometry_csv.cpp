@@ -1,5 +1,6 @@
 #include "roverkit/io/odometry_csv.hpp"
 
+#include <cmath>
 #include <sstream>
 
 #include "roverkit/core/error.hpp"
@@ -8,6 +9,11 @@
 #include "roverkit/io/text_format.hpp"
 
 namespace roverkit::io {
+
+namespace {
+constexpr double kMaxWheelRad = 1e9;      ///< |cumulative wheel rotation| [rad]
+constexpr double kMaxWheelStepRad = 1e4;  ///< |wheel rotation between two rows| [rad]
+}  // namespace
 
 const std::vector<std::string>& odometry_columns() {
   static const std::vector<std::string> c = {"step", "time_s", "left_rad", "right_rad"};
@@ -21,7 +27,18 @@ std::vector<OdometryRow> read_odometry_csv(std::istream& in, const std::string& 
   for (std::size_t r = 0; r < t.rows(); ++r) {
     OdometryRow row{t.integer(r, 0), t.number(r, 1), t.number(r, 2), t.number(r, 3)};
     if (row.step < 0) throw InputError("negative step", file, t.line(r));
+    if (!(std::abs(row.left_rad) <= kMaxWheelRad && std::abs(row.right_rad) <= kMaxWheelRad)) {
+      throw InputError("a wheel rotation over 1e9 rad (a 0.1 m wheel driven 100 000 km)", file,
+                       t.line(r));
+    }
     if (!rows.empty()) {
+      if (!(std::abs(row.left_rad - rows.back().left_rad) <= kMaxWheelStepRad &&
+            std::abs(row.right_rad - rows.back().right_rad) <= kMaxWheelStepRad)) {
+        // The filters propagate in sub-steps of the wheel turn: a row a million rad on takes
+        // them minutes, and no step of a rover drives a kilometre.
+        throw InputError("a wheel turns over 1e4 rad since the row before (1 km for a 0.1 m wheel)",
+                         file, t.line(r));
+      }
       if (!(row.step > rows.back().step)) {
         throw InputError("step " + std::to_string(row.step) + " is out of order or repeated", file,
                          t.line(r));

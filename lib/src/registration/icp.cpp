@@ -214,10 +214,20 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
   if (options.mode == "paper") return register_paper(fixed, moving, T_init, options);
   const auto start = Clock::now();
   // Prepared for this call only: the maps are borrowed (aliasing pointers that own nothing).
-  const PreparedMap f(std::shared_ptr<const RangeMap>(std::shared_ptr<const RangeMap>(), &fixed),
-                      options);
-  const PreparedMap m(std::shared_ptr<const RangeMap>(std::shared_ptr<const RangeMap>(), &moving),
-                      options);
+  // What preparing a map finds wrong with it (a voxel too small for its extent) is that map's.
+  const auto prepare = [&](const RangeMap& map, MapInputError::Map which) {
+    try {
+      return PreparedMap(std::shared_ptr<const RangeMap>(std::shared_ptr<const RangeMap>(), &map),
+                         options);
+    } catch (const MapInputError&) {
+      throw;
+    } catch (const InputError& e) {
+      if (!e.file().empty()) throw;
+      throw MapInputError(which, e.message());
+    }
+  };
+  const PreparedMap f = prepare(fixed, MapInputError::Map::kFixed);
+  const PreparedMap m = prepare(moving, MapInputError::Map::kMoving);
   RegistrationResult result = register_maps(f, m, T_init, options);
   result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return result;

@@ -17,7 +17,7 @@ struct OdometryRow {
 };
 
 /// Steps must be non-negative and strictly increasing, times strictly increasing, all values
-/// finite.
+/// finite, wheel rotations within 1e9 rad and within 1e4 rad of the row before.
 std::vector<OdometryRow> read_odometry_csv(std::istream& in, const std::string& file);
 std::vector<OdometryRow> read_odometry_csv(const std::string& path_or_dash);
 void write_odometry_csv(const std::vector<OdometryRow>& rows, std::ostream& out);

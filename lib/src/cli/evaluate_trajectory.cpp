@@ -92,6 +92,8 @@ int evaluate(int argc, char** argv) {
   eo.delta_unit = evaluation::parse_delta_unit(o.delta_unit);
   eo.rpe_pairs = evaluation::parse_rpe_pairs(o.rpe_pairs);
   eo.kitti = o.kitti;
+  if (!o.kitti && opts.given("kitti-lengths"))
+    log_warning("--kitti-lengths has no effect without --kitti");
   eo.kitti_lengths_m = parse_lengths(o.kitti_lengths);
   if (io::is_stdio(o.estimate) && io::is_stdio(o.reference)) {
     throw UsageError("only one of --estimate and --reference can be standard input");

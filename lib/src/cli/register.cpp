@@ -322,8 +322,10 @@ int run(int argc, char** argv) {
   if (!opts.parse(argc, argv)) return kExitOk;
   opts.validate([&] { ro.check(); });
   if (o.pairs_back < 1 || o.pairs_back > 16) throw UsageError("--pairs-back must be in [1, 16]");
-  if (!(o.turn_guesses_above_deg >= 0.0 && o.turn_guesses_above_deg <= 360.0))
-    throw UsageError("--turn-guesses-above-deg must be in [0, 360] (0: off)");
+  opts.validate([&] {  // named as the flag, or as the config key with its line
+    if (!(o.turn_guesses_above_deg >= 0.0 && o.turn_guesses_above_deg <= 360.0))
+      throw InputError("turn_guesses_above_deg must be in [0, 360] (0: off)");
+  });
   if (o.jobs < 0 || o.jobs > 256) throw UsageError("--jobs must be in [0, 256]");
   if (!o.dataset.empty()) {
     if (!o.fixed.empty() || !o.moving.empty() || !o.init.empty() || !o.init_xyzrpy.empty()) {

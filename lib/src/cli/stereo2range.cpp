@@ -28,6 +28,7 @@
 #include "roverkit/io/image_io.hpp"
 #include "roverkit/io/odometry_csv.hpp"
 #include "roverkit/io/range_map_io.hpp"
+#include "roverkit/stereo/matcher.hpp"
 
 namespace roverkit::cli {
 
@@ -244,6 +245,12 @@ int run_dataset(const Stereo2RangeOptions& o, const OptionSet& opts, io::CloudFo
   // Each pair on its own thread, encoded there to a temporary file; the outcomes are taken in
   // step order, and only then is a map renamed into place: the maps, the log and the exit code
   // are one job's, also when a pair fails part-way.
+  // OpenCV's thread count is set once for the run, before the workers start: a scope per pair
+  // changed it while another worker was inside OpenCV (a remap), which can hang OpenCV's pool.
+  // With several jobs every pair is single-threaded inside anyway (the matcher's threads
+  // option asks for 1 by default).
+  const int jobs = std::min<int>(worker_count(o.jobs), static_cast<int>(steps.size()));
+  const stereo::OpenCvThreadScope opencv_threads(jobs > 1 ? 1 : 0);
   enum class Outcome { kSkipped, kMade, kEmpty };
   struct PairResult {
     Outcome outcome = Outcome::kSkipped;

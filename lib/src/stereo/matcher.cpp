@@ -42,44 +42,6 @@ std::string type_text(const cv::Mat& m) {
   return std::string(d) + "C" + std::to_string(m.channels());
 }
 
-// Sets OpenCV's worker-thread count (process-wide) for one scope and restores it afterwards.
-// Scopes may overlap on several threads (stereo2range --dataset --jobs): the first one in sets
-// the count, the last one out restores what was there before, and one asking for another count
-// meanwhile matches with the first one's (which does not change its disparities).
-class ThreadScope {
- public:
-  explicit ThreadScope(int threads) : active_(threads > 0) {
-    if (!active_) return;
-    const std::lock_guard<std::mutex> lock(mutex());
-    if (depth()++ == 0) {
-      saved() = cv::getNumThreads();
-      cv::setNumThreads(threads);
-    }
-  }
-  ~ThreadScope() {
-    if (!active_) return;
-    const std::lock_guard<std::mutex> lock(mutex());
-    if (--depth() == 0) cv::setNumThreads(saved());
-  }
-  ThreadScope(const ThreadScope&) = delete;
-  ThreadScope& operator=(const ThreadScope&) = delete;
-
- private:
-  static std::mutex& mutex() {
-    static std::mutex m;
-    return m;
-  }
-  static int& depth() {
-    static int d = 0;
-    return d;
-  }
-  static int& saved() {
-    static int s = 0;
-    return s;
-  }
-  bool active_;
-};
-
 cv::Ptr<cv::StereoSGBM> make_sgbm(const MatcherOptions& o, int channels) {
   const int area = o.block_size * o.block_size;
   const int p1 = o.p1 > 0 ? o.p1 : 8 * channels * area;
@@ -167,6 +129,34 @@ MatcherOptions read_matcher_options(io::YamlMap& m) {
   return o;
 }
 
+OpenCvThreadScope::OpenCvThreadScope(int threads) : active_(threads > 0) {
+  if (!active_) return;
+  const std::lock_guard<std::mutex> lock(mutex());
+  if (depth()++ == 0) {
+    saved() = cv::getNumThreads();
+    cv::setNumThreads(threads);
+  }
+}
+
+OpenCvThreadScope::~OpenCvThreadScope() {
+  if (!active_) return;
+  const std::lock_guard<std::mutex> lock(mutex());
+  if (--depth() == 0) cv::setNumThreads(saved());
+}
+
+std::mutex& OpenCvThreadScope::mutex() {
+  static std::mutex m;
+  return m;
+}
+int& OpenCvThreadScope::depth() {
+  static int d = 0;
+  return d;
+}
+int& OpenCvThreadScope::saved() {
+  static int s = 0;
+  return s;
+}
+
 cv::Mat compute_disparity(const cv::Mat& left_rect, const cv::Mat& right_rect,
                           const MatcherOptions& o) {
   o.check();
@@ -200,7 +190,7 @@ cv::Mat compute_disparity(const cv::Mat& left_rect, const cv::Mat& right_rect,
                      " rows are too short for block_size " + std::to_string(o.block_size));
   }
 
-  const ThreadScope thread_scope(o.threads);
+  const OpenCvThreadScope thread_scope(o.threads);
   const cv::Ptr<cv::StereoSGBM> sgbm = make_sgbm(o, left_rect.channels());
   // The inputs are checked above; what OpenCV still refuses (e.g. memory for `hh`) is a failed
   // computation (exit 1), reported with OpenCV's reason.

@@ -5,6 +5,7 @@
 /// ((min_disparity - 1)·16), the left band u < min_disparity + num_disparities, and pixels that
 /// fail the optional explicit left-right check never carry a finite value.
 
+#include <mutex>
 #include <opencv2/core.hpp>
 #include <string>
 
@@ -109,5 +110,26 @@ MatcherOptions read_matcher_options(io::YamlMap& map);
 ///         nondeterministic, methods.md §1.3)
 cv::Mat compute_disparity(const cv::Mat& left_rect, const cv::Mat& right_rect,
                           const MatcherOptions& options);
+
+/// Sets OpenCV's worker-thread count (process-wide) for one scope and restores it afterwards
+/// (threads <= 0: leaves it alone). Scopes may overlap on several threads: the first one in sets
+/// the count, the last one out restores what was there before, and one asking for another count
+/// meanwhile runs with the first one's (which does not change disparities). A batch that runs
+/// pairs on several threads holds one for the whole run, so that the count never changes while
+/// another thread is inside OpenCV (setNumThreads reconfigures the pool that a concurrent
+/// parallel_for_, e.g. a remap outside the matcher, is using).
+class OpenCvThreadScope {
+ public:
+  explicit OpenCvThreadScope(int threads);
+  ~OpenCvThreadScope();
+  OpenCvThreadScope(const OpenCvThreadScope&) = delete;
+  OpenCvThreadScope& operator=(const OpenCvThreadScope&) = delete;
+
+ private:
+  static std::mutex& mutex();
+  static int& depth();
+  static int& saved();
+  bool active_;
+};
 
 }  // namespace roverkit::stereo

@@ -1,9 +1,6 @@
 #include "roverkit/cli/stereo2range.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
-#include <atomic>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -166,59 +163,15 @@ std::optional<cv::Size> png_header_size(const fs::path& path) {
   return cv::Size(static_cast<int>(w), static_cast<int>(hgt));
 }
 
-/// A map encoded to a temporary file beside its target by a worker, renamed into place by the
-/// in-order take (so the maps left by a failed run are those one job leaves); removed when
-/// never committed (a task after a failed one).
-class StagedMap {
- public:
-  StagedMap() = default;
-  StagedMap(const RangeMap& map, fs::path target, io::CloudFormat format)
-      : target_(std::move(target)) {
-    static std::atomic<unsigned> counter{0};
-    // AtomicFile's pattern (".name.tmp<pid>-..."), so that `drive-rover --check` reports one
-    // an interrupted run left; "-s<n>" cannot meet AtomicFile's own "-<n>".
-    temp_ = target_.parent_path() /
-            ("." + target_.filename().string() + ".tmp" + std::to_string(::getpid()) + "-s" +
-             std::to_string(counter++) + target_.extension().string());
-    try {
-      io::write_range_map(map, temp_.string(), format);
-    } catch (...) {
-      remove();
-      throw;
-    }
-  }
-  StagedMap(StagedMap&& other) noexcept
-      : target_(std::move(other.target_)), temp_(std::exchange(other.temp_, fs::path())) {}
-  StagedMap& operator=(StagedMap&& other) noexcept {
-    if (this != &other) {
-      remove();
-      target_ = std::move(other.target_);
-      temp_ = std::exchange(other.temp_, fs::path());
-    }
-    return *this;
-  }
-  StagedMap(const StagedMap&) = delete;
-  StagedMap& operator=(const StagedMap&) = delete;
-  ~StagedMap() { remove(); }
-
-  bool empty() const { return temp_.empty(); }
-  void commit() {
-    std::error_code ec;
-    fs::rename(temp_, target_, ec);
-    if (ec) throw OutputError("cannot rename into place (" + ec.message() + ")", target_.string());
-    temp_.clear();
-  }
-
- private:
-  void remove() {
-    if (temp_.empty()) return;
-    std::error_code ec;
-    fs::remove(temp_, ec);
-    temp_.clear();
-  }
-  fs::path target_;
-  fs::path temp_;
-};
+/// A range map encoded in full to the temporary file of an AtomicFile for `target`: commit()
+/// puts it in place, destruction without commit removes it (a failed run leaves no map).
+std::unique_ptr<io::AtomicFile> staged_map(const RangeMap& map, const fs::path& target,
+                                           io::CloudFormat format) {
+  auto file = std::make_unique<io::AtomicFile>(target, true);
+  file->stream().flush();
+  io::write_range_map(map, file->temp_path().string(), format);
+  return file;
+}
 
 int run_dataset(const Stereo2RangeOptions& o, const OptionSet& opts, io::CloudFormat format) {
   const io::Dataset d = io::Dataset::open(o.dataset);
@@ -254,7 +207,9 @@ int run_dataset(const Stereo2RangeOptions& o, const OptionSet& opts, io::CloudFo
   enum class Outcome { kSkipped, kMade, kEmpty };
   struct PairResult {
     Outcome outcome = Outcome::kSkipped;
-    StagedMap map;
+    // Encoded by the worker, renamed into place by the in-order take (so the maps left by a
+    // failed run are those one job leaves), removed when never taken.
+    std::unique_ptr<io::AtomicFile> map;
   };
   ordered_parallel(
       steps.size(), o.jobs,
@@ -266,13 +221,13 @@ int run_dataset(const Stereo2RangeOptions& o, const OptionSet& opts, io::CloudFo
         if (!o.force && up_to_date(out, {lp, rp, rig_path})) return PairResult{};
         const stereo::StereoResult r = pipeline.process(
             io::read_image(lp.string()), io::read_image(rp.string()), lp.string(), rp.string());
-        if (r.map.empty()) return PairResult{Outcome::kEmpty, StagedMap()};
-        return PairResult{Outcome::kMade, StagedMap(r.map, out, format)};
+        if (r.map.empty()) return PairResult{Outcome::kEmpty, nullptr};
+        return PairResult{Outcome::kMade, staged_map(r.map, out, format)};
       },
       [&](std::size_t k, PairResult result) {
         if (result.outcome == Outcome::kSkipped) ++skipped;
         if (result.outcome == Outcome::kMade) {
-          result.map.commit();
+          result.map->commit();
           ++made;
         }
         if (result.outcome == Outcome::kEmpty) {
@@ -322,10 +277,8 @@ void write_pair_outputs(const Stereo2RangeOptions& o, const OptionSet& opts, io:
     staged.push_back({std::move(file), o.disparity, io::is_special_output(o.disparity)});
   }
   if (!io::is_stdio(o.output)) {
-    auto file = std::make_unique<io::AtomicFile>(o.output, true);
-    file->stream().flush();
-    io::write_range_map(map, file->temp_path().string(), format);  // commit() renames it
-    staged.push_back({std::move(file), o.output, io::is_special_output(o.output)});
+    staged.push_back(
+        {staged_map(map, o.output, format), o.output, io::is_special_output(o.output)});
   }
 
   if (!disparity_stdout.empty()) {

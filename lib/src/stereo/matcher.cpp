@@ -129,32 +129,35 @@ MatcherOptions read_matcher_options(io::YamlMap& m) {
   return o;
 }
 
+namespace {
+// OpenCvThreadScope's shared state: the scopes open and the count found before the first.
+std::mutex& scope_mutex() {
+  static std::mutex m;
+  return m;
+}
+int& scope_depth() {
+  static int d = 0;
+  return d;
+}
+int& scope_saved() {
+  static int s = 0;
+  return s;
+}
+}  // namespace
+
 OpenCvThreadScope::OpenCvThreadScope(int threads) : active_(threads > 0) {
   if (!active_) return;
-  const std::lock_guard<std::mutex> lock(mutex());
-  if (depth()++ == 0) {
-    saved() = cv::getNumThreads();
+  const std::lock_guard<std::mutex> lock(scope_mutex());
+  if (scope_depth()++ == 0) {
+    scope_saved() = cv::getNumThreads();
     cv::setNumThreads(threads);
   }
 }
 
 OpenCvThreadScope::~OpenCvThreadScope() {
   if (!active_) return;
-  const std::lock_guard<std::mutex> lock(mutex());
-  if (--depth() == 0) cv::setNumThreads(saved());
-}
-
-std::mutex& OpenCvThreadScope::mutex() {
-  static std::mutex m;
-  return m;
-}
-int& OpenCvThreadScope::depth() {
-  static int d = 0;
-  return d;
-}
-int& OpenCvThreadScope::saved() {
-  static int s = 0;
-  return s;
+  const std::lock_guard<std::mutex> lock(scope_mutex());
+  if (--scope_depth() == 0) cv::setNumThreads(scope_saved());
 }
 
 cv::Mat compute_disparity(const cv::Mat& left_rect, const cv::Mat& right_rect,

@@ -5,7 +5,6 @@
 /// ((min_disparity - 1)·16), the left band u < min_disparity + num_disparities, and pixels that
 /// fail the optional explicit left-right check never carry a finite value.
 
-#include <mutex>
 #include <opencv2/core.hpp>
 #include <string>
 
@@ -126,9 +125,6 @@ class OpenCvThreadScope {
   OpenCvThreadScope& operator=(const OpenCvThreadScope&) = delete;
 
  private:
-  static std::mutex& mutex();
-  static int& depth();
-  static int& saved();
   bool active_;
 };
 

@@ -114,3 +114,25 @@ roverkit_add_cli_test(dr_check_odometry_vs_journal EXIT 2
                       STDERR "odometry.csv:3: odometry.csv step 1 has left_rad 2.5 but its step_done record \\(events.log:[0-9]+\\) has "
                       SETUP "cp -r ${EXDS} ds && awk -F, -v OFS=, 'NR==3{$3=2.5}1' ${EXDS}/odometry.csv > ds/odometry.csv"
                       COMMAND ${DR} --check ds)
+# The slowest moves the plan bounds allow (1e-4 m/s, 1e-4 m/s^2) and the coarsest encoder a rover
+# may have (16 counts per revolution, default plan values) turn a count less often than every
+# stall_s: still encoders are a stall only where the profile should have moved them.
+roverkit_add_cli_test(dr_slowest_plan_completes EXIT 0 STDOUT "ds: ok, 3 steps, 6 frames"
+                      SETUP "printf 'speed_mps: 1e-4\\naccel_mps2: 1e-4\\nsteps:\\n  - {drive_m: 0.05}\\n  - {turn_deg: 5}\\n' > p.yaml"
+                      COMMAND sh -c "@BIN@/${DR} -q --rover ${SRR} --plan p.yaml --out ds && @BIN@/${DR} --check ds")
+roverkit_add_cli_test(dr_coarsest_encoder_completes EXIT 0 STDOUT "ds: ok, 2 steps, 4 frames"
+                      SETUP "sed -e 's/encoder_counts_per_rev: .*/encoder_counts_per_rev: 16/' -e 's#[.][.]/#${PROJECT_SOURCE_DIR}/data/#' ${SRR} > r.yaml && printf 'steps:\\n  - {drive_m: 0.2}\\n' > p.yaml"
+                      COMMAND sh -c "@BIN@/${DR} -q --rover r.yaml --plan p.yaml --out ds && @BIN@/${DR} --check ds")
+# --out's missing parent is a user error (exit 2, nothing written); the dataset directory itself is
+# created when its parent exists.
+roverkit_add_cli_test(dr_out_missing_parent EXIT 2
+                      STDERR "--out: the parent directory 'nosuch/deeper' does not exist \\(drive-rover creates the dataset directory, not its parents\\), in nosuch/deeper/ds"
+                      SETUP "${STEP1}" ABSENT "@W@/nosuch"
+                      COMMAND ${DR} -q --rover ${SRR} --plan p.yaml --out nosuch/deeper/ds)
+roverkit_add_cli_test(dr_out_parent_not_a_directory EXIT 2
+                      STDERR "--out: the parent directory 'file' is not a directory, in file/ds"
+                      SETUP "${STEP1} && touch file" ABSENT "@W@/file/ds"
+                      COMMAND ${DR} -q --rover ${SRR} --plan p.yaml --out file/ds)
+roverkit_add_cli_test(dr_out_created_in_existing_parent EXIT 0 STDOUT "sub/ds: ok, 2 steps, 4 frames"
+                      SETUP "${STEP1} && mkdir sub"
+                      COMMAND sh -c "@BIN@/${DR} -q --rover ${SRR} --plan p.yaml --out sub/ds/ && @BIN@/${DR} --check sub/ds")

@@ -4,9 +4,11 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <optional>
 #include <sstream>
@@ -198,6 +200,29 @@ void check_plan_moves(const io::Plan& plan, const sim::RoverConfig& rover,
   }
 }
 
+/// --out before anything is read, moved or written (as io::check_output_path checks the other
+/// tools' outputs): drive-rover creates the dataset directory itself, never its missing parents,
+/// so a mistyped path is exit 2 and not a new tree. An existing --out is Dataset::create's (or,
+/// with --resume, Dataset::open's) to judge.
+void check_out_dir(const std::string& out) {
+  fs::path dir(out);
+  if (!dir.has_filename()) dir = dir.parent_path();  // "runs/p35/"
+  std::error_code ec;
+  if (fs::exists(fs::status(dir, ec))) return;
+  const fs::path parent = dir.has_parent_path() ? dir.parent_path() : fs::path(".");
+  const fs::file_status st = fs::status(parent, ec);
+  const std::string where = "--out: the parent directory '" + parent.string() + "'";
+  if (!fs::exists(st)) {
+    const char* why =
+        " does not exist (drive-rover creates the dataset directory, not its parents)";
+    throw UsageError(where + why, out);
+  }
+  if (!fs::is_directory(st)) throw UsageError(where + " is not a directory", out);
+  if (::access(parent.c_str(), W_OK | X_OK) != 0) {
+    throw UsageError(where + " is not writable (" + std::strerror(errno) + ")", out);
+  }
+}
+
 /// --start: a name from the world, or "x,y,yaw_deg" in the map.
 sim::StartPose parse_start(const std::string& text, const sim::World& world) {
   if (text.find(',') == std::string::npos) return world.start(text);
@@ -333,20 +358,20 @@ class PlanRun {
     const std::int64_t t0 = clock_.now_mono_ns();
     const std::int64_t deadline =
         t0 + static_cast<std::int64_t>((rover_.safety.deadline_factor * planned_s + 1.0) * 1e9);
+    // Still encoders are a stall only where the profile should have moved them (StallDetector):
+    // at the slowest speeds and ramps the plan allows, a count can take longer than stall_s.
+    devices::StallDetector stall(m, devices::drive_limits(rover_), rover_.safety.stall_s, before);
     MotionGuard guard(*dev_.drive);
     dev_.drive->start_move(m);
-    devices::WheelRad last = before;
-    std::int64_t last_change = t0;
     while (dev_.drive->poll() == devices::MoveState::kRunning) {
       check_signal(step);
       clock_.sleep_for_s(kPollPeriodS);
       const std::int64_t t = clock_.now_mono_ns();
       const devices::WheelRad w = dev_.drive->read();
-      if (w.left_rad != last.left_rad || w.right_rad != last.right_rad) {
-        last = w;
-        last_change = t;
-      } else if (static_cast<double>(t - last_change) * 1e-9 > rover_.safety.stall_s) {
-        fault(step, "stall_encoders_still_for_" + fmt(rover_.safety.stall_s) + "s");
+      if (stall.update(static_cast<double>(t - t0) * 1e-9, w)) {
+        char still[32];
+        std::snprintf(still, sizeof still, "%.3g", stall.still_s());
+        fault(step, "stall_encoders_still_for_" + std::string(still) + "s");
       }
       if (t > deadline) fault(step, "deadline_move_not_done_in_" + fmt((deadline - t0) * 1e-9) + "s");
     }
@@ -498,6 +523,7 @@ int drive(int argc, char** argv) {
   }
   if (o.resume && o.force) throw UsageError("--resume and --force conflict");
   if (o.max_steps < -1) throw UsageError("--max-steps must be -1 (all) or >= 0");
+  check_out_dir(o.out);
 
   const sim::RoverConfig rover = sim::read_rover_config(o.rover);
   const io::Plan plan = io::read_plan(o.plan);

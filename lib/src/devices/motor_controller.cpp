@@ -87,4 +87,30 @@ std::string move_problem(const WheelMove& move, const DriveLimits& limits) {
   return {};
 }
 
+StallDetector::StallDetector(const WheelMove& move, const DriveLimits& limits, double stall_s,
+                             const WheelRad& start)
+    : move_(move),
+      peak_rad_(std::max(std::abs(move.delta.left_rad), std::abs(move.delta.right_rad))),
+      counts_per_rad_(limits.counts_per_rad()),
+      stall_s_(stall_s),
+      last_(start) {}
+
+double StallDetector::expected_counts(double from_s, double to_s) const {
+  return counts_per_rad_ *
+         (trapezoid_position(peak_rad_, move_.rate_rad_s, move_.accel_rad_s2, to_s) -
+          trapezoid_position(peak_rad_, move_.rate_rad_s, move_.accel_rad_s2, from_s));
+}
+
+bool StallDetector::update(double t_s, const WheelRad& reading) {
+  if (reading.left_rad != last_.left_rad || reading.right_rad != last_.right_rad) {
+    last_ = reading;
+    last_change_s_ = t_s;
+    still_s_ = 0.0;
+    return false;
+  }
+  still_s_ = t_s - last_change_s_;
+  // Past the profile's end nothing more is expected: a move that never ends is the deadline's.
+  return still_s_ > stall_s_ && expected_counts(last_change_s_, t_s) >= kStallCounts;
+}
+
 }  // namespace roverkit::devices

@@ -54,6 +54,39 @@ double trapezoid_duration_s(double distance_rad, double rate_rad_s, double accel
 /// Distance (rad) covered after `t_s` of that profile (0 before, distance_rad after the end).
 double trapezoid_position(double distance_rad, double rate_rad_s, double accel_rad_s2, double t_s);
 
+/// Stall detection of a running move (hardware.md §2.1 step 4, §5 layer 5): encoders still for
+/// longer than `stall_s` while the commanded profile should have turned the faster wheel by at
+/// least kStallCounts encoder counts in that time. A slow move (a low speed, the start or end of a
+/// gentle ramp, a coarse encoder) changes its counts less often than every stall_s, and that is
+/// not a stall; a move that advances kStallCounts within stall_s stalls after stall_s, as before.
+class StallDetector {
+ public:
+  /// One count is where an exact encoder must have changed; the second is slack for the
+  /// controller's following error and the command's latency (the host starts the profile's clock
+  /// before the controller does, so it expects more than the wheel has done on the ramp).
+  static constexpr double kStallCounts = 2.0;
+
+  /// `start`: the reading before the move (the before counts); time 0 is the move's start.
+  StallDetector(const WheelMove& move, const DriveLimits& limits, double stall_s,
+                const WheelRad& start);
+  /// Takes the reading at `t_s` (s after the move's start); true when the move has stalled.
+  bool update(double t_s, const WheelRad& reading);
+  /// How long the encoders had been still at the last update (s).
+  double still_s() const { return still_s_; }
+
+ private:
+  /// Counts the faster wheel should turn between two times of the profile.
+  double expected_counts(double from_s, double to_s) const;
+
+  WheelMove move_;
+  double peak_rad_ = 0.0;  // the faster wheel's distance, rad
+  double counts_per_rad_ = 0.0;
+  double stall_s_ = 0.0;
+  WheelRad last_;
+  double last_change_s_ = 0.0;
+  double still_s_ = 0.0;
+};
+
 class MotorController : public Device {
  public:
   /// Encoder reading, converted to rad (quantised by the encoder).

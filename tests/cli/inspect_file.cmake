@@ -94,3 +94,49 @@ roverkit_add_cli_test(if_pfm_trailing_bytes EXIT 2 STDERR "PFM has 2 bytes after
 roverkit_add_cli_test(if_pfm_three_value_size_line EXIT 2 STDERR "bad PFM size line: expected '<width> <height>', got 3 values, in .*t.pfm"
                       SETUP "printf 'Pf\\n1 1 5\\n-1\\n\\000\\000\\200\\077' > t.pfm"
                       COMMAND ${IF} -i t.pfm)
+# A dataset's maps/ (stereo2range --dataset) is checked too, by inspect-file and drive-rover
+# --check alike (io::check_dataset): every map reads, and is a step's map (audit).
+roverkit_add_cli_test(if_dataset_maps_ok EXIT 0 STDOUT "range_maps: 2\n.*check_problems: 0\n"
+                      SETUP "cp -r ${D}/datasets/example-4 ds && mkdir ds/maps && cp ${CLI_DATA}/good.pcd ds/maps/000000.pcd && cp ${CLI_DATA}/good.pcd ds/maps/000004.pcd"
+                      COMMAND ${IF} -i ds)
+set(BAD_MAPS "cp -r ${D}/datasets/example-4 ds && mkdir ds/maps && cp ${CLI_DATA}/good.pcd ds/maps/000000.pcd && cp ${CLI_DATA}/truncated.pcd ds/maps/000001.pcd && cp ${CLI_DATA}/good.pcd ds/maps/000009.pcd")
+roverkit_add_cli_test(if_dataset_bad_maps EXIT 2
+                      STDOUT "check_problems: 2\nproblems:\n  - \"[^\n]*ds/maps/000001.pcd: range map maps/000001.pcd: truncated PCD file[^\n]*\"\n  - \"[^\n]*ds/maps/000009.pcd: extra range map: maps/000009.pcd is for step 9, which odometry.csv does not have\"\n$"
+                      STDERR "the dataset has 2 problem\\(s\\), the first: [^\n]*ds/maps/000001.pcd: range map maps/000001.pcd: truncated PCD file"
+                      SETUP "${BAD_MAPS}"
+                      COMMAND ${IF} -i ds)
+roverkit_add_cli_test(if_dataset_bad_maps_drive_rover_check EXIT 2
+                      STDOUT "^ds/maps/000001.pcd: range map maps/000001.pcd: truncated PCD file[^\n]*\nds/maps/000009.pcd: extra range map[^\n]*\n$"
+                      STDERR "^drive-rover: error: the dataset has 2 problem\\(s\\), the first: ds/maps/000001.pcd: "
+                      SETUP "${BAD_MAPS}"
+                      COMMAND drive-rover --check ds)
+# A resolved configuration is read by its tool's own option table, as that tool's --config reads
+# it (audit: any mapping had passed): what the tool refuses exits 2 with the tool's message.
+set(RESOLVED "# resolved configuration of")
+roverkit_add_cli_test(if_config_replays EXIT 0 STDOUT "kind: resolved_config\ntool: \"evaluate-trajectory\"\noptions: [1-9][0-9]*\n"
+                      SETUP "@BIN@/evaluate-trajectory -q --estimate ${CLI_DATA}/good.tum --reference ${CLI_DATA}/good.tum -o r.yaml"
+                      COMMAND ${IF} -i r.yaml.config.yaml)
+roverkit_add_cli_test(if_config_unknown_key EXIT 2
+                      STDERR "^inspect-file: error: unknown key 'voxle', in T.yaml.config.yaml:3\n$"
+                      SETUP "printf '${RESOLVED} register 0.1.0 (replay with --config)\\nvoxel: 0.01\\nvoxle: 2\\n' > T.yaml.config.yaml"
+                      COMMAND ${IF} -i T.yaml.config.yaml)
+roverkit_add_cli_test(if_config_bad_choice EXIT 2
+                      STDERR "^inspect-file: error: key 'format': 'tiff' is not one of pcd, pcd-ascii, ply, in m.pcd.config.yaml:2\n$"
+                      SETUP "printf '${RESOLVED} stereo2range 0.1.0 (replay with --config)\\nformat: \"tiff\"\\n' > m.pcd.config.yaml"
+                      COMMAND ${IF} -i m.pcd.config.yaml)
+roverkit_add_cli_test(if_config_second_document EXIT 2
+                      STDERR "^inspect-file: error: more than one YAML document \\(a second one starts at '---'\\), in t.tum.config.yaml:3\n$"
+                      SETUP "printf '${RESOLVED} fuse-odometry 0.1.0 (replay with --config)\\nmode: \"ekf\"\\n---\\nmode: \"registration\"\\n' > t.tum.config.yaml"
+                      COMMAND ${IF} -i t.tum.config.yaml)
+roverkit_add_cli_test(if_config_wrong_type EXIT 2
+                      STDERR "^inspect-file: error: key 'delta' needs a single value, in r.yaml.config.yaml:2\n$"
+                      SETUP "printf '${RESOLVED} evaluate-trajectory 0.1.0 (replay with --config)\\ndelta: [1, 2]\\n' > r.yaml.config.yaml"
+                      COMMAND ${IF} -i r.yaml.config.yaml)
+roverkit_add_cli_test(if_config_bad_number_stdin EXIT 2
+                      STDERR "^inspect-file: error: key 'seed': must not be negative, in <stdin>:2\n$"
+                      SETUP "printf '${RESOLVED} drive-rover 0.1.0 (replay with --config)\\nseed: -3\\n' > c.yaml"
+                      COMMAND sh -c "cat c.yaml | @BIN@/${IF} -i - --kind config")
+roverkit_add_cli_test(if_config_without_tool_line EXIT 2
+                      STDERR "^inspect-file: error: a resolved configuration starts with '# resolved configuration of <tool> <version>'.*, in x.config.yaml:1\n$"
+                      SETUP "printf 'voxel: 0.01\\n' > x.config.yaml"
+                      COMMAND ${IF} -i x.config.yaml)

@@ -7,7 +7,9 @@
 #include <vector>
 
 #include "expect_error.hpp"
+#include "roverkit/cli/inspect_file.hpp"
 #include "roverkit/cli/options.hpp"
+#include "roverkit/cli/register.hpp"
 #include "roverkit/cli/tool.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/log.hpp"
@@ -332,6 +334,118 @@ TEST(OptionSet, OutputChecksAndNoSidecarBesideASpecialOutput) {
   EXPECT_TRUE(fs::is_character_file(fs::symlink_status("/dev/null")));
   o.write_resolved_config((dir / "fresh.yaml").string());
   EXPECT_TRUE(fs::is_regular_file(dir / "fresh.yaml.config.yaml"));
+}
+
+// A tool's entry point as the tools have theirs: its error boundary, its options, then work.
+int g_demo_runs = 0;  // how often demo_main got past parse()
+int demo_main(int argc, char** argv) {
+  return run_guarded("demo", [&] {
+    Demo d;
+    OptionSet o("demo", "summary");
+    declare(o, d);
+    o.require("input");
+    if (!o.parse(argc, argv)) return kExitOk;
+    ++g_demo_runs;
+    return kExitOk;
+  });
+}
+
+// The error check_config_as throws for `text` (nullptr when none).
+std::unique_ptr<Error> config_check_error(const std::string& text, const std::string& tool = "demo") {
+  try {
+    check_config_as(tool, demo_main, text, "c.config.yaml");
+  } catch (const InputError& e) {
+    return std::make_unique<InputError>(e);
+  } catch (const Error& e) {
+    return std::make_unique<Error>(e);
+  }
+  return nullptr;
+}
+
+TEST(CheckConfigAs, ReadsAConfigThroughTheToolsOwnOptionsAndDoesNoWork) {
+  set_log_tool_name("inspect-file");
+  // Valid: nothing thrown, the tool stopped at parse (its required --input is not asked for).
+  EXPECT_FALSE(config_check_error("# resolved\ngate_m: 0.5\nmode: \"default\"\nfast: true\n"));
+  EXPECT_EQ(g_demo_runs, 0);
+  EXPECT_EQ(log_tool_name(), "inspect-file");  // the tool's boundary does not keep its name
+  // What the tool's --config refuses, as it words it, with the line.
+  const struct {
+    std::string text;
+    std::string message;
+    int line;
+  } cases[] = {
+      {"gate_m: 0.1\ngate_mm: 3\n", "unknown key 'gate_mm'", 2},
+      {"iterations: [1, 2]\n", "key 'iterations' needs a single value", 1},
+      {"iterations: 1.5\n", "", 1},
+      {"gate_m: abc\n", "key 'gate_m': 'abc' is not a number", 1},
+      {"mode: other\n", "key 'mode': 'other' is not one of paper, default", 1},
+      {"fast: maybe\n", "key 'fast': expected true or false, got 'maybe'", 1},
+      {"gate_m: 0.1\ngate_m: 0.2\n", "key 'gate_m' given twice", 2},
+      {"gate_m: 0.1\n---\ngate_m: 0.2\n", "more than one YAML document (a second one starts at '---')", 2},
+      {"- gate_m\n", "config must be a mapping of option names to values", 0},
+      {"# nothing\n", "empty YAML document", 0},
+  };
+  for (const auto& c : cases) {
+    const auto e = config_check_error(c.text);
+    ASSERT_TRUE(e) << c.text;
+    const auto* input = dynamic_cast<const InputError*>(e.get());
+    ASSERT_TRUE(input) << c.text << ": " << e->what();
+    if (!c.message.empty()) {
+      EXPECT_EQ(e->message(), c.message) << c.text;
+    }
+    EXPECT_EQ(e->file(), "c.config.yaml") << c.text;
+    EXPECT_EQ(e->line(), c.line) << c.text;
+  }
+  EXPECT_EQ(g_demo_runs, 0);
+  // The check ends with the call: the tool's next run parses its command line again.
+  Args a({"--input", "x"});
+  EXPECT_EQ(demo_main(a.argc(), a.argv()), kExitOk);
+  EXPECT_EQ(g_demo_runs, 1);
+  // An entry point that is not the named tool's is a programming error, not the file's.
+  const auto e = config_check_error("gate_m: 0.1\n", "register");
+  ASSERT_TRUE(e);
+  EXPECT_FALSE(dynamic_cast<const InputError*>(e.get()));
+  set_log_tool_name("");
+}
+
+// inspect-file refuses a resolved configuration exactly when, and as, the tool's --config does
+// (audit: it had read any mapping).
+TEST(CheckConfigAs, InspectFileGivesTheToolsOwnMessage) {
+  roverkit::testing::TempDir dir;
+  const std::string header = "# resolved configuration of register 0.1.0 (replay with --config)\n";
+  const struct {
+    std::string body;
+    int exit;
+  } cases[] = {{"mode: \"paper\"\nvoxel: 0.01\n", 0},  {"voxel: 0.01\nvoxle: 2\n", 2},
+               {"voxel: abc\n", 2},                     {"mode: fast\n", 2},
+               {"voxel: [1, 2]\n", 2},                  {"voxel: 0.01\n---\nvoxel: 2\n", 2},
+               {"pairs_back: 1.5\n", 2},                {"reject_boundary: maybe\n", 2}};
+  for (const auto& c : cases) {
+    const auto cfg = dir.write("T.yaml.config.yaml", header + c.body);
+    ::testing::internal::CaptureStderr();
+    Args inspect({"-i", cfg.string(), "-o", (dir / "summary.yaml").string()});
+    const int inspect_rc = run_inspect_file(inspect.argc(), inspect.argv());
+    const std::string inspect_err = ::testing::internal::GetCapturedStderr();
+    // The tool itself, with the file as --config (and no inputs: it stops at its own usage
+    // check when the file is fine).
+    ::testing::internal::CaptureStderr();
+    Args tool({"--config", cfg.string()});
+    const int tool_rc = run_register(tool.argc(), tool.argv());
+    const std::string tool_err = ::testing::internal::GetCapturedStderr();
+    EXPECT_EQ(inspect_rc, c.exit) << c.body << inspect_err;
+    if (c.exit == 0) {
+      EXPECT_EQ(inspect_err, "");
+      EXPECT_NE(roverkit::testing::read_file(dir / "summary.yaml").find("tool: \"register\""),
+                std::string::npos);
+      EXPECT_NE(tool_err.find("give --fixed, --moving and -o"), std::string::npos) << tool_err;
+      continue;
+    }
+    EXPECT_EQ(tool_rc, 2) << c.body;
+    const std::string prefix = "register: error: ";
+    ASSERT_EQ(tool_err.rfind(prefix, 0), 0u) << tool_err;
+    EXPECT_EQ(inspect_err, "inspect-file: error: " + tool_err.substr(prefix.size())) << c.body;
+  }
+  set_log_tool_name("");
 }
 
 TEST(RunGuarded, MapsErrorsToExitCodes) {

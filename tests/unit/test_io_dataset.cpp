@@ -17,6 +17,7 @@
 
 #include "expect_error.hpp"
 #include "roverkit/core/error.hpp"
+#include "roverkit/core/range_map.hpp"
 #include "roverkit/core/trajectory.hpp"
 #include "roverkit/io/crc32.hpp"
 #include "roverkit/io/dataset.hpp"
@@ -24,6 +25,7 @@
 #include "roverkit/io/event_log.hpp"
 #include "roverkit/io/odometry_csv.hpp"
 #include "roverkit/io/plan.hpp"
+#include "roverkit/io/range_map_io.hpp"
 #include "roverkit/io/sha256.hpp"
 #include "roverkit/io/text_format.hpp"
 #include "roverkit/io/trajectory_io.hpp"
@@ -722,6 +724,15 @@ fs::path make_dataset(const TempDir& tmp, const std::string& source = "simulatio
   return dir;
 }
 
+// maps/NNNNNN.pcd for each of `steps`, as stereo2range --dataset writes them (binary PCD).
+void write_maps(const fs::path& dir, const std::vector<long long>& steps) {
+  fs::create_directories(dir / "maps");
+  RangeMap map;
+  map.points = Eigen::Matrix3Xf::Random(3, 20);
+  map.sigma.assign(20, 0.01f);
+  for (const long long s : steps) write_range_map(map, (dir / "maps" / (step_stem(s) + ".pcd")).string());
+}
+
 std::string all_problems(const DatasetCheckReport& report) {
   std::string s;
   for (const DatasetProblem& p : report.problems) s += "  " + describe(p) + "\n";
@@ -745,8 +756,7 @@ TEST(DatasetCheck, AValidDatasetIsOk) {
   EXPECT_EQ(report.steps, kSteps);
   EXPECT_EQ(report.frames, 2 * kSteps);
   // Derived files and the lock beside the dataset's own are fine.
-  fs::create_directories(dir / "maps");
-  write_bytes(dir / "maps" / "000000.pcd", "x");
+  write_maps(dir, all_steps());
   write_bytes(dir / ".lock", "");
   write_bytes(dir / "registration.csv", "x");
   EXPECT_TRUE(check_dataset(dir).ok()) << all_problems(check_dataset(dir));
@@ -1049,6 +1059,68 @@ TEST(DatasetCheck, TheRoverCopyInsideMustBeTheRecordedOne) {
   write_bytes(dir / "rover.yaml", "name: s\n");
   EXPECT_THAT(expect_problem(check_dataset(dir), "is not the one recorded").message,
               HasSubstr("rover_sha256"));
+}
+
+TEST(DatasetCheck, RangeMapsAreReadAndForTheDatasetsSteps) {
+  // Audit: maps/ was not read, so register --dataset met a torn or stray map only in the batch.
+  const TempDir tmp;
+  const fs::path dir = make_dataset(tmp);
+  EXPECT_EQ(check_dataset(dir).maps, 0);  // no maps/ (no stereo2range yet) is fine
+  write_maps(dir, all_steps());
+  DatasetCheckReport report = check_dataset(dir);
+  EXPECT_TRUE(report.ok()) << all_problems(report);
+  EXPECT_EQ(report.maps, kSteps);
+  // PLY content under the .pcd name (stereo2range --format ply) reads too; other files are not maps.
+  RangeMap one;
+  one.points = Eigen::Matrix3Xf::Random(3, 5);
+  write_range_map(one, (dir / "maps" / "000003.pcd").string(), CloudFormat::kPly);
+  write_bytes(dir / "maps" / "README.txt", "notes");
+  EXPECT_TRUE(check_dataset(dir).ok()) << all_problems(check_dataset(dir));
+
+  const fs::path maps = dir / "maps";
+  const std::string good = read_file(maps / "000001.pcd");
+  write_bytes(maps / "000001.pcd", good.substr(0, good.size() - 7));     // a torn map
+  write_bytes(maps / "000002.pcd", "");                                 // an empty file
+  write_bytes(maps / "000007.pcd", good);                               // a step with no row
+  write_bytes(maps / "0000003.pcd", good);                              // step 3, misnamed
+  write_bytes(maps / "left.ply", good);                                 // no step's name
+  write_bytes(maps / "000000.pcd",
+              "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+              "WIDTH 1\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\nnan nan nan\n");
+  report = check_dataset(dir);
+  ASSERT_EQ(report.problems.size(), 6u) << all_problems(report);
+  DatasetProblem p = expect_problem(report, "range map maps/000001.pcd: truncated PCD file");
+  EXPECT_EQ(p.file, (maps / "000001.pcd").string());
+  EXPECT_EQ(expect_problem(report, "range map maps/000002.pcd").file, (maps / "000002.pcd").string());
+  p = expect_problem(report, "extra range map");
+  EXPECT_EQ(p.message, "extra range map: maps/000007.pcd is for step 7, which odometry.csv does not have");
+  EXPECT_EQ(p.file, (maps / "000007.pcd").string());
+  EXPECT_THAT(expect_problem(report, "misnamed range map").message,
+              HasSubstr("maps/0000003.pcd reads as step 3, whose map stereo2range names maps/000003.pcd"));
+  EXPECT_EQ(expect_problem(report, "stray file in maps/").file, (maps / "left.ply").string());
+  EXPECT_EQ(expect_problem(report, "has no finite point").file, (maps / "000000.pcd").string());
+  EXPECT_EQ(report.maps, kSteps + 1);  // 000000-000003 and 000007
+
+  // A map that is not even a file, and maps/ that is no directory.
+  fs::remove_all(maps);
+  write_maps(dir, {0});
+  fs::create_directory(maps / "000001.pcd");
+  EXPECT_EQ(expect_problem(check_dataset(dir), "range map maps/000001.pcd").file,
+            (maps / "000001.pcd").string());
+  fs::remove_all(maps);
+  write_bytes(maps, "x");
+  EXPECT_EQ(expect_problem(check_dataset(dir), "maps is not a directory").file, maps.string());
+}
+
+TEST(DatasetCheck, RangeMapsWithoutReadableOdometryAreCheckedAgainstTheFrames) {
+  const TempDir tmp;
+  const fs::path dir = make_dataset(tmp);
+  write_maps(dir, {0, 1, 9});
+  fs::remove(dir / "odometry.csv");
+  const DatasetCheckReport report = check_dataset(dir);
+  EXPECT_EQ(expect_problem(report, "extra range map").message,
+            "extra range map: maps/000009.pcd is for step 9, which frames/ does not have");
+  EXPECT_EQ(report.maps, 3);
 }
 
 }  // namespace

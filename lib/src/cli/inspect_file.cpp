@@ -4,11 +4,17 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <optional>
 #include <sstream>
 
 #include "roverkit/camera/stereo_rig.hpp"
+#include "roverkit/cli/drive_rover.hpp"
+#include "roverkit/cli/evaluate_trajectory.hpp"
+#include "roverkit/cli/fuse_odometry.hpp"
 #include "roverkit/cli/options.hpp"
+#include "roverkit/cli/register.hpp"
+#include "roverkit/cli/stereo2range.hpp"
 #include "roverkit/cli/tool.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/pose.hpp"
@@ -50,7 +56,8 @@ bool guessed_from_keys(const std::string& kind) {
 }
 
 std::string vec3(const Eigen::Vector3d& v) {
-  return "[" + format_double(v.x()) + ", " + format_double(v.y()) + ", " + format_double(v.z()) + "]";
+  return "[" + format_double(v.x()) + ", " + format_double(v.y()) + ", " + format_double(v.z()) +
+         "]";
 }
 
 // Guesses the kind from the name (and, for CSV, the header line).
@@ -143,8 +150,9 @@ std::string summarise_trajectory(const Trajectory& t, const char* kind) {
   o << "kind: " << kind << "\nposes: " << t.size() << '\n';
   if (!t.empty()) {
     o << "first_stamp: " << format_double(t.stamps.front())
-      << "\nlast_stamp: " << format_double(t.stamps.back()) << "\npath_length_m: "
-      << format_double(length) << "\nlast_position: " << vec3(t.poses.back().translation())
+      << "\nlast_stamp: " << format_double(t.stamps.back())
+      << "\npath_length_m: " << format_double(length)
+      << "\nlast_position: " << vec3(t.poses.back().translation())
       << "\nlast_heading_deg: " << format_double(rad_to_deg(planar_from_pose(t.poses.back()).phi))
       << '\n';
   }
@@ -187,17 +195,41 @@ std::string summarise_dataset(const std::string& dir) {
   return o.str();
 }
 
-// A resolved configuration: the tool it replays and its options (read as plain YAML).
+// The tools that write a resolved configuration, by the name its first line gives.
+using ToolMain = int (*)(int, char**);
+const std::map<std::string, ToolMain>& config_tools() {
+  static const std::map<std::string, ToolMain> tools = {
+      {"drive-rover", run_drive_rover},
+      {"evaluate-trajectory", run_evaluate_trajectory},
+      {"fuse-odometry", run_fuse_odometry},
+      {"register", run_register},
+      {"stereo2range", run_stereo2range}};
+  return tools;
+}
+
+// A resolved configuration: the tool it replays (its first line) and its options, read by that
+// tool's own option table as its --config reads them, so a file the tool refuses exits 2 here
+// with the tool's message.
 std::string summarise_config(const std::string& path) {
   const std::string text = io::read_input_text(path);
-  const YAML::Node root = io::load_yaml_string(text, io::display_name(path));
-  if (!root.IsMap())
-    throw InputError("a resolved configuration is a mapping of options", io::display_name(path), 1);
-  std::string tool;
-  if (text.rfind(kResolvedConfigLine, 0) == 0) {
-    const std::string rest = text.substr(std::string(kResolvedConfigLine).size());
-    tool = rest.substr(0, rest.find_first_of(" \n"));
+  const std::string file = io::display_name(path);
+  if (text.rfind(kResolvedConfigLine, 0) != 0) {
+    throw InputError(std::string("a resolved configuration starts with '") + kResolvedConfigLine +
+                         "<tool> <version>', which names the tool whose options it holds",
+                     file, 1);
   }
+  const std::string rest = text.substr(std::string(kResolvedConfigLine).size());
+  const std::string tool = rest.substr(0, rest.find_first_of(" \n"));
+  const auto it = config_tools().find(tool);
+  if (it == config_tools().end()) {
+    std::string known;
+    for (const auto& entry : config_tools()) known += (known.empty() ? "" : ", ") + entry.first;
+    throw InputError("a resolved configuration of '" + io::printable_snippet(tool) +
+                         "', not a tool of this build (" + known + ")",
+                     file, 1);
+  }
+  check_config_as(tool, it->second, text, file);
+  const YAML::Node root = io::load_yaml_string(text, file);  // a mapping: checked by the tool
   YAML::Emitter e;
   e << YAML::DoubleQuoted << tool;
   std::ostringstream o;
@@ -235,7 +267,8 @@ std::string summarise_kind(const InspectFileOptions& o, const std::string& kind)
     s << "kind: odometry\nrows: " << rows.size() << '\n';
     if (!rows.empty()) {
       s << "steps: [" << rows.front().step << ", " << rows.back().step << "]\nlast_wheel_rad: ["
-        << format_double(rows.back().left_rad) << ", " << format_double(rows.back().right_rad) << "]\n";
+        << format_double(rows.back().left_rad) << ", " << format_double(rows.back().right_rad)
+        << "]\n";
     }
   } else if (kind == "registration") {
     const auto rows = io::read_registration_csv(o.input);
@@ -253,8 +286,9 @@ std::string summarise_kind(const InspectFileOptions& o, const std::string& kind)
     const io::TransformRecord r = io::read_transform_yaml(o.input);
     const Vector6d v = xyzrpy_from_pose(r.T);
     s << "kind: transform\nname: T_" << r.to_frame << "_" << r.from_frame
-      << "\ntranslation_m: " << vec3(v.head<3>()) << "\nroll_pitch_yaw_deg: "
-      << vec3(v.tail<3>() * (180.0 / M_PI)) << "\ncovariance: " << (r.covariance ? "true" : "false")
+      << "\ntranslation_m: " << vec3(v.head<3>())
+      << "\nroll_pitch_yaw_deg: " << vec3(v.tail<3>() * (180.0 / M_PI))
+      << "\ncovariance: " << (r.covariance ? "true" : "false")
       << "\ndiagnostics: " << r.diagnostics.size() << '\n';
   } else if (kind == "events") {
     const io::EventLogContents log = io::read_event_log(o.input);
@@ -265,7 +299,8 @@ std::string summarise_kind(const InspectFileOptions& o, const std::string& kind)
       faults += r.event == "fault" ? 1 : 0;
     }
     s << "kind: events\nrecords: " << log.records.size() << "\nsteps_done: " << steps_done
-      << "\nfaults: " << faults << "\ntorn_last_record: " << (log.partial ? "true" : "false") << '\n';
+      << "\nfaults: " << faults << "\ntorn_last_record: " << (log.partial ? "true" : "false")
+      << '\n';
   } else if (kind == "plan") {
     const io::Plan plan = io::read_plan(o.input);
     std::size_t drives = 0, turns = 0;
@@ -273,10 +308,11 @@ std::string summarise_kind(const InspectFileOptions& o, const std::string& kind)
       drives += st.kind == io::PlanStep::Kind::kDrive ? 1 : 0;
       turns += st.kind == io::PlanStep::Kind::kTurn ? 1 : 0;
     }
-    s << "kind: plan\nname: \"" << plan.name << "\"\nsteps: " << plan.steps.size() << "\ndrives: " << drives
-      << "\nturns: " << turns << "\ndrive_m: " << format_double(plan.total_drive_m())
-      << "\nturn_deg: " << format_double(rad_to_deg(plan.total_turn_rad())) << "\nsha256: " << plan.sha256
-      << '\n';
+    s << "kind: plan\nname: \"" << plan.name << "\"\nsteps: " << plan.steps.size()
+      << "\ndrives: " << drives << "\nturns: " << turns
+      << "\ndrive_m: " << format_double(plan.total_drive_m())
+      << "\nturn_deg: " << format_double(rad_to_deg(plan.total_turn_rad()))
+      << "\nsha256: " << plan.sha256 << '\n';
   } else if (kind == "rig") {
     const camera::StereoRig rig = camera::read_stereo_rig(o.input);
     s << "kind: stereo_rig\nname: \"" << rig.name << "\"\nmodel: " << rig.left.model->kind()
@@ -284,17 +320,18 @@ std::string summarise_kind(const InspectFileOptions& o, const std::string& kind)
       << "]\nbaseline_m: " << format_double(rig.baseline_m()) << '\n';
   } else if (kind == "rover") {
     const sim::RoverConfig r = sim::read_rover_config(o.input);
-    s << "kind: rover\nname: \"" << r.name << "\"\nwheels: " << r.wheels << "\nwheel_radius: "
-      << format_double(r.wheel_radius) << "\ntrack_width: " << format_double(r.track_width)
+    s << "kind: rover\nname: \"" << r.name << "\"\nwheels: " << r.wheels
+      << "\nwheel_radius: " << format_double(r.wheel_radius)
+      << "\ntrack_width: " << format_double(r.track_width)
       << "\neffective_track_factor: " << format_double(r.effective_track_factor)
       << "\nbackends: {drive: " << r.devices.drive.backend << ", arm: " << r.devices.arm.backend
-      << ", cameras: " << r.devices.cameras.backend << "}\nsimulated: " << (r.sim ? "true" : "false")
-      << '\n';
+      << ", cameras: " << r.devices.cameras.backend
+      << "}\nsimulated: " << (r.sim ? "true" : "false") << '\n';
   } else if (kind == "world") {
     const sim::WorldConfig w = sim::read_world_config(o.input);
     s << "kind: world\nseed: " << w.seed << "\nsize_m: " << format_double(w.terrain.size_m)
-      << "\nresolution_m: " << format_double(w.terrain.resolution_m) << "\nobjects: " << w.objects.size()
-      << "\nstarts: " << w.starts.size() + 1 << '\n';
+      << "\nresolution_m: " << format_double(w.terrain.resolution_m)
+      << "\nobjects: " << w.objects.size() << "\nstarts: " << w.starts.size() + 1 << '\n';
   } else if (kind == "png") {
     const cv::Mat img = io::read_image(o.input);
     s << "kind: image\nwidth: " << img.cols << "\nheight: " << img.rows
@@ -305,8 +342,8 @@ std::string summarise_kind(const InspectFileOptions& o, const std::string& kind)
     for (int r = 0; r < img.rows; ++r)
       for (int c = 0; c < img.cols * img.channels(); ++c)
         valid += std::isfinite(img.ptr<float>(r)[c]) ? 1 : 0;
-    s << "kind: pfm\nwidth: " << img.cols << "\nheight: " << img.rows << "\nchannels: "
-      << img.channels() << "\nfinite_values: " << valid << '\n';
+    s << "kind: pfm\nwidth: " << img.cols << "\nheight: " << img.rows
+      << "\nchannels: " << img.channels() << "\nfinite_values: " << valid << '\n';
   } else {
     throw UsageError("unknown kind '" + kind + "'");
   }

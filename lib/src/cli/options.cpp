@@ -3,6 +3,7 @@
 #include <boost/program_options.hpp>
 #include <cctype>
 #include <cmath>
+#include <exception>
 #include <functional>
 #include <iostream>
 #include <map>
@@ -10,6 +11,7 @@
 #include <sstream>
 #include <string_view>
 
+#include "roverkit/cli/tool.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/log.hpp"
 #include "roverkit/core/version.hpp"
@@ -233,7 +235,44 @@ struct OptionSet::Impl {
     if (it == index.end()) throw InternalError("no option --" + name);
     return entries[it->second];
   }
+  // A --config document into the bound fields (`file` names it in messages).
+  void merge_config(const YAML::Node& doc, const std::string& file) {
+    if (!doc.IsMap()) throw InputError("config must be a mapping of option names to values", file);
+    std::set<std::string> seen;
+    for (const auto& kv : doc) {
+      const int line = io::yaml_line(kv.first);
+      if (!kv.first.IsScalar()) throw InputError("config keys must be option names", file, line);
+      const std::string key = kv.first.Scalar();
+      if (!seen.insert(key).second) throw InputError("key '" + key + "' given twice", file, line);
+      const auto it = index.find(flag_of(key));
+      if (it == index.end() || key.find('-') != std::string::npos) {
+        throw InputError("unknown key '" + key + "'", file, line);
+      }
+      if (!kv.second.IsScalar()) {
+        throw InputError("key '" + key + "' needs a single value", file, io::yaml_line(kv.second));
+      }
+      Entry& entry = entries[it->second];
+      assign<InputError>(entry, kv.second.Scalar(), "key '" + key + "'", file,
+                         io::yaml_line(kv.second));
+      entry.config_file = file;
+      entry.config_line = io::yaml_line(kv.second);
+    }
+  }
 };
+
+namespace {
+
+// An open check_config_as() on this thread: the next OptionSet::parse() merges `text` and stops.
+struct ConfigCheck {
+  const std::string& tool;
+  const std::string& text;
+  const std::string& file;
+  bool parsed = false;
+  std::exception_ptr error;
+};
+thread_local ConfigCheck* t_config_check = nullptr;
+
+}  // namespace
 
 OptionSet::OptionSet(std::string tool, std::string summary) : impl_(std::make_unique<Impl>()) {
   impl_->tool = std::move(tool);
@@ -305,6 +344,23 @@ std::string OptionSet::help_text() const {
 }
 
 bool OptionSet::parse(int argc, char** argv) {
+  if (ConfigCheck* check = t_config_check) {  // check_config_as: the config only, then stop
+    t_config_check = nullptr;                 // (one parse per check)
+    check->parsed = true;
+    try {
+      if (impl_->tool != check->tool) {
+        throw InternalError("check_config_as: the entry point of " + impl_->tool + " given for " +
+                            check->tool);
+      }
+      // As load_yaml_file reads a --config file.
+      const YAML::Node doc = io::load_yaml_string(check->text, check->file);
+      if (!doc || doc.IsNull()) throw InputError("empty YAML document", check->file);
+      impl_->merge_config(doc, check->file);
+    } catch (...) {
+      check->error = std::current_exception();
+    }
+    return false;
+  }
   po::options_description desc;
   desc.add_options()("help,h", "")("version", "")("config", po::value<std::string>(), "")(
       "quiet,q", "")("verbose,v", "");
@@ -345,27 +401,7 @@ bool OptionSet::parse(int argc, char** argv) {
 
   if (vm.count("config")) {
     const std::string path = vm["config"].as<std::string>();
-    const YAML::Node doc = io::load_yaml_file(path);
-    const std::string file = io::display_name(path);
-    if (!doc.IsMap()) throw InputError("config must be a mapping of option names to values", file);
-    std::set<std::string> seen;
-    for (const auto& kv : doc) {
-      const int line = io::yaml_line(kv.first);
-      if (!kv.first.IsScalar()) throw InputError("config keys must be option names", file, line);
-      const std::string key = kv.first.Scalar();
-      if (!seen.insert(key).second) throw InputError("key '" + key + "' given twice", file, line);
-      const auto it = impl_->index.find(flag_of(key));
-      if (it == impl_->index.end() || key.find('-') != std::string::npos) {
-        throw InputError("unknown key '" + key + "'", file, line);
-      }
-      if (!kv.second.IsScalar()) {
-        throw InputError("key '" + key + "' needs a single value", file, io::yaml_line(kv.second));
-      }
-      Entry& entry = impl_->entries[it->second];
-      assign<InputError>(entry, kv.second.Scalar(), "key '" + key + "'", file, io::yaml_line(kv.second));
-      entry.config_file = file;
-      entry.config_line = io::yaml_line(kv.second);
-    }
+    impl_->merge_config(io::load_yaml_file(path), io::display_name(path));
   }
   for (Entry& e : impl_->entries) {
     if (vm.count(e.name)) {
@@ -469,6 +505,29 @@ std::string OptionSet::resolved_yaml() const {
   out << YAML::EndMap;
   return "# resolved configuration of " + impl_->tool + " " + version_string() +
          " (replay with --config)\n" + out.c_str() + "\n";
+}
+
+void check_config_as(const std::string& tool, const std::function<int(int, char**)>& tool_main,
+                     const std::string& text, const std::string& file) {
+  ConfigCheck check{tool, text, file, false, nullptr};
+  const std::string log_name = log_tool_name();  // the tool's error boundary sets its own
+  std::string argv0 = tool;
+  char* argv[] = {argv0.data(), nullptr};
+  t_config_check = &check;
+  int rc = kExitOk;
+  try {
+    rc = tool_main(1, argv);
+  } catch (...) {
+    t_config_check = nullptr;
+    set_log_tool_name(log_name);
+    throw;
+  }
+  t_config_check = nullptr;
+  set_log_tool_name(log_name);
+  if (check.error) std::rethrow_exception(check.error);
+  if (!check.parsed || rc != kExitOk) {
+    throw InternalError("check_config_as: " + tool + " did not stop at its option parsing");
+  }
 }
 
 std::filesystem::path resolved_config_path(const std::string& output_path) {

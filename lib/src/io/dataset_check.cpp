@@ -18,6 +18,7 @@
 #include "roverkit/io/event_log.hpp"
 #include "roverkit/io/image_io.hpp"
 #include "roverkit/io/odometry_csv.hpp"
+#include "roverkit/io/range_map_io.hpp"
 #include "roverkit/io/sha256.hpp"
 #include "roverkit/io/text_format.hpp"
 #include "roverkit/io/trajectory_io.hpp"
@@ -42,7 +43,8 @@ bool ends_with(std::string_view s, std::string_view suffix) {
 bool is_temporary_name(const std::string& name) {
   if (ends_with(name, ".tmp")) return true;
   if (name.empty() || name[0] != '.') return false;
-  for (std::size_t pos = name.find(".tmp", 1); pos != std::string::npos; pos = name.find(".tmp", pos + 1)) {
+  for (std::size_t pos = name.find(".tmp", 1); pos != std::string::npos;
+       pos = name.find(".tmp", pos + 1)) {
     if (pos + 4 < name.size() && name[pos + 4] >= '0' && name[pos + 4] <= '9') return true;
   }
   return false;
@@ -94,6 +96,7 @@ class Checker {
     guarded(dir_ / "dataset.yaml", [&] { check_info(); });
     guarded(dir_ / "odometry.csv", [&] { check_odometry(); });
     guarded(dir_ / "frames", [&] { check_frames(); });
+    guarded(dir_ / "maps", [&] { check_maps(); });
     guarded(dir_, [&] { check_temporaries(); });
     guarded(dir_ / "events.log", [&] { check_events(); });
     guarded(dir_ / "groundtruth.tum", [&] { check_groundtruth(); });
@@ -119,7 +122,9 @@ class Checker {
       add(file, 0, e.what());
     }
   }
-  std::string relative(const fs::path& p) const { return p.lexically_relative(dir_).generic_string(); }
+  std::string relative(const fs::path& p) const {
+    return p.lexically_relative(dir_).generic_string();
+  }
   bool has_step(long long step) const { return odometry_steps_.count(step) > 0; }
 
   // dataset.yaml, and the rig file it names.
@@ -204,7 +209,8 @@ class Checker {
       if (step != expected) {
         const std::string missing = steps_text(expected, step - 1) + " missing";
         add(path, table.line(r),
-            r == 0 ? "odometry.csv starts at step " + std::to_string(step) + ", not 0 (" + missing + ")"
+            r == 0 ? "odometry.csv starts at step " + std::to_string(step) + ", not 0 (" + missing +
+                         ")"
                    : "gap in odometry.csv: step " + std::to_string(expected - 1) +
                          " is followed by step " + std::to_string(step) + " (" + missing + ")");
       }
@@ -217,9 +223,10 @@ class Checker {
     const fs::path frames = dir_ / "frames";
     std::error_code ec;
     if (!fs::is_directory(frames, ec)) {
-      add(frames, 0, odometry_ ? "missing: the frames/ directory (odometry.csv has " +
-                                     std::to_string(report_.steps) + " steps)"
-                               : std::string("missing: the frames/ directory"));
+      add(frames, 0,
+          odometry_ ? "missing: the frames/ directory (odometry.csv has " +
+                          std::to_string(report_.steps) + " steps)"
+                    : std::string("missing: the frames/ directory"));
       return;
     }
     std::map<long long, std::pair<bool, bool>> found;  // step -> (left, right)
@@ -230,6 +237,7 @@ class Checker {
       const std::optional<FrameName> name = parse_frame_name(p.filename().string());
       if (!name || !fs::is_regular_file(p, ec)) continue;
       ++report_.frames;
+      frame_steps_.insert(name->step);
       (name->left ? found[name->step].first : found[name->step].second) = true;
       const std::string problem = png_problem(p);
       if (!problem.empty()) {
@@ -238,8 +246,9 @@ class Checker {
         check_frame_image(p, name->step, name->left);
       }
       if (odometry_ && !has_step(name->step)) {
-        add(p, 0, "extra frame: " + relative(p) + " is for step " + std::to_string(name->step) +
-                      ", which odometry.csv does not have");
+        add(p, 0,
+            "extra frame: " + relative(p) + " is for step " + std::to_string(name->step) +
+                ", which odometry.csv does not have");
       }
     }
     // Left and right of a step alike.
@@ -259,10 +268,72 @@ class Checker {
         const bool present = it != found.end() && (left ? it->second.first : it->second.second);
         if (present) continue;
         const fs::path p = frames / (step_stem(row.step) + (left ? "_left.png" : "_right.png"));
-        add(p, 0, "missing frame: step " + std::to_string(row.step) + " has no " +
-                      (left ? "left" : "right") + " image (" + relative(p) + ")");
+        add(p, 0,
+            "missing frame: step " + std::to_string(row.step) + " has no " +
+                (left ? "left" : "right") + " image (" + relative(p) + ")");
       }
     }
+  }
+
+  // maps/ (stereo2range --dataset), when present: every map named as stereo2range names a step's
+  // map (Dataset::map_path, the name register --dataset looks up), for a step the dataset has,
+  // and readable by read_range_map with at least one finite point (none is written empty).
+  void check_maps() {
+    const fs::path maps = dir_ / "maps";
+    std::error_code ec;
+    if (!fs::exists(maps, ec)) return;  // not every dataset has been through stereo2range
+    if (!fs::is_directory(maps, ec)) {
+      add(maps, 0, "maps is not a directory (stereo2range --dataset writes maps/NNNNNN.pcd)");
+      return;
+    }
+    std::vector<fs::path> paths;
+    for (const auto& entry : fs::directory_iterator(maps)) paths.push_back(entry.path());
+    std::sort(paths.begin(), paths.end());
+    // The steps a map may be for: odometry.csv's (stereo2range's steps), else the frames'.
+    const std::set<long long>& steps = odometry_ ? odometry_steps_ : frame_steps_;
+    const char* steps_from = odometry_ ? "odometry.csv" : "frames/";
+    for (const fs::path& p : paths) {
+      const std::string name = p.filename().string();
+      if (is_temporary_name(name)) continue;  // reported by check_temporaries
+      if (!ends_with(name, ".pcd") && !ends_with(name, ".ply")) continue;  // not a map
+      const std::optional<long long> step = parse_map_name(name);
+      if (!step) {
+        add(p, 0,
+            "stray file in maps/: " + relative(p) +
+                " is not named as a step's range map (NNNNNN.pcd, the step in 6 or more digits), "
+                "so register --dataset does not read it");
+        continue;
+      }
+      if (name != step_stem(*step) + ".pcd") {
+        add(p, 0,
+            "misnamed range map: " + relative(p) + " reads as step " + std::to_string(*step) +
+                ", whose map stereo2range names maps/" + step_stem(*step) +
+                ".pcd (where register --dataset looks for it)");
+        continue;
+      }
+      ++report_.maps;
+      if ((odometry_ || !frame_steps_.empty()) && steps.count(*step) == 0) {
+        add(p, 0,
+            "extra range map: " + relative(p) + " is for step " + std::to_string(*step) +
+                ", which " + steps_from + " does not have");
+      }
+      try {
+        if (read_range_map(p.string()).empty()) {
+          add(p, 0,
+              "range map " + relative(p) +
+                  " has no finite point (stereo2range writes no empty map)");
+        }
+      } catch (const Error& e) {
+        add(p, e.line(), "range map " + relative(p) + ": " + e.message());
+      }
+    }
+  }
+  // "000012.pcd" -> 12 (the digits as Dataset::map_steps reads them); nullopt for other names.
+  static std::optional<long long> parse_map_name(const std::string& name) {
+    if (!ends_with(name, ".pcd")) return std::nullopt;
+    const std::string_view digits = std::string_view(name).substr(0, name.size() - 4);
+    if (digits.size() < 6 || digits.size() > 18 || !all_digits(digits)) return std::nullopt;
+    return std::stoll(std::string(digits));
   }
 
   // Decodes a frame whole (a truncated or garbled PNG fails here even with a good signature)
@@ -333,7 +404,8 @@ class Checker {
   void check_temporaries() {
     std::vector<fs::path> temporaries;
     std::error_code ec;
-    for (auto it = fs::recursive_directory_iterator(dir_, fs::directory_options::skip_permission_denied, ec);
+    for (auto it = fs::recursive_directory_iterator(
+             dir_, fs::directory_options::skip_permission_denied, ec);
          !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
       if (is_temporary_name(it->path().filename().string())) temporaries.push_back(it->path());
     }
@@ -365,14 +437,16 @@ class Checker {
       const std::size_t next = nl == std::string::npos ? text.size() : nl + 1;
       std::string why = "no newline at the end";
       std::optional<EventRecord> record;
-      if (nl != std::string::npos) record = parse_event_record(std::string_view(text).substr(pos, end - pos), &why);
+      if (nl != std::string::npos)
+        record = parse_event_record(std::string_view(text).substr(pos, end - pos), &why);
       if (record) {
         record->line = line_no;
         if (previous_bad) after_bad_line.insert(line_no);
         records.push_back(std::move(*record));
         previous_bad = false;
       } else if (next == text.size()) {
-        add(path, line_no, "events.log ends in a torn record (" + why + "); drive-rover --resume repairs it");
+        add(path, line_no,
+            "events.log ends in a torn record (" + why + "); drive-rover --resume repairs it");
       } else {
         add(path, line_no, "corrupt record in events.log: " + why);
         previous_bad = true;
@@ -396,8 +470,9 @@ class Checker {
         continue;
       }
       if (previous_done && *r.step <= *previous_done) {
-        add(path, r.line, "step_done for step " + std::to_string(*r.step) + " comes after step_done for step " +
-                              std::to_string(*previous_done) + " (steps must increase)");
+        add(path, r.line,
+            "step_done for step " + std::to_string(*r.step) + " comes after step_done for step " +
+                std::to_string(*previous_done) + " (steps must increase)");
       }
       previous_done = r.step;
       done.emplace(*r.step, r.line);
@@ -405,18 +480,20 @@ class Checker {
     }
     if (!odometry_) return;
     const std::string counts = " (events.log has " + std::to_string(done_records) +
-                               " step_done records, odometry.csv has " + std::to_string(odometry_->size()) +
-                               " steps)";
+                               " step_done records, odometry.csv has " +
+                               std::to_string(odometry_->size()) + " steps)";
     for (const OdometryRow& row : *odometry_) {
       if (done.count(row.step) == 0) {
-        add(path, 0, "no step_done record for step " + std::to_string(row.step) +
-                         ", which odometry.csv has" + counts);
+        add(path, 0,
+            "no step_done record for step " + std::to_string(row.step) +
+                ", which odometry.csv has" + counts);
       }
     }
     for (const auto& [step, line] : done) {
       if (!has_step(step)) {
-        add(path, line, "step_done for step " + std::to_string(step) + ", which odometry.csv does not have" +
-                            counts);
+        add(path, line,
+            "step_done for step " + std::to_string(step) + ", which odometry.csv does not have" +
+                counts);
       }
     }
   }
@@ -428,7 +505,8 @@ class Checker {
     std::error_code ec;
     if (!fs::exists(path, ec)) {
       if (simulation) {
-        add(path, 0, "missing: groundtruth.tum (a simulated dataset has the true pose of every step)");
+        add(path, 0,
+            "missing: groundtruth.tum (a simulated dataset has the true pose of every step)");
       }
       return;
     }
@@ -443,8 +521,9 @@ class Checker {
     }
     if (!simulation || !odometry_) return;
     if (truth.size() != odometry_->size()) {
-      add(path, 0, "odometry.csv has " + std::to_string(odometry_->size()) + " steps but groundtruth.tum has " +
-                       std::to_string(truth.size()) + " poses");
+      add(path, 0,
+          "odometry.csv has " + std::to_string(odometry_->size()) +
+              " steps but groundtruth.tum has " + std::to_string(truth.size()) + " poses");
     }
     // The lines of the poses, as read_tum counts them ('#' and blank lines skipped).
     std::vector<int> lines;
@@ -468,9 +547,10 @@ class Checker {
       const OdometryRow& row = (*odometry_)[first];
       add(path, first < lines.size() ? lines[first] : 0,
           "groundtruth.tum pose " + std::to_string(first + 1) + " has timestamp " +
-              format_double(truth.stamps[first]) + " but odometry.csv step " + std::to_string(row.step) +
-              " has time_s " + format_double(row.time_s) +
-              (mismatches > 1 ? " (and " + std::to_string(mismatches - 1) + " more poses differ)" : ""));
+              format_double(truth.stamps[first]) + " but odometry.csv step " +
+              std::to_string(row.step) + " has time_s " + format_double(row.time_s) +
+              (mismatches > 1 ? " (and " + std::to_string(mismatches - 1) + " more poses differ)"
+                              : ""));
     }
   }
 
@@ -479,6 +559,7 @@ class Checker {
   std::optional<DatasetInfo> info_;
   std::optional<std::vector<OdometryRow>> odometry_;
   std::set<long long> odometry_steps_;
+  std::set<long long> frame_steps_;  // steps with a frame (left or right) in frames/
   std::map<long long, std::pair<std::size_t, int>> odometry_rows_;  // step -> (row index, line)
   std::optional<cv::Size> rig_left_, rig_right_;                    // rig.yaml's image sizes
   std::optional<std::pair<cv::Size, fs::path>> first_left_, first_right_;  // without them
@@ -488,8 +569,8 @@ class Checker {
 }  // namespace
 
 std::string describe(const DatasetProblem& problem) {
-  return problem.file + (problem.line > 0 ? ":" + std::to_string(problem.line) : std::string()) + ": " +
-         problem.message;
+  return problem.file + (problem.line > 0 ? ":" + std::to_string(problem.line) : std::string()) +
+         ": " + problem.message;
 }
 
 DatasetCheckReport check_dataset(const fs::path& dir) { return Checker(dir).run(); }

@@ -78,6 +78,15 @@ class OptionSet {
   std::unique_ptr<Impl> impl_;
 };
 
+/// Reads a configuration as the tool whose entry point is `tool_main` (its run_<tool>) reads
+/// `--config`, and does nothing else: the tool's OptionSet::parse() merges `text` (named `file`
+/// in messages) into its own option table, then returns false, so the tool returns at once.
+/// Throws what that merge throws: an InputError with file:line for an unknown or repeated key, a
+/// value of the wrong type or not one of the choices, a second YAML document. The tool's later
+/// checks (required options, ranges checked after parsing) are not run. For inspect-file.
+void check_config_as(const std::string& tool, const std::function<int(int, char**)>& tool_main,
+                     const std::string& text, const std::string& file);
+
 /// "<output>.config.yaml" beside an output file.
 std::filesystem::path resolved_config_path(const std::string& output_path);
 

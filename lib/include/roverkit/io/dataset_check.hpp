@@ -18,9 +18,11 @@ struct DatasetProblem {
 
 struct DatasetCheckReport {
   std::vector<DatasetProblem> problems;  ///< in a fixed order: dataset.yaml, rig, odometry,
-                                         ///< frames, temporary files, events.log, groundtruth
-  long long steps = 0;   ///< rows of odometry.csv (0 when it cannot be read)
-  long long frames = 0;  ///< frame images in frames/ (left and right each count)
+                                         ///< frames, maps, temporary files, events.log,
+                                         ///< groundtruth
+  long long steps = 0;                   ///< rows of odometry.csv (0 when it cannot be read)
+  long long frames = 0;                  ///< frame images in frames/ (left and right each count)
+  long long maps = 0;  ///< range maps in maps/ named as a step's (maps/NNNNNN.pcd)
   bool ok() const { return problems.empty(); }
 };
 
@@ -35,6 +37,10 @@ struct DatasetCheckReport {
 ///   is rig.yaml's (when it gives width and height; else every frame has the first's); and no
 ///   temporary file (`*.tmp`, or an atomic write's `.name.tmpPID-N.ext`)
 ///   remains anywhere in the dataset;
+/// - maps/, when it exists (stereo2range --dataset): every `.pcd` or `.ply` file in it is named
+///   as a step's map (Dataset::map_path, `maps/NNNNNN.pcd`: what register --dataset reads), for a
+///   step odometry.csv has (when it cannot be read: a step with a frame), and reads with
+///   read_range_map with at least one finite point;
 /// - events.log reads, every CRC is valid, seq runs 0, 1, 2, ... with no gap, and it ends in a
 ///   whole record; there is one step_done record per odometry step, none for another step,
 ///   step_done steps increase, and the odometry row a step_done carries (time_s, left_rad,

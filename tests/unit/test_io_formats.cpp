@@ -915,7 +915,12 @@ TEST(Dataset, FrameAndMapSteps) {
   touch(dir / "ds" / "maps" / ".000002.pcd.tmp123-0.pcd");
   touch(dir / "ds" / "maps" / "notes.txt");
   touch(dir / "ds" / "maps" / "000003.ply");
-  EXPECT_EQ(d.map_steps(), (std::vector<long long>{1, 5, 12}));
+  // Not the name of its step: a second step 5 (and 12), or a 7-digit step under 1e6.
+  touch(dir / "ds" / "maps" / "0000005.pcd");
+  touch(dir / "ds" / "maps" / "0000000012.pcd");
+  touch(dir / "ds" / "maps" / "0000007.pcd");
+  touch(dir / "ds" / "maps" / "1234567.pcd");  // step 1234567's own name
+  EXPECT_EQ(d.map_steps(), (std::vector<long long>{1, 5, 12, 1234567}));
 }
 
 TEST(Dataset, InfoRecordsThePlanAndRoverHashesWhenKnown) {

@@ -178,7 +178,10 @@ std::vector<long long> steps_with_suffix(const fs::path& dir, const std::string&
         !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) {
       continue;  // (more than 18 digits would overflow stoll)
     }
-    steps.push_back(std::stoll(digits));
+    const long long step = std::stoll(digits);
+    // Only the name the dataset itself gives the step ("0000003.pcd" would be a second step 3).
+    if (step_stem(step) != digits) continue;
+    steps.push_back(step);
   }
   std::sort(steps.begin(), steps.end());
   return steps;

@@ -24,6 +24,10 @@ roverkit_add_cli_test(s2r_dataset EXIT 0 STDERR "0 maps written, 5 up to date, 0
 # through is exit 2 naming it (the maps before it stay written: each is complete on its own).
 roverkit_add_cli_test(s2r_dataset_jobs EXIT 0 STDOUT "same maps"
                       COMMAND sh -c "cp -r ${PROJECT_SOURCE_DIR}/data/datasets/example-4 a && cp -r ${PROJECT_SOURCE_DIR}/data/datasets/example-4 b && @BIN@/${S2R} -q --dataset a --jobs 1 && @BIN@/${S2R} -q --dataset b --jobs 3 && diff -r a/maps b/maps && ls a/maps/000004.pcd && echo same maps")
+# maps.config.yaml replays the run: it records the disparity count worked out from the rig
+# (176 for example-4, not the option's default), so the replayed maps are the same bytes.
+roverkit_add_cli_test(s2r_dataset_config_replays EXIT 0 STDOUT "num_disparities: 176\nsame maps"
+                      COMMAND sh -c "cp -r ${PROJECT_SOURCE_DIR}/data/datasets/example-4 a && cp -r ${PROJECT_SOURCE_DIR}/data/datasets/example-4 b && @BIN@/${S2R} -q --dataset a && grep num_disparities a/maps.config.yaml && @BIN@/${S2R} -q --config a/maps.config.yaml --dataset b && diff -r a/maps b/maps && echo same maps")
 roverkit_add_cli_test(s2r_dataset_bad_frame EXIT 2 STDERR "000002_left.png"
                       COMMAND sh -c "cp -r ${PROJECT_SOURCE_DIR}/data/datasets/example-4 ds && echo garbage > ds/frames/000002_left.png && @BIN@/${S2R} -q --dataset ds --jobs 2")
 roverkit_add_cli_test(s2r_bad_jobs EXIT 2 STDERR "--jobs must be in \\[0, 256\\]"
@@ -31,7 +35,7 @@ roverkit_add_cli_test(s2r_bad_jobs EXIT 2 STDERR "--jobs must be in \\[0, 256\\]
 
 roverkit_add_cli_test(s2r_pair_refined EXIT 0 STDOUT "kind: range_map\npoints: [0-9][0-9][0-9][0-9][0-9]"
                       COMMAND sh -c "@BIN@/${S2R} -q --rig ${EXRIG} --left ${EXF}/000000_left.png --right ${EXF}/000000_right.png --subpixel-refinement -o - | @BIN@/inspect-file -i - --kind pcd")
-roverkit_add_cli_test(s2r_bad_refinement_window EXIT 2 STDERR "refinement window must be odd" ABSENT "@W@/map.pcd*"
+roverkit_add_cli_test(s2r_bad_refinement_window EXIT 2 STDERR "--refinement-window must be odd" ABSENT "@W@/map.pcd*"
                       COMMAND ${S2R} --rig ${EXRIG} ${PAIR} --subpixel-refinement --refinement-window 8 -o @W@/map.pcd)
 roverkit_add_cli_test(s2r_size_mismatch EXIT 2 STDERR "differ in size \\(640x480 and 450x375\\), in .*im6.png"
                       ABSENT "@W@/map.pcd*"
@@ -47,7 +51,7 @@ roverkit_add_cli_test(s2r_rig_swapped EXIT 2 STDERR "not along \\+x of the left 
                       COMMAND ${S2R} --rig ${SD}/rig_swapped.yaml ${PAIR} -o @W@/map.pcd)
 roverkit_add_cli_test(s2r_disparity_range EXIT 2 STDERR "disparit" ABSENT "@W@/map.pcd*"
                       COMMAND ${S2R} --rig ${EXRIG} ${PAIR} -o @W@/map.pcd --num-disparities 640)
-roverkit_add_cli_test(s2r_disparity_multiple EXIT 2 STDERR "num_disparities" ABSENT "@W@/map.pcd*"
+roverkit_add_cli_test(s2r_disparity_multiple EXIT 2 STDERR "--num-disparities must be a positive multiple of 16" ABSENT "@W@/map.pcd*"
                       COMMAND ${S2R} --rig ${EXRIG} ${PAIR} -o @W@/map.pcd --num-disparities 50)
 roverkit_add_cli_test(s2r_nan_option EXIT 2 STDERR "max-range" ABSENT "@W@/map.pcd*"
                       COMMAND ${S2R} --rig ${EXRIG} ${PAIR} -o @W@/map.pcd --max-range nan)
@@ -127,3 +131,85 @@ roverkit_add_cli_test(s2r_dataset_failure_as_one_job EXIT 2 STDERR "differ in si
 roverkit_add_cli_test(s2r_help_ranges EXIT 0
                       STDOUT "--disp12-max-diff INT +SGBM's left-right check \\[px\\], 1\\.\\.4096.*--pre-filter-cap INT +prefilter clip, 15\\.\\.63"
                       COMMAND ${S2R} --help)
+# 9. A bad option value is named as the user gave it, never as the options struct's field
+#    (voxel_size_m, min_disparity_px): the flag, or the config key with file:line. Each value
+#    twice, as a flag and from a --config file; the whole error line is matched (an unmatched
+#    bracket is '.': CMake's lists do not split inside brackets).
+function(s2r_bad_option name flag value expect)
+  string(REPLACE "-" "_" key "${flag}")
+  roverkit_add_cli_test(s2r_flag_${name} EXIT 2
+                        STDERR "^stereo2range: error: --${flag}${expect} \\(see --help\\)\n"
+                        ABSENT "@W@/map.pcd*"
+                        COMMAND ${S2R} -q --rig ${EXRIG} ${PAIR} -o @W@/map.pcd --${flag} ${value})
+  roverkit_add_cli_test(s2r_key_${name} EXIT 2
+                        STDERR "^stereo2range: error: ${key}${expect}, in c.yaml:2\n"
+                        ABSENT "@W@/map.pcd*"
+                        SETUP "printf '# one bad value\\n${key}: ${value}\\n' > c.yaml"
+                        COMMAND ${S2R} -q --config c.yaml --rig ${EXRIG} ${PAIR} -o @W@/map.pcd)
+endfunction()
+set(S2R_ROW "leaves 0 of 640 columns to match, needs more than half the block size, 2 \\(search fewer disparities\\)")
+s2r_bad_option(block_size block-size 4 " must be odd, in 1\\.\\.31 px")
+s2r_bad_option(p1 p1 -1 " must be >= 0 \\(0: 8.+channels.+block size.+\\)")
+s2r_bad_option(p2 p2 -1 " must be >= 0 \\(0: 32.+channels.+block size.+\\)")
+s2r_bad_option(p1_default_p2 p1 3000
+               " must be less than the penalty for larger disparity changes, 800 \\(its default for these images, 32.+channels.+block size.+\\)")
+s2r_bad_option(p2_default_p1 p2 100
+               " must be greater than the penalty for \\+-1 px disparity changes, 200 \\(its default for these images, 8.+channels.+block size.+\\)")
+s2r_bad_option(num_disparities num-disparities 50 " must be a positive multiple of 16 \\(at most 4096\\), not 50")
+s2r_bad_option(num_disparities_wide num-disparities 640 ": the disparity range .0, 640\\) ${S2R_ROW}")
+s2r_bad_option(min_disparity min-disparity 5000 " must be in \\[-4096, 4096\\] px")
+s2r_bad_option(min_disparity_wide min-disparity 600 ": the disparity range .600, [0-9]+\\) ${S2R_ROW}")
+s2r_bad_option(disp12_max_diff disp12-max-diff 0 " must be in 1\\.\\.4096 px \\(OpenCV's SGBM cannot turn its check off\\)")
+s2r_bad_option(pre_filter_cap pre-filter-cap 10 " must be in 15\\.\\.63")
+s2r_bad_option(uniqueness_ratio uniqueness-ratio 101 " must be in 0\\.\\.100 %")
+s2r_bad_option(speckle_window speckle-window -1 " must be in \\[0, 1e6\\] px")
+s2r_bad_option(speckle_range speckle-range 65 " must be in 0\\.\\.64 px")
+s2r_bad_option(lr_max_diff lr-max-diff 0 " must be in \\(0, 4096. px")
+s2r_bad_option(threads threads -1 " must be in 0\\.\\.1024 \\(0 = OpenCV's default\\)")
+s2r_bad_option(refinement_window refinement-window 8 " must be odd and in \\[3, 31\\] px")
+s2r_bad_option(refinement_iterations refinement-iterations 0 " must be in \\[1, 20\\]")
+s2r_bad_option(alpha alpha 2 " must be in \\[-1, 1\\]")
+s2r_bad_option(rectify_scale rectify-scale 0 " must be in \\(0, 2.")
+s2r_bad_option(sigma_disparity sigma-disparity 0 " must be > 0")
+s2r_bad_option(min_valid_disparity min-valid-disparity 0 " must be > 0")
+s2r_bad_option(max_range max-range 0 " must be > 0")
+s2r_bad_option(max_sigma max-sigma 0 " must be > 0")
+s2r_bad_option(min_height min-height 2e9 " must be below the maximum height, 1e\\+09 m")
+s2r_bad_option(max_height max-height -2e9 " must be above the minimum height, -1e\\+09 m")
+s2r_bad_option(voxel voxel -1 " must be >= 0")
+s2r_bad_option(jobs jobs 300 " must be in \\[0, 256\\]")
+# Two options at odds: named after the first the user set; a config key and a flag mixed.
+roverkit_add_cli_test(s2r_flag_p1_above_p2 EXIT 2
+                      STDERR "^stereo2range: error: --p1 must be less than the penalty for larger disparity changes, 50 \\(see --help\\)\n"
+                      ABSENT "@W@/map.pcd*"
+                      COMMAND ${S2R} -q --rig ${EXRIG} ${PAIR} -o @W@/map.pcd --p1 100 --p2 50)
+roverkit_add_cli_test(s2r_key_heights_with_flag EXIT 2
+                      STDERR "^stereo2range: error: min_height must be below the maximum height, 0 m, in c.yaml:2\n"
+                      ABSENT "@W@/map.pcd*"
+                      SETUP "printf '# the flag sets the other bound\\nmin_height: 1\\n' > c.yaml"
+                      COMMAND ${S2R} -q --config c.yaml --rig ${EXRIG} ${PAIR} -o @W@/map.pcd --max-height 0)
+# --dataset and --rectified name them too.
+roverkit_add_cli_test(s2r_dataset_flag_p1 EXIT 2
+                      STDERR "^stereo2range: error: --p1 must be less than the penalty for larger disparity changes, 800 .* \\(see --help\\)\n"
+                      ABSENT "@W@/ds/maps"
+                      COMMAND sh -c "cp -r ${EX4} ds && @BIN@/${S2R} -q --dataset ds --p1 3000")
+roverkit_add_cli_test(s2r_dataset_key_min_disparity EXIT 2
+                      STDERR "^stereo2range: error: min_disparity: the disparity range .600, [0-9]+\\) ${S2R_ROW}, in c.yaml:2\n"
+                      ABSENT "@W@/ds/maps"
+                      SETUP "printf '# too many columns\\nmin_disparity: 600\\n' > c.yaml"
+                      COMMAND sh -c "cp -r ${EX4} ds && @BIN@/${S2R} -q --dataset ds --config c.yaml")
+roverkit_add_cli_test(s2r_rectified_key_baseline EXIT 2
+                      STDERR "^stereo2range: error: baseline must be > 0 m, in c.yaml:2\n"
+                      ABSENT "@W@/m.pcd*"
+                      SETUP "printf '# negative\\nbaseline: -0.1\\n' > c.yaml"
+                      COMMAND ${S2R} --rectified --config c.yaml --focal 3740 --left ${SHARED}/middlebury/cones/im2.png
+                              --right ${SHARED}/middlebury/cones/im6.png -o @W@/m.pcd)
+
+# 10. A binary PCD on standard output is exactly the header and the records (PCL's writer had
+#     left ~4 kB of zeros after them): the bytes -o FILE writes, header + POINTS x 20 bytes
+#     (x y z intensity sigma, float each).
+set(S2R_PAIR_SH "--rig ${EXRIG} --left ${EXF}/000000_left.png --right ${EXF}/000000_right.png")
+roverkit_add_cli_test(s2r_stdout_pcd_exact_size EXIT 0 STDOUT "exact size, [0-9]+ points"
+                      COMMAND sh -c "@BIN@/${S2R} -q ${S2R_PAIR_SH} -o - > s.pcd && @BIN@/${S2R} -q ${S2R_PAIR_SH} -o f.pcd && cmp s.pcd f.pcd && h=$(sed '/^DATA binary$/q' s.pcd | wc -c) && n=$(sed '/^DATA/q' s.pcd | sed -n 's/^POINTS //p') && test $(wc -c < s.pcd) -eq $((h + n * 20)) && echo exact size, $n points")
+roverkit_add_cli_test(s2r_stdout_pcd_full EXIT 1 STDERR "writing to standard output failed"
+                      COMMAND sh -c "@BIN@/${S2R} -q ${S2R_PAIR_SH} -o - > /dev/full")

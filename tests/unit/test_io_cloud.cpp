@@ -218,8 +218,8 @@ TEST(RangeMapIo, TruncatedBinaryPcdSaysTruncatedAndNamesTheFile) {
   const std::string good = (dir / "good.pcd").string();
   write_range_map(random_map(3, 100, true, true), good);
   const std::string bytes = read_file(good);
-  // PCL's binary writer pads the file with zeros after the data (about 4 kB): cutting the padding
-  // loses nothing, so cut into the data itself.
+  // A binary PCD written by PCL carries zeros after the data (about 4 kB; ours has none):
+  // cutting such padding loses nothing, so cut into the data itself.
   std::istringstream hin(bytes);
   const PcdHeader header = parse_pcd_header(hin, good);
   const std::size_t data_end = header.header_bytes + header.points * header.point_step();
@@ -435,6 +435,53 @@ TEST(RangeMapIo, StdoutAndStdin) {
   }
   std::cin.rdbuf(saved);
   expect_same_map(back, m);
+}
+
+// A binary PCD on standard output is exactly the header and the records: no zero padding
+// (PCL's writer, which stdout went through, left ~4 kB), the same bytes as a file gets.
+TEST(RangeMapIo, BinaryPcdOnStdoutHasExactlyTheHeaderAndTheRecords) {
+  const TempDir dir;
+  for (const bool sigma : {false, true}) {
+    const RangeMap m = random_map(11, 300, true, sigma);
+    ::testing::internal::CaptureStdout();
+    write_range_map(m, "-", CloudFormat::kPcdBinary);
+    const std::string bytes = ::testing::internal::GetCapturedStdout();
+    std::istringstream hin(bytes);
+    const PcdHeader h = parse_pcd_header(hin, "<stdout>");
+    EXPECT_EQ(h.points, 300u);
+    EXPECT_EQ(h.point_step(), sigma ? 20u : 16u);
+    EXPECT_EQ(bytes.size(), h.header_bytes + h.points * h.point_step()) << "sigma " << sigma;
+    const std::string path = (dir / "m.pcd").string();
+    write_range_map(m, path, CloudFormat::kPcdBinary);
+    EXPECT_EQ(read_file(path), bytes);
+  }
+}
+
+// A binary PCD that PCL 1.13's PCDWriter::writeBinary wrote (stereo2range -o - before it wrote
+// binary PCD itself): the zeros after its data are still accepted (old datasets), and what
+// roverkit writes for the same map is PCL's file byte for byte, less the padding.
+TEST(RangeMapIo, BinaryPcdIsPclsFileWithoutItsPadding) {
+  const std::string pcl_file =
+      std::string(ROVERKIT_SOURCE_DIR) + "/tests/cli/data/stereo2range/pcl_binary.pcd";
+  const std::string pcl_bytes = read_file(pcl_file);
+  std::istringstream hin(pcl_bytes);
+  const PcdHeader h = parse_pcd_header(hin, pcl_file);
+  const std::size_t data_end = h.header_bytes + h.points * h.point_step();
+  ASSERT_GT(pcl_bytes.size(), data_end);  // PCL's padding
+  EXPECT_EQ(pcl_bytes.find_first_not_of('\0', data_end), std::string::npos);
+
+  const RangeMap m = read_range_map(pcl_file);
+  ASSERT_EQ(m.size(), h.points);
+  ASSERT_TRUE(m.has_intensity() && m.has_sigma());
+  const TempDir dir;
+  const std::string path = (dir / "m.pcd").string();
+  write_range_map(m, path);
+  EXPECT_EQ(read_file(path), pcl_bytes.substr(0, data_end));
+  ::testing::internal::CaptureStdout();
+  write_range_map(m, "-");
+  EXPECT_EQ(::testing::internal::GetCapturedStdout(), pcl_bytes.substr(0, data_end));
+  // And PCL's reader (behind read_range_map for binary data) reads it back exactly.
+  expect_same_map(read_range_map(path), m);
 }
 
 TEST(RangeMapIo, StdinErrorsSayStdin) {

@@ -211,13 +211,32 @@ TEST(Matcher, DisparityRangeWiderThanTheImageIsAnInputError) {
   o.block_size = 5;
   o.num_disparities = 64;  // leaves no column to match
   const InputError e = expect_input_error([&] { compute_disparity(img, img, o); });
-  EXPECT_NE(e.message().find("num_disparities"), std::string::npos) << e.message();
+  EXPECT_NE(e.message().find("the disparity range [0, 64) leaves 0 of 64 columns"),
+            std::string::npos)
+      << e.message();
   // block_size/2 = 2 columns left: still nondeterministic in OpenCV, still refused.
   const cv::Mat img66(100, 66, CV_8UC1, cv::Scalar(0));
   expect_input_error([&] { compute_disparity(img66, img66, o); });
   // Three columns are more than block_size/2: accepted.
   const cv::Mat img67(100, 67, CV_8UC1, cv::Scalar(0));
   EXPECT_NO_THROW(compute_disparity(img67, img67, o));
+  // check_matchable, which callers run before matching, draws the same line.
+  expect_input_error([&] { check_matchable(o, cv::Size(66, 100)); });
+  EXPECT_NO_THROW(check_matchable(o, cv::Size(67, 100)));
+  // ... and for rows: more than block_size/2 of them.
+  expect_input_error([&] { check_matchable(o, cv::Size(200, 2)); });
+  EXPECT_NO_THROW(check_matchable(o, cv::Size(200, 3)));
+}
+
+TEST(MatcherOptions, ResolvedPenaltiesAreSgbmsDefaults) {
+  MatcherOptions o;
+  o.block_size = 5;
+  EXPECT_EQ(o.resolved_p1(1), 8 * 25);
+  EXPECT_EQ(o.resolved_p2(3), 32 * 3 * 25);
+  o.p1 = 7;
+  o.p2 = 9;
+  EXPECT_EQ(o.resolved_p1(3), 7);
+  EXPECT_EQ(o.resolved_p2(1), 9);
 }
 
 TEST(MatcherOptions, CheckNamesTheKey) {

@@ -1,10 +1,12 @@
 #include "roverkit/cli/stereo2range.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -25,6 +27,7 @@
 #include "roverkit/io/image_io.hpp"
 #include "roverkit/io/odometry_csv.hpp"
 #include "roverkit/io/range_map_io.hpp"
+#include "roverkit/io/text_format.hpp"
 #include "roverkit/stereo/matcher.hpp"
 
 namespace roverkit::cli {
@@ -83,6 +86,147 @@ void bind_stereo_options(OptionSet& opts, stereo::StereoOptions& s) {
   opts.add("voxel", &g.voxel_size_m,
            "voxel downsampling edge [m] (0: off; too small for the map's extent is an error)");
   opts.add_choice("frame", &g.frame, {"rover", "camera"}, "output frame (camera: the rectified left camera)");
+}
+
+// The option (config key) bound to each field of the stereo options structs, as
+// bind_stereo_options binds them. Their check() messages start with the field ("voxel_size_m
+// must be >= 0", "'block_size' must be odd"); OptionSet::validate names the option as the user
+// gave it (the flag, or the config key with file:line) when the message starts with its key.
+struct FieldKey {
+  const char* field;
+  const char* key;
+};
+constexpr FieldKey kMatcherKeys[] = {
+    {"mode", "mode"},
+    {"block_size", "block_size"},
+    {"p1", "p1"},
+    {"p2", "p2"},
+    {"min_disparity", "min_disparity"},
+    {"num_disparities", "num_disparities"},
+    {"disp12_max_diff", "disp12_max_diff"},
+    {"pre_filter_cap", "pre_filter_cap"},
+    {"uniqueness_ratio", "uniqueness_ratio"},
+    {"speckle_window_size", "speckle_window"},
+    {"speckle_range", "speckle_range"},
+    {"left_right_check", "lr_check"},
+    {"lr_max_diff", "lr_max_diff"},
+    {"vertical_symmetric", "vertical_symmetric"},
+    {"threads", "threads"},
+};
+constexpr FieldKey kRefinementKeys[] = {
+    {"enabled", "subpixel_refinement"},
+    {"window", "refinement_window"},
+    {"iterations", "refinement_iterations"},
+};
+constexpr FieldKey kRectificationKeys[] = {
+    {"method", "rectification"},
+    {"alpha", "alpha"},
+    {"rectify_scale", "rectify_scale"},
+};
+constexpr FieldKey kRangeKeys[] = {
+    {"sigma_disparity_px", "sigma_disparity"},
+    {"min_disparity_px", "min_valid_disparity"},
+    {"max_range_m", "max_range"},
+    {"max_sigma_m", "max_sigma"},
+    {"min_height_m", "min_height"},
+    {"max_height_m", "max_height"},
+    {"voxel_size_m", "voxel"},
+    {"frame", "frame"},
+};
+
+/// Runs an options struct's check(), its message's leading field (quoted or not) turned into
+/// the option's key: "voxel_size_m must be >= 0" -> "voxel must be >= 0".
+template <std::size_t N>
+void check_by_key(const std::function<void()>& check, const FieldKey (&keys)[N]) {
+  try {
+    check();
+  } catch (const InputError& e) {
+    if (!e.file().empty()) throw;
+    const std::string& m = e.message();
+    const std::size_t begin = !m.empty() && m[0] == '\'' ? 1 : 0;
+    std::size_t end = begin;
+    while (end < m.size() && (std::isalnum(static_cast<unsigned char>(m[end])) || m[end] == '_'))
+      ++end;
+    const std::string field = m.substr(begin, end - begin);
+    if (begin == 1) {
+      if (end >= m.size() || m[end] != '\'') throw;
+      ++end;
+    }
+    for (const FieldKey& k : keys) {
+      if (field == k.field) throw InputError(k.key + m.substr(end));
+    }
+    throw;
+  }
+}
+
+/// SGBM needs p2 > p1 once a 0 is resolved for the images' channels (channels 0: not known yet,
+/// so only when both are set). Named after the penalty the user set, p1 when both are: validate
+/// blames the first option, in declaration order, whose default passes.
+void check_penalties(const stereo::MatcherOptions& m, int channels) {
+  if (m.p1 < 0 || m.p2 < 0) return;  // check() refuses them
+  if (channels == 0 && (m.p1 == 0 || m.p2 == 0)) return;
+  const int p1 = m.resolved_p1(channels), p2 = m.resolved_p2(channels);
+  if (p2 > p1) return;
+  if (m.p1 > 0) {
+    throw InputError("p1 must be less than the penalty for larger disparity changes, " +
+                     std::to_string(p2) +
+                     (m.p2 == 0 ? " (its default for these images, 32·channels·block size²)" : ""));
+  }
+  throw InputError("p2 must be greater than the penalty for +-1 px disparity changes, " +
+                   std::to_string(p1) + " (its default for these images, 8·channels·block size²)");
+}
+
+/// The stereo options' checks, each failure starting with the key of the option it is about.
+/// The checks across two options come first, worded after the one moved from its default.
+void check_stereo_options(const stereo::StereoOptions& s) {
+  check_penalties(s.matcher, 0);
+  const stereo::RangeOptions& g = s.range;
+  if (!(g.min_height_m < g.max_height_m)) {
+    if (g.min_height_m != stereo::RangeOptions{}.min_height_m) {
+      throw InputError("min_height must be below the maximum height, " +
+                       io::format_double(g.max_height_m) + " m");
+    }
+    throw InputError("max_height must be above the minimum height, " +
+                     io::format_double(g.min_height_m) + " m");
+  }
+  check_by_key([&] { s.matcher.check(); }, kMatcherKeys);
+  check_by_key([&] { s.refinement.check(); }, kRefinementKeys);
+  check_by_key([&] { s.rectification.check(); }, kRectificationKeys);
+  check_by_key([&] { s.range.check(); }, kRangeKeys);
+}
+
+/// OptionSet::validate for checks that need the images: a failure no option is the cause of
+/// (every one involved at its default) is about the images, and names `image`.
+void validate_for_images(const OptionSet& opts, const std::function<void()>& check,
+                         const std::string& image) {
+  try {
+    opts.validate(check);
+  } catch (const InputError& e) {
+    if (!e.file().empty()) throw;
+    throw InputError(e.message(), image);
+  }
+}
+
+/// The matcher's options against the images' size and channels (known once the rig or the
+/// first image is), before any matching. `ground_disparities` replaces num_disparities when
+/// not given (stereo2range's default with a rig); `channels` 0 skips the penalties.
+void check_matcher_for_images(const Stereo2RangeOptions& o, const OptionSet& opts, cv::Size size,
+                              int channels, std::optional<int> ground_disparities,
+                              const std::string& image) {
+  // block_size passed check(): here the penalties, not the block, are the culprits.
+  const int block = o.stereo.matcher.block_size;
+  validate_for_images(
+      opts,
+      [&] {
+        stereo::MatcherOptions m = o.stereo.matcher;
+        if (ground_disparities && !opts.given("num-disparities")) {
+          m.num_disparities = *ground_disparities;
+        }
+        stereo::check_matchable(m, size);
+        m.block_size = block;
+        if (channels == 1 || channels == 3) check_penalties(m, channels);
+      },
+      image);
 }
 
 /// The points of one pair; exit 1 (ComputationError) when nothing survives the filters.
@@ -173,7 +317,7 @@ std::unique_ptr<io::AtomicFile> staged_map(const RangeMap& map, const fs::path& 
   return file;
 }
 
-int run_dataset(const Stereo2RangeOptions& o, const OptionSet& opts, io::CloudFormat format) {
+int run_dataset(Stereo2RangeOptions& o, const OptionSet& opts, io::CloudFormat format) {
   const io::Dataset d = io::Dataset::open(o.dataset);
   io::check_output_path(resolved_config_path((d.dir() / "maps").string()).string());
   const std::string rig_path = o.rig.empty() ? d.rig_path().string() : o.rig;
@@ -185,8 +329,15 @@ int run_dataset(const Stereo2RangeOptions& o, const OptionSet& opts, io::CloudFo
   stereo::check_image_size(rig, header ? *header : io::read_image(first.string()).size(),
                            first.string());
   stereo::RectifiedRig rect = stereo::build_rectification(rig, o.stereo.rectification, rig_path);
-  stereo::StereoOptions so = o.stereo;
-  if (!opts.given("num-disparities")) so.matcher.num_disparities = stereo::ground_num_disparities(rect);
+  const int ground = stereo::ground_num_disparities(rect);
+  // The penalties' defaults need the images' channels: the first frame's (decoded only then).
+  const int channels = o.stereo.matcher.p1 != 0 || o.stereo.matcher.p2 != 0
+                           ? io::read_image(first.string()).channels()
+                           : 0;
+  check_matcher_for_images(o, opts, rect.size, channels, ground, first.string());
+  // The count the maps use goes into the bound options, so that maps.config.yaml replays it.
+  if (!opts.given("num-disparities")) o.stereo.matcher.num_disparities = ground;
+  const stereo::StereoOptions& so = o.stereo;
   log_info("rectification ", rect.method, ": f ", rect.f_px, " px, baseline ", rect.baseline_m,
            " m; ", so.matcher.num_disparities, " disparities");
   const stereo::StereoPipeline pipeline(std::move(rect), so);
@@ -336,14 +487,11 @@ int run(int argc, char** argv) {
       "stereo2range --rig rig.yaml --left frames/000000_left.png --right frames/000000_right.png "
       "-o map.pcd");
   if (!opts.parse(argc, argv)) return kExitOk;
-  opts.validate([&] {
-    o.stereo.matcher.check();
-    o.stereo.refinement.check();
-    o.stereo.rectification.check();
-    o.stereo.range.check();
+  opts.validate([&] {  // named as the flag, or as the config key with its line
+    check_stereo_options(o.stereo);
+    if (!(o.jobs >= 0 && o.jobs <= 256)) throw InputError("jobs must be in [0, 256]");
   });
   const io::CloudFormat format = io::parse_cloud_format(o.format);
-  if (o.jobs < 0 || o.jobs > 256) throw UsageError("--jobs must be in [0, 256]");
 
   if (!o.dataset.empty()) {
     if (!o.left.empty() || !o.right.empty() || !o.output.empty() || o.rectified || !o.disparity.empty()) {
@@ -377,7 +525,15 @@ int run(int argc, char** argv) {
       throw UsageError("--rectified has no rover frame: use --frame camera");
     }
     o.stereo.range.frame = "camera";  // no rig, so the points stay in the left camera's frame
+    opts.validate([&] {
+      if (o.focal < 0.0) throw InputError("focal must be > 0 px");
+      if (o.baseline < 0.0) throw InputError("baseline must be > 0 m");
+    });
+    // Left at 0 (their defaults): not given.
+    if (!(o.focal > 0.0)) throw UsageError("--focal must be > 0 px (--rectified needs it)");
+    if (!(o.baseline > 0.0)) throw UsageError("--baseline must be > 0 m (--rectified needs it)");
     rect = stereo::from_rectified(left.size(), o.focal, o.baseline, o.doffs);
+    check_matcher_for_images(o, opts, rect.size, left.channels(), std::nullopt, o.left);
   } else {
     if (o.rig.empty()) throw UsageError("give --rig (or --rectified with --focal and --baseline)");
     const camera::StereoRig rig = camera::read_stereo_rig(o.rig);
@@ -385,7 +541,9 @@ int run(int argc, char** argv) {
     stereo::check_image_size(rig, left.size(), o.left);
     rect = stereo::build_rectification(rig, o.stereo.rectification, o.rig);
     // Enough disparities to see level ground down to the image bottom, unless given.
-    if (!opts.given("num-disparities")) o.stereo.matcher.num_disparities = stereo::ground_num_disparities(rect);
+    const int ground = stereo::ground_num_disparities(rect);
+    check_matcher_for_images(o, opts, rect.size, left.channels(), ground, o.left);
+    if (!opts.given("num-disparities")) o.stereo.matcher.num_disparities = ground;
   }
   log_info("rectification ", rect.method, ": f ", rect.f_px, " px, centre (", rect.cx_px, ", ",
            rect.cy_px, "), baseline ", rect.baseline_m, " m; ", o.stereo.matcher.num_disparities,

@@ -1,4 +1,5 @@
-// PCD and PLY through PCL's io. PCL headers stay in this file (compile time, design.md).
+// PCD and PLY through PCL's io; binary PCD is written, and ascii bodies are parsed, here.
+// PCL headers stay in this file (compile time, design.md).
 #include "roverkit/io/range_map_io.hpp"
 
 #include <pcl/PCLPointCloud2.h>
@@ -600,6 +601,25 @@ pcl::PCLPointCloud2 to_cloud2(const RangeMap& m) {
   return c;
 }
 
+// Binary PCD is a text header (the one PCL's PCDWriter::writeBinary writes) and the packed
+// records, written here directly: going through PCL cost ~17 ms per hazcam map
+// (bench_stereo_sim), and PCL's writer (through a memory-mapped file) leaves zero padding after
+// the data, which went to standard output too. The caller checks the stream.
+void write_binary_pcd(const pcl::PCLPointCloud2& cloud, std::ostream& out) {
+  out << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS";
+  for (const auto& f : cloud.fields) out << ' ' << f.name;
+  out << "\nSIZE";
+  for (std::size_t i = 0; i < cloud.fields.size(); ++i) out << " 4";
+  out << "\nTYPE";
+  for (std::size_t i = 0; i < cloud.fields.size(); ++i) out << " F";
+  out << "\nCOUNT";
+  for (std::size_t i = 0; i < cloud.fields.size(); ++i) out << " 1";
+  out << "\nWIDTH " << cloud.width << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << cloud.width
+      << "\nDATA binary\n";
+  out.write(reinterpret_cast<const char*>(cloud.data.data()),
+            static_cast<std::streamsize>(cloud.data.size()));
+}
+
 bool starts_with_ply(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   char magic[4] = {0, 0, 0, 0};
@@ -692,25 +712,18 @@ void write_range_map(const RangeMap& map, const std::string& path_or_dash, Cloud
   if (map.empty()) throw ComputationError("range map is empty: nothing written", path_or_dash);
   const pcl::PCLPointCloud2 cloud = to_cloud2(map);
   if (cloud.width == 0) throw ComputationError("range map has no finite point: nothing written", path_or_dash);
-  if (format == CloudFormat::kPcdBinary && !is_stdio(path_or_dash)) {
-    // Binary PCD is a text header (the one PCL's PCDWriter::writeBinary writes) and the packed
-    // records: written directly, as going through PCL cost ~17 ms per hazcam map
-    // (bench_stereo_sim), and checked through the stream like every atomic output.
-    write_binary_atomically(path_or_dash, [&](std::ostream& out) {
-      out << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS";
-      for (const auto& f : cloud.fields) out << ' ' << f.name;
-      out << "\nSIZE";
-      for (std::size_t i = 0; i < cloud.fields.size(); ++i) out << " 4";
-      out << "\nTYPE";
-      for (std::size_t i = 0; i < cloud.fields.size(); ++i) out << " F";
-      out << "\nCOUNT";
-      for (std::size_t i = 0; i < cloud.fields.size(); ++i) out << " 1";
-      out << "\nWIDTH " << cloud.width << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << cloud.width
-          << "\nDATA binary\n";
-      out.write(reinterpret_cast<const char*>(cloud.data.data()), static_cast<std::streamsize>(cloud.data.size()));
-    });
+  if (format == CloudFormat::kPcdBinary) {
+    if (is_stdio(path_or_dash)) {
+      // Exactly the header and the records, no padding (what -o FILE writes).
+      write_binary_pcd(cloud, std::cout);
+      std::cout.flush();
+      if (!std::cout) throw OutputError("writing to standard output failed");
+      return;
+    }
+    write_binary_atomically(path_or_dash, [&](std::ostream& out) { write_binary_pcd(cloud, out); });
     return;
   }
+  // Ascii PCD and PLY through PCL, to a file (also for standard output).
   const auto write_to = [&](const fs::path& p) {
     int rc = -1;
     if (format == CloudFormat::kPly) {
@@ -719,23 +732,19 @@ void write_range_map(const RangeMap& map, const std::string& path_or_dash, Cloud
                    false);
     } else {
       pcl::PCDWriter w;
-      rc = format == CloudFormat::kPcdAscii
-               ? w.writeASCII(p.string(), cloud, Eigen::Vector4f::Zero(),
-                              Eigen::Quaternionf::Identity(), 9)
-               : w.writeBinary(p.string(), cloud);
+      rc = w.writeASCII(p.string(), cloud, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity(),
+                        9);
     }
     if (rc < 0) throw OutputError("cannot write the range map", path_or_dash);
     // PCL's ascii PCD and PLY writers do not check their stream (a full disk reports success):
     // read the file back and count the points before it may replace anything.
-    if (format != CloudFormat::kPcdBinary) {
-      std::size_t points = 0;
-      try {
-        points = read_path(p, p.string()).size();
-      } catch (const InputError&) {
-      }
-      if (points != cloud.width) {
-        throw OutputError("writing the range map failed (disk full?)", path_or_dash);
-      }
+    std::size_t points = 0;
+    try {
+      points = read_path(p, p.string()).size();
+    } catch (const InputError&) {
+    }
+    if (points != cloud.width) {
+      throw OutputError("writing the range map failed (disk full?)", path_or_dash);
     }
   };
   if (is_stdio(path_or_dash)) {

@@ -43,9 +43,8 @@ std::string type_text(const cv::Mat& m) {
 }
 
 cv::Ptr<cv::StereoSGBM> make_sgbm(const MatcherOptions& o, int channels) {
-  const int area = o.block_size * o.block_size;
-  const int p1 = o.p1 > 0 ? o.p1 : 8 * channels * area;
-  const int p2 = o.p2 > 0 ? o.p2 : 32 * channels * area;
+  const int p1 = o.resolved_p1(channels);
+  const int p2 = o.resolved_p2(channels);
   if (!(p2 > p1)) {
     throw InputError("'p2' must be greater than 'p1' (" + std::to_string(p2) +
                      " <= " + std::to_string(p1) + " after resolving the 0 defaults)");
@@ -81,8 +80,8 @@ void MatcherOptions::check() const {
   sgbm_mode(mode);
   require(block_size >= 1 && block_size <= 31 && block_size % 2 == 1, "block_size",
           "must be odd, in 1..31 px");
-  require(p1 >= 0, "p1", "must be >= 0 (0 = 8·channels·block_size²)");
-  require(p2 >= 0, "p2", "must be >= 0 (0 = 32·channels·block_size²)");
+  require(p1 >= 0, "p1", "must be >= 0 (0: 8·channels·block size²)");
+  require(p2 >= 0, "p2", "must be >= 0 (0: 32·channels·block size²)");
   require(p1 == 0 || p2 == 0 || p2 > p1, "p2", "must be greater than 'p1'");
   require(min_disparity >= -4096 && min_disparity <= 4096, "min_disparity",
           "must be in [-4096, 4096] px");
@@ -101,6 +100,31 @@ void MatcherOptions::check() const {
   require(speckle_range >= 0 && speckle_range <= 64, "speckle_range", "must be in 0..64 px");
   require(lr_max_diff > 0.0 && lr_max_diff <= 4096.0, "lr_max_diff", "must be in (0, 4096] px");
   require(threads >= 0 && threads <= 1024, "threads", "must be in 0..1024 (0 = OpenCV's default)");
+}
+
+int MatcherOptions::resolved_p1(int channels) const {
+  return p1 > 0 ? p1 : 8 * channels * block_size * block_size;
+}
+int MatcherOptions::resolved_p2(int channels) const {
+  return p2 > 0 ? p2 : 32 * channels * block_size * block_size;
+}
+
+void check_matchable(const MatcherOptions& o, cv::Size size) {
+  // OpenCV matches columns [max(min_d + num_d, 0), width + min(min_d, 0)).
+  const int width = size.width;
+  const int matched =
+      width + std::min(o.min_disparity, 0) - std::max(o.min_disparity + o.num_disparities, 0);
+  if (!(matched > o.block_size / 2)) {
+    throw InputError("the disparity range [" + std::to_string(o.min_disparity) + ", " +
+                     std::to_string(o.min_disparity + o.num_disparities) + ") leaves " +
+                     std::to_string(std::max(matched, 0)) + " of " + std::to_string(width) +
+                     " columns to match, needs more than half the block size, " +
+                     std::to_string(o.block_size / 2) + " (search fewer disparities)");
+  }
+  if (!(size.height > o.block_size / 2)) {
+    throw InputError("images of " + std::to_string(size.height) + " rows are too short for a " +
+                     std::to_string(o.block_size) + " px block");
+  }
 }
 
 MatcherOptions read_matcher_options(io::YamlMap& m) {
@@ -176,22 +200,7 @@ cv::Mat compute_disparity(const cv::Mat& left_rect, const cv::Mat& right_rect,
     throw InputError("stereo images must be 8-bit grey or colour (CV_8UC1 or CV_8UC3), not " +
                      type_text(left_rect));
   }
-  // OpenCV matches columns [max(min_d + num_d, 0), width + min(min_d, 0)); when block_size/2
-  // reaches that width its output is nondeterministic (opencv#25828).
-  const int width = left_rect.cols;
-  const int matched =
-      width + std::min(o.min_disparity, 0) - std::max(o.min_disparity + o.num_disparities, 0);
-  if (!(matched > o.block_size / 2)) {
-    throw InputError("the disparity range [" + std::to_string(o.min_disparity) + ", " +
-                     std::to_string(o.min_disparity + o.num_disparities) + ") leaves " +
-                     std::to_string(std::max(matched, 0)) + " of " + std::to_string(width) +
-                     " columns to match, needs more than block_size/2 = " +
-                     std::to_string(o.block_size / 2) + " (reduce num_disparities)");
-  }
-  if (!(left_rect.rows > o.block_size / 2)) {
-    throw InputError("stereo images of " + std::to_string(left_rect.rows) +
-                     " rows are too short for block_size " + std::to_string(o.block_size));
-  }
+  check_matchable(o, left_rect.size());
 
   const OpenCvThreadScope thread_scope(o.threads);
   const cv::Ptr<cv::StereoSGBM> sgbm = make_sgbm(o, left_rect.channels());

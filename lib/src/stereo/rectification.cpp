@@ -137,7 +137,7 @@ RectifiedRig rectify_generic(const camera::StereoRig& rig, const RectificationOp
 
 void RectificationOptions::check() const {
   if (method != "auto" && method != "opencv" && method != "generic") {
-    throw InputError("rectification method must be auto, opencv or generic, not '" + method + "'");
+    throw InputError("method must be auto, opencv or generic, not '" + method + "'");
   }
   if (!(alpha >= -1.0 && alpha <= 1.0)) throw InputError("alpha must be in [-1, 1]");
   if (!(rectify_scale > 0.0 && rectify_scale <= 2.0)) throw InputError("rectify_scale must be in (0, 2]");

@@ -23,11 +23,10 @@ cv::Mat grey_float(const cv::Mat& image) {
 
 void RefinementOptions::check() const {
   if (!(window >= 3 && window <= 31 && window % 2 == 1))
-    throw InputError("refinement window must be odd and in [3, 31]");
-  if (!(iterations >= 1 && iterations <= 20))
-    throw InputError("refinement iterations must be in [1, 20]");
+    throw InputError("window must be odd and in [3, 31] px");
+  if (!(iterations >= 1 && iterations <= 20)) throw InputError("iterations must be in [1, 20]");
   if (!(max_change_px > 0.0) || !std::isfinite(max_change_px))
-    throw InputError("refinement max_change_px must be > 0 and finite");
+    throw InputError("max_change_px must be > 0 and finite");
 }
 
 cv::Mat refine_disparity(const cv::Mat& disparity, const cv::Mat& left_rect,

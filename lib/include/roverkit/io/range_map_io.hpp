@@ -20,7 +20,9 @@ enum class CloudFormat { kPcdBinary, kPcdAscii, kPly };
 /// twice, or a finite point whose sigma (a 1-sigma range uncertainty) is negative or not finite.
 /// A sigma of 0 is read as it is (registration then ignores the map's sigma).
 RangeMap read_range_map(const std::string& path_or_dash);
-/// Writes atomically (or to standard output for `-`).
+/// Writes atomically (or to standard output for `-`). Binary PCD is written by roverkit, to a
+/// file or to standard output alike: exactly the header and the records (no zero padding, which
+/// PCL's own writer leaves), byte for byte what PCL's reader expects.
 void write_range_map(const RangeMap& map, const std::string& path_or_dash,
                      CloudFormat format = CloudFormat::kPcdBinary);
 /// Parses "pcd", "pcd-ascii", "ply" (UsageError otherwise).

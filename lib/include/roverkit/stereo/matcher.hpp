@@ -94,7 +94,18 @@ struct MatcherOptions {
 
   /// Throws InputError naming the key for a value out of range, non-finite or inconsistent.
   void check() const;
+  /// The penalties SGBM gets for images of `channels` channels: p1, or 8·channels·block_size²
+  /// for 0; p2, or 32·channels·block_size² for 0 (compute_disparity needs p2 > p1).
+  int resolved_p1(int channels) const;
+  int resolved_p2(int channels) const;
 };
+
+/// Throws InputError unless SGBM has columns and rows to match in images of `size` with these
+/// options: the columns left of min_disparity + num_disparities (and right of width +
+/// min_disparity) are never matched, and OpenCV's output is nondeterministic when no more than
+/// block_size/2 columns or rows remain (opencv#25828). compute_disparity calls it; callers that
+/// know the size before matching (stereo2range) call it first to name their options.
+void check_matchable(const MatcherOptions& options, cv::Size size);
 
 /// Reads matcher options from a YAML mapping (keys = field names, all optional, defaults from
 /// MatcherOptions); an unknown key, a wrong type or a failed check() throws InputError with the

@@ -28,6 +28,7 @@ struct RectificationOptions {
   /// two cameras (1 keeps the centre's resolution; smaller widens the field). In (0, 2].
   double rectify_scale = 1.0;
 
+  /// Throws InputError whose message starts with the field's name ("alpha must be in [-1, 1]").
   void check() const;
 };
 

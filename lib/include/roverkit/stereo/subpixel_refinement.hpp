@@ -21,7 +21,7 @@ struct RefinementOptions {
   /// A pixel whose refined disparity moved this far or more from SGBM's keeps SGBM's [px]; > 0.
   double max_change_px = 1.0;
 
-  /// Throws InputError naming the key for a bad value.
+  /// Throws InputError whose message starts with the field's name ("window must be odd ...").
   void check() const;
 };
 

@@ -28,6 +28,7 @@ struct RangeOptions {
   double voxel_size_m = 0.0;
   std::string frame = "rover";      ///< output frame: rover, or camera (the rectified left camera)
 
+  /// Throws InputError whose message starts with the field's name ("voxel_size_m must be >= 0").
   void check() const;
 };
 

@@ -5,7 +5,7 @@
 // nearest neighbours, in the time) and GeneralizedIterativeClosestPoint. A plain program that
 // prints tables; it never asserts on time.
 //   bench_registration [full] [roverkit] [synthetic] [repeat=K]
-//     full: add the full-resolution rows, 3 seeds; PCL takes 7-20 s each there. roverkit: only
+//     full: add the full-resolution rows, 3 seeds; PCL takes 0.5-10 s a run there. roverkit: only
 //     roverkit's default mode in the bunny tables. synthetic: only the synthetic scaling rows.
 //     repeat=K (default 3): roverkit's two rows and PCL point-to-plane run K times per seed and
 //     keep the fastest; the seeds run in the outer loop, every method for each in turn.
@@ -19,7 +19,10 @@
 // set-up (trees, fans, normals, covariances), not the reading or the PCL cloud copies.
 // Errors: the angle of R_est R_gt^T [deg] and |t_est - t_gt| [mm] (at the moving frame's
 // origin, 11 cm from the bunny: PCL's protocol). Success per methods.md: < 1 deg and < 2 mm; the
-// issue's target: <= 0.10 deg and <= 0.1 mm.
+// issue's target: <= 0.10 deg and <= 0.1 mm. The bunny tables add `disp mm`, the rms over the
+// moving scan's points of |T_est p - T_gt p|: how far the registered scan lies from where the
+// reference puts it. The origin's error mixes the rotation error with where its axis passes (at
+// full resolution PCL point-to-plane has 0.043 mm there but 0.115 mm over the scan).
 
 #include <pcl/features/normal_3d.h>
 #include <pcl/point_cloud.h>
@@ -84,11 +87,22 @@ using roverkit::sim::uniform01;
 struct Errors {
   double rot_deg;
   double trans_mm;
+  double disp_mm = NAN;  ///< rms |T_est p - T_gt p| over the moving points p (when given)
 };
 
-Errors errors(const Eigen::Isometry3d& est, const Eigen::Isometry3d& gt) {
+Errors errors(const Eigen::Isometry3d& est, const Eigen::Isometry3d& gt,
+              const RangeMap* moving = nullptr) {
   const Eigen::AngleAxisd aa(est.linear() * gt.linear().transpose());
-  return {std::abs(aa.angle()) * 180.0 / M_PI, (est.translation() - gt.translation()).norm() * 1e3};
+  Errors e{std::abs(aa.angle()) * 180.0 / M_PI, (est.translation() - gt.translation()).norm() * 1e3};
+  if (moving != nullptr && moving->size() > 0) {
+    double sum2 = 0.0;
+    for (Eigen::Index i = 0; i < moving->points.cols(); ++i) {
+      const Eigen::Vector3d p = moving->points.col(i).cast<double>();
+      sum2 += (est * p - gt * p).squaredNorm();
+    }
+    e.disp_mm = std::sqrt(sum2 / static_cast<double>(moving->points.cols())) * 1e3;
+  }
+  return e;
 }
 
 pcl::PointCloud<pcl::PointXYZ>::Ptr to_pcl(const RangeMap& m) {
@@ -267,7 +281,8 @@ Run run_one(Method method, const Pair& pair, const Eigen::Isometry3d& T_init,
       break;
     }
   }
-  return {seconds_since(t0), errors(est, T_gt), g_last_iterations, g_last_levels};
+  const double seconds = seconds_since(t0);
+  return {seconds, errors(est, T_gt, &pair.moving), g_last_iterations, g_last_levels};
 }
 
 /// The start of seed s: T_gt perturbed by angle_deg about a random axis through `pivot` (the
@@ -304,12 +319,17 @@ const char* verdict(double rk, double pcl) {
 }
 
 /// The "roverkit default vs PCL" lines at the end of a bunny table: PCL point-to-plane's median
-/// time over roverkit default's, and whether roverkit's median errors are equal or better.
+/// time over roverkit default's, and whether roverkit's median errors are equal or better: the
+/// rotation with the translation at the origin (PCL's protocol), and the rotation with the rms
+/// displacement over the moving scan.
 void summary_vs_pcl(const char* name, double t_rk, double t_plane, double rot_rk, double rot_plane,
-                    double tr_rk, double tr_plane, int ok_rk, int ok_plane, int seeds) {
+                    double tr_rk, double tr_plane, double disp_rk, double disp_plane, int ok_rk,
+                    int ok_plane, int seeds) {
   const char* vr = verdict(rot_rk, rot_plane);
   const char* vt = verdict(tr_rk, tr_plane);
+  const char* vd = verdict(disp_rk, disp_plane);
   const bool equal_or_better = std::strcmp(vr, "worse") != 0 && std::strcmp(vt, "worse") != 0;
+  const bool scan_equal_or_better = std::strcmp(vr, "worse") != 0 && std::strcmp(vd, "worse") != 0;
   std::printf(
       "-- %s vs PCL point-to-plane: time ratio PCL / roverkit %.1fx "
       "(%.1f / %.1f ms)\n",
@@ -318,6 +338,8 @@ void summary_vs_pcl(const char* name, double t_rk, double t_plane, double rot_rk
               "%d of %d: roverkit error %s\n",
               rot_rk, rot_plane, vr, tr_rk, tr_plane, vt, ok_rk, ok_plane, seeds,
               equal_or_better ? "equal or better" : "WORSE");
+  std::printf("   median disp %.3f vs %.3f mm (%s): over the moving scan roverkit error %s\n", disp_rk,
+              disp_plane, vd, scan_equal_or_better ? "equal or better" : "WORSE");
 }
 
 /// One block of rows: every method over `seeds` seeds from the same starts.
@@ -332,14 +354,14 @@ void table(const char* title, const Pair& pair, const Eigen::Isometry3d& T_gt, d
         "(median over seeds; roverkit's rows and PCL point-to-plane: the fastest of %d runs "
         "per seed)\n",
         g_repeats);
-  std::printf("%-20s %12s %10s %10s %10s %10s %12s\n", "method", "median ms", "rot deg",
-              "trans mm", "max rot", "ok <1/2", "ok .1/.1");
+  std::printf("%-20s %12s %10s %10s %10s %10s %10s %12s\n", "method", "median ms", "rot deg",
+              "trans mm", "disp mm", "max rot", "ok <1/2", "ok .1/.1");
   const Eigen::Vector3d pivot = centroid(pair.fixed);
   std::vector<Eigen::Isometry3d> starts;
   for (int s = 0; s < seeds; ++s)
     starts.push_back(perturbed_start(T_gt, pivot, angle_deg, trans_m, static_cast<unsigned>(s + 1)));
   struct Stats {
-    double t_med = NAN, rot = NAN, trans = NAN, max_rot = NAN;
+    double t_med = NAN, rot = NAN, trans = NAN, disp = NAN, max_rot = NAN;
     int ok = 0, ok_target = 0;
   } rk, scan, plane;
   std::vector<Method> methods = {Method::kRoverkit, Method::kRoverkitScan};
@@ -350,7 +372,7 @@ void table(const char* title, const Pair& pair, const Eigen::Isometry3d& T_gt, d
   // method alike. The compared methods run g_repeats times per seed and keep the fastest run
   // (the noise of a shared machine only ever slows a run); their results are deterministic.
   struct Column {
-    std::vector<double> ts, rs, tr, its;
+    std::vector<double> ts, rs, tr, ds, its;
     int ok = 0, ok_target = 0, levels = 0;
   };
   std::vector<Column> columns(methods.size());
@@ -366,6 +388,7 @@ void table(const char* title, const Pair& pair, const Eigen::Isometry3d& T_gt, d
       c.ts.push_back(r.seconds);
       c.rs.push_back(r.err.rot_deg);
       c.tr.push_back(r.err.trans_mm);
+      c.ds.push_back(r.err.disp_mm);
       c.its.push_back(r.iterations);
       c.levels = r.levels;
       if (r.err.rot_deg < 1.0 && r.err.trans_mm < 2.0) ++c.ok;
@@ -378,23 +401,23 @@ void table(const char* title, const Pair& pair, const Eigen::Isometry3d& T_gt, d
     const std::vector<double>&ts = c.ts, &rs = c.rs, &tr = c.tr, &its = c.its;
     const int ok = c.ok, ok_target = c.ok_target, levels = c.levels;
     const double t_med = median(ts);
-    const Stats st{t_med, median(rs), median(tr), *std::max_element(rs.begin(), rs.end()), ok,
-                   ok_target};
+    const Stats st{t_med, median(rs), median(tr), median(c.ds),
+                   *std::max_element(rs.begin(), rs.end()), ok, ok_target};
     if (m == Method::kRoverkit) rk = st;
     if (m == Method::kRoverkitScan) scan = st;
     if (m == Method::kPclPlane) plane = st;
-    std::printf("%-20s %12.1f %10.3f %10.3f %10.3f %7d/%-2d %9d/%-2d\n", method_name(m),
-                t_med * 1e3, median(rs), median(tr), *std::max_element(rs.begin(), rs.end()), ok,
-                seeds, ok_target, seeds);
+    std::printf("%-20s %12.1f %10.3f %10.3f %10.3f %10.3f %7d/%-2d %9d/%-2d\n", method_name(m),
+                t_med * 1e3, median(rs), median(tr), median(c.ds),
+                *std::max_element(rs.begin(), rs.end()), ok, seeds, ok_target, seeds);
     if (m == Method::kRoverkit)
       std::printf("  (roverkit default: %d levels, median %.0f steps over all levels)\n", levels, median(its));
     std::fflush(stdout);
   }
   if (!g_roverkit_only) {
     summary_vs_pcl("roverkit default", rk.t_med, plane.t_med, rk.rot, plane.rot, rk.trans,
-                   plane.trans, rk.ok_target, plane.ok_target, seeds);
+                   plane.trans, rk.disp, plane.disp, rk.ok_target, plane.ok_target, seeds);
     summary_vs_pcl("roverkit scan config", scan.t_med, plane.t_med, scan.rot, plane.rot, scan.trans,
-                   plane.trans, scan.ok_target, plane.ok_target, seeds);
+                   plane.trans, scan.disp, plane.disp, scan.ok_target, plane.ok_target, seeds);
   }
 }
 

@@ -47,7 +47,8 @@ set(ROVERKIT_CLI_SOURCES
   src/cli/stereo2range.cpp
   src/cli/register.cpp
   src/cli/evaluate_trajectory.cpp
-  src/cli/inspect_file.cpp)
+  src/cli/inspect_file.cpp
+  src/cli/config_check.cpp)
 
 # The git revision, when built from a checkout, goes into --version.
 execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}

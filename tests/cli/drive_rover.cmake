@@ -7,10 +7,16 @@ set(EX4 ${PROJECT_SOURCE_DIR}/data/plans/example-4.yaml)
 set(RUN4 "@BIN@/${DR} -q --rover ${SRR} --plan ${EX4}")
 
 roverkit_add_cli_test(dr_help EXIT 0 STDOUT "usage: drive-rover.*--resume.*Example:" COMMAND ${DR} --help)
-roverkit_add_cli_test(dr_example EXIT 0 STDOUT "ds: ok, 5 steps, 10 frames"
+roverkit_add_cli_test(dr_example EXIT 0 STDOUT "^ds: ok, 5 steps, 10 frames, 0 range maps\n$"
                       PRESENT "@W@/ds/dataset.yaml" "@W@/ds/rig.yaml" "@W@/ds/odometry.csv"
                               "@W@/ds/events.log" "@W@/ds/groundtruth.tum" "@W@/ds/frames/000004_right.png"
                       COMMAND sh -c "${RUN4} --out ds && @BIN@/${DR} --check ds")
+# The summary counts the range maps of maps/; the resolved configurations the tools wrote into the
+# dataset (drive-rover.config.yaml, maps.config.yaml, trajectory.tum.config.yaml) pass the check.
+roverkit_add_cli_test(dr_check_counts_maps EXIT 0 STDOUT "^ds: ok, 5 steps, 10 frames, 5 range maps\n$"
+                      PRESENT "@W@/ds/drive-rover.config.yaml" "@W@/ds/maps.config.yaml"
+                              "@W@/ds/trajectory.tum.config.yaml"
+                      COMMAND sh -c "${RUN4} --out ds && @BIN@/stereo2range -q --dataset ds && @BIN@/fuse-odometry -q --dataset ds --mode dead-reckoning && @BIN@/${DR} --check ds")
 # The same seed gives the same dataset, byte for byte (the resolved config names --out, so it
 # differs); another seed gives another.
 roverkit_add_cli_test(dr_deterministic EXIT 0

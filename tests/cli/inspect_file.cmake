@@ -140,3 +140,51 @@ roverkit_add_cli_test(if_config_without_tool_line EXIT 2
                       STDERR "^inspect-file: error: a resolved configuration starts with '# resolved configuration of <tool> <version>'.*, in x.config.yaml:1\n$"
                       SETUP "printf 'voxel: 0.01\\n' > x.config.yaml"
                       COMMAND ${IF} -i x.config.yaml)
+# The checks each tool makes of its option values after parsing apply too (audit: register's
+# voxel: -1 had passed here), with the tool's message: the config key with its line where the
+# tool names it so (OptionSet::validate), else the tool's words and the file. What a command
+# line adds (inputs, a rig) is not asked for.
+roverkit_add_cli_test(if_config_value_check_register EXIT 2
+                      STDERR "^inspect-file: error: voxel must be >= 0, in T.yaml.config.yaml:2\n$"
+                      SETUP "printf '${RESOLVED} register 0.1.0 (replay with --config)\\nvoxel: -1\\n' > T.yaml.config.yaml"
+                      COMMAND ${IF} -i T.yaml.config.yaml)
+roverkit_add_cli_test(if_config_value_check_register_flag_words EXIT 2
+                      STDERR "^inspect-file: error: --pairs-back must be in \\[1, 16\\], in T.yaml.config.yaml\n$"
+                      SETUP "printf '${RESOLVED} register 0.1.0 (replay with --config)\\npairs_back: 0\\n' > T.yaml.config.yaml"
+                      COMMAND ${IF} -i T.yaml.config.yaml)
+roverkit_add_cli_test(if_config_value_check_stereo2range EXIT 2
+                      STDERR "^inspect-file: error: jobs must be in \\[0, 256\\], in m.pcd.config.yaml:3\n$"
+                      SETUP "printf '${RESOLVED} stereo2range 0.1.0 (replay with --config)\\nleft: \"l.png\"\\njobs: 300\\n' > m.pcd.config.yaml"
+                      COMMAND ${IF} -i m.pcd.config.yaml)
+roverkit_add_cli_test(if_config_value_check_rectified EXIT 2
+                      STDERR "^inspect-file: error: baseline must be > 0 m, in m.pcd.config.yaml:3\n$"
+                      SETUP "printf '${RESOLVED} stereo2range 0.1.0 (replay with --config)\\nrectified: true\\nbaseline: -0.1\\n' > m.pcd.config.yaml"
+                      COMMAND ${IF} -i m.pcd.config.yaml)
+roverkit_add_cli_test(if_config_rectified_focal_from_command_line EXIT 0 STDOUT "tool: \"stereo2range\"\noptions: 2\n"
+                      SETUP "printf '${RESOLVED} stereo2range 0.1.0 (replay with --config)\\nrectified: true\\nbaseline: 0.1\\n' > m.pcd.config.yaml"
+                      COMMAND ${IF} -i m.pcd.config.yaml)
+roverkit_add_cli_test(if_config_value_check_fuse_odometry EXIT 2
+                      STDERR "^inspect-file: error: q_phi must be finite and >= 0, in t.tum.config.yaml:2\n$"
+                      SETUP "printf '${RESOLVED} fuse-odometry 0.1.0 (replay with --config)\\nq_phi: -1\\n' > t.tum.config.yaml"
+                      COMMAND ${IF} -i t.tum.config.yaml)
+roverkit_add_cli_test(if_config_value_check_evaluate_trajectory EXIT 2
+                      STDERR "^inspect-file: error: --delta must be > 0, in r.yaml.config.yaml\n$"
+                      SETUP "printf '${RESOLVED} evaluate-trajectory 0.1.0 (replay with --config)\\ndelta: 0\\n' > r.yaml.config.yaml"
+                      COMMAND ${IF} -i r.yaml.config.yaml)
+roverkit_add_cli_test(if_config_value_check_drive_rover EXIT 2
+                      STDERR "^inspect-file: error: --resume and --force conflict, in drive-rover.config.yaml\n$"
+                      SETUP "printf '${RESOLVED} drive-rover 0.1.0 (replay with --config)\\nresume: true\\nforce: true\\n' > drive-rover.config.yaml"
+                      COMMAND ${IF} -i drive-rover.config.yaml)
+# The dataset check reads the dataset's resolved configurations too (*.config.yaml beside
+# dataset.yaml): one its tool refuses is a problem naming the file and line.
+set(BAD_CONFIG "cp -r ${D}/datasets/example-4 ds && printf '${RESOLVED} register 0.1.0 (replay with --config)\\ndataset: \"ds\"\\nvoxel: -1\\n' > ds/registration.csv.config.yaml && printf 'voxel: 0.01\\n' > ds/maps.config.yaml")
+roverkit_add_cli_test(if_dataset_bad_configs EXIT 2
+                      STDOUT "check_problems: 2\nproblems:\n  - \"ds/maps.config.yaml:1: a resolved configuration starts with [^\n]*\"\n  - \"ds/registration.csv.config.yaml:3: voxel must be >= 0\"\n$"
+                      STDERR "^inspect-file: error: the dataset has 2 problem\\(s\\), the first: ds/maps.config.yaml:1: a resolved configuration starts with"
+                      SETUP "${BAD_CONFIG}"
+                      COMMAND ${IF} -i ds)
+roverkit_add_cli_test(if_dataset_bad_configs_drive_rover_check EXIT 2
+                      STDOUT "^ds/maps.config.yaml:1: a resolved configuration starts with [^\n]*\nds/registration.csv.config.yaml:3: voxel must be >= 0\n$"
+                      STDERR "^drive-rover: error: the dataset has 2 problem\\(s\\), the first: ds/maps.config.yaml:1: "
+                      SETUP "${BAD_CONFIG}"
+                      COMMAND drive-rover --check ds)

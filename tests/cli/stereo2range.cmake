@@ -94,13 +94,25 @@ roverkit_add_cli_test(s2r_rig_implausible EXIT 2
                       ABSENT "@W@/map.pcd*"
                       COMMAND ${S2R} --rig ${S2RD}/rig_cx_out.yaml ${PAIR} -o @W@/map.pcd)
 # 3. A voxel too small for the map's extent (voxel indices overflow) is bad input, not a map
-#    that silently lost 90 % of its points.
+#    that silently lost 90 % of its points; named as the user gave it (the flag, or the config
+#    key with file:line), with the image whose map it is.
+set(S2R_TSUKUBA --left ${SHARED}/middlebury/tsukuba/scene1.row3.col3.ppm
+                --right ${SHARED}/middlebury/tsukuba/scene1.row3.col4.ppm --focal 615 --baseline 0.1
+                --num-disparities 16)
+set(S2R_VOXEL "1e-20 m is too small for the map of .*scene1.row3.col3.ppm \\(a coordinate reaches [0-9.]+ m: voxel indices would pass 2\\^62\\)")
 roverkit_add_cli_test(s2r_voxel_too_small EXIT 2
-                      STDERR "voxel size 1e-20 m is too small for the map's extent.*, in .*scene1.row3.col3.ppm"
+                      STDERR "^stereo2range: error: --voxel ${S2R_VOXEL} \\(see --help\\)\n$"
                       ABSENT "@W@/v.pcd*"
-                      COMMAND ${S2R} --rectified --left ${SHARED}/middlebury/tsukuba/scene1.row3.col3.ppm
-                              --right ${SHARED}/middlebury/tsukuba/scene1.row3.col4.ppm --focal 615 --baseline 0.1
-                              --num-disparities 16 --voxel 1e-20 -o @W@/v.pcd)
+                      COMMAND ${S2R} --rectified ${S2R_TSUKUBA} --voxel 1e-20 -o @W@/v.pcd)
+roverkit_add_cli_test(s2r_voxel_too_small_key EXIT 2
+                      STDERR "^stereo2range: error: voxel ${S2R_VOXEL}, in c.yaml:2\n$"
+                      ABSENT "@W@/v.pcd*"
+                      SETUP "printf '# too small\\nvoxel: 1e-20\\n' > c.yaml"
+                      COMMAND ${S2R} --rectified --config c.yaml ${S2R_TSUKUBA} -o @W@/v.pcd)
+roverkit_add_cli_test(s2r_dataset_voxel_too_small EXIT 2
+                      STDERR "^stereo2range: error: --voxel 1e-20 m is too small for the map of ds/frames/000000_left.png .* \\(see --help\\)\n$"
+                      ABSENT "@W@/ds/maps/*.pcd"
+                      COMMAND sh -c "cp -r ${PROJECT_SOURCE_DIR}/data/datasets/example-4 ds && @BIN@/${S2R} -q --dataset ds --voxel 1e-20 --jobs 2")
 # 4. --disparity - writes the PFM to standard output (no file named '-'); both on standard
 #    output is a usage error.
 roverkit_add_cli_test(s2r_disparity_stdout EXIT 0 STDOUT "kind: pfm\nwidth: 640\nheight: 480"

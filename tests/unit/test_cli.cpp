@@ -3,16 +3,22 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <vector>
 
 #include "expect_error.hpp"
+#include "roverkit/cli/drive_rover.hpp"
+#include "roverkit/cli/evaluate_trajectory.hpp"
+#include "roverkit/cli/fuse_odometry.hpp"
 #include "roverkit/cli/inspect_file.hpp"
 #include "roverkit/cli/options.hpp"
 #include "roverkit/cli/register.hpp"
+#include "roverkit/cli/stereo2range.hpp"
 #include "roverkit/cli/tool.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/log.hpp"
+#include "roverkit/io/atomic_file.hpp"
 #include "temp_dir.hpp"
 
 namespace roverkit::cli {
@@ -336,24 +342,20 @@ TEST(OptionSet, OutputChecksAndNoSidecarBesideASpecialOutput) {
   EXPECT_TRUE(fs::is_regular_file(dir / "fresh.yaml.config.yaml"));
 }
 
-// A tool's entry point as the tools have theirs: its error boundary, its options, then work.
-int g_demo_runs = 0;  // how often demo_main got past parse()
-int demo_main(int argc, char** argv) {
-  return run_guarded("demo", [&] {
-    Demo d;
-    OptionSet o("demo", "summary");
-    declare(o, d);
-    o.require("input");
-    if (!o.parse(argc, argv)) return kExitOk;
-    ++g_demo_runs;
-    return kExitOk;
-  });
-}
-
-// The error check_config_as throws for `text` (nullptr when none).
-std::unique_ptr<Error> config_check_error(const std::string& text, const std::string& tool = "demo") {
+// The error OptionSet::check_config throws for `text` read as Demo's options, whose value
+// checks are `check_values` (nullptr when none).
+std::unique_ptr<Error> config_check_error(const std::string& text,
+                                          const std::function<void(const Demo&, const OptionSet&)>&
+                                              check_values = nullptr) {
+  Demo d;
+  OptionSet o("demo", "summary");
+  declare(o, d);
+  o.require("input");
   try {
-    check_config_as(tool, demo_main, text, "c.config.yaml");
+    o.check_config(text, "c.config.yaml", [&] {
+      EXPECT_FALSE(o.from_command_line());
+      if (check_values) check_values(d, o);
+    });
   } catch (const InputError& e) {
     return std::make_unique<InputError>(e);
   } catch (const Error& e) {
@@ -362,13 +364,10 @@ std::unique_ptr<Error> config_check_error(const std::string& text, const std::st
   return nullptr;
 }
 
-TEST(CheckConfigAs, ReadsAConfigThroughTheToolsOwnOptionsAndDoesNoWork) {
-  set_log_tool_name("inspect-file");
-  // Valid: nothing thrown, the tool stopped at parse (its required --input is not asked for).
+TEST(CheckConfig, ReadsAConfigAloneThroughTheOptionTable) {
+  // Valid: nothing thrown, and the required --input is not asked for (a command line adds it).
   EXPECT_FALSE(config_check_error("# resolved\ngate_m: 0.5\nmode: \"default\"\nfast: true\n"));
-  EXPECT_EQ(g_demo_runs, 0);
-  EXPECT_EQ(log_tool_name(), "inspect-file");  // the tool's boundary does not keep its name
-  // What the tool's --config refuses, as it words it, with the line.
+  // What --config refuses, as it words it, with the line.
   const struct {
     std::string text;
     std::string message;
@@ -396,21 +395,39 @@ TEST(CheckConfigAs, ReadsAConfigThroughTheToolsOwnOptionsAndDoesNoWork) {
     EXPECT_EQ(e->file(), "c.config.yaml") << c.text;
     EXPECT_EQ(e->line(), c.line) << c.text;
   }
-  EXPECT_EQ(g_demo_runs, 0);
-  // The check ends with the call: the tool's next run parses its command line again.
-  Args a({"--input", "x"});
-  EXPECT_EQ(demo_main(a.argc(), a.argv()), kExitOk);
-  EXPECT_EQ(g_demo_runs, 1);
-  // An entry point that is not the named tool's is a programming error, not the file's.
-  const auto e = config_check_error("gate_m: 0.1\n", "register");
-  ASSERT_TRUE(e);
-  EXPECT_FALSE(dynamic_cast<const InputError*>(e.get()));
-  set_log_tool_name("");
+}
+
+// The tool's checks of the values run on the merged fields: validate() names the key with its
+// line; a check worded after the flag (a UsageError) names the file.
+TEST(CheckConfig, RunsTheValueChecksOnTheMergedValues) {
+  const auto gate_check = [](const Demo& d, const OptionSet& o) {
+    o.validate([&] {
+      if (!(d.gate_m > 0)) throw InputError("gate_m must be > 0");
+    });
+    if (d.iterations < 1) throw UsageError("--iterations must be >= 1");
+  };
+  EXPECT_FALSE(config_check_error("# fine\ngate_m: 0.5\niterations: 3\n", gate_check));
+  const auto by_key = config_check_error("# bad\niterations: 3\ngate_m: -1\n", gate_check);
+  ASSERT_TRUE(by_key);
+  ASSERT_TRUE(dynamic_cast<const InputError*>(by_key.get()));
+  EXPECT_EQ(by_key->describe(), "gate_m must be > 0, in c.config.yaml:3");
+  const auto by_flag = config_check_error("# bad\niterations: 0\n", gate_check);
+  ASSERT_TRUE(by_flag);
+  ASSERT_TRUE(dynamic_cast<const InputError*>(by_flag.get()));
+  EXPECT_EQ(by_flag->describe(), "--iterations must be >= 1, in c.config.yaml");
+  // After parse() the options are a command line's.
+  Demo d;
+  OptionSet o("demo", "summary");
+  declare(o, d);
+  Args a({"--gate-m", "1"});
+  ASSERT_TRUE(o.parse(a.argc(), a.argv()));
+  EXPECT_TRUE(o.from_command_line());
 }
 
 // inspect-file refuses a resolved configuration exactly when, and as, the tool's --config does
-// (audit: it had read any mapping).
-TEST(CheckConfigAs, InspectFileGivesTheToolsOwnMessage) {
+// (audit: it had read any mapping), the checks the tool makes of the values after parsing
+// included (voxel: -1 had passed).
+TEST(CheckConfig, InspectFileGivesTheToolsOwnMessage) {
   roverkit::testing::TempDir dir;
   const std::string header = "# resolved configuration of register 0.1.0 (replay with --config)\n";
   const struct {
@@ -419,17 +436,23 @@ TEST(CheckConfigAs, InspectFileGivesTheToolsOwnMessage) {
   } cases[] = {{"mode: \"paper\"\nvoxel: 0.01\n", 0},  {"voxel: 0.01\nvoxle: 2\n", 2},
                {"voxel: abc\n", 2},                     {"mode: fast\n", 2},
                {"voxel: [1, 2]\n", 2},                  {"voxel: 0.01\n---\nvoxel: 2\n", 2},
-               {"pairs_back: 1.5\n", 2},                {"reject_boundary: maybe\n", 2}};
+               {"pairs_back: 1.5\n", 2},                {"reject_boundary: maybe\n", 2},
+               {"voxel: -1\n", 2},                      {"turn_guesses_above_deg: 400\n", 2},
+               {"gate_factor: 0\n", 2},                 {"pairs_back: 0\n", 2},
+               {"jobs: 300\n", 2},                      {"dataset: \"ds\"\nfixed: \"a.pcd\"\n", 2},
+               {"init: \"T.yaml\"\ninit_xyzrpy: \"0,0,0,0,0,0\"\n", 2},
+               {"init_xyzrpy: \"0,0,0\"\n", 2},        {"dataset: \"ds\"\npairs_back: 2\n", 0}};
   for (const auto& c : cases) {
     const auto cfg = dir.write("T.yaml.config.yaml", header + c.body);
     ::testing::internal::CaptureStderr();
     Args inspect({"-i", cfg.string(), "-o", (dir / "summary.yaml").string()});
     const int inspect_rc = run_inspect_file(inspect.argc(), inspect.argv());
     const std::string inspect_err = ::testing::internal::GetCapturedStderr();
-    // The tool itself, with the file as --config (and no inputs: it stops at its own usage
-    // check when the file is fine).
+    // The tool itself, with the file as --config and the inputs a command line adds (it fails
+    // reading them when the file is fine).
     ::testing::internal::CaptureStderr();
-    Args tool({"--config", cfg.string()});
+    Args tool({"--config", cfg.string(), "--fixed", (dir / "f.pcd").string(), "--moving",
+               (dir / "m.pcd").string(), "-o", (dir / "T.yaml").string()});
     const int tool_rc = run_register(tool.argc(), tool.argv());
     const std::string tool_err = ::testing::internal::GetCapturedStderr();
     EXPECT_EQ(inspect_rc, c.exit) << c.body << inspect_err;
@@ -437,15 +460,71 @@ TEST(CheckConfigAs, InspectFileGivesTheToolsOwnMessage) {
       EXPECT_EQ(inspect_err, "");
       EXPECT_NE(roverkit::testing::read_file(dir / "summary.yaml").find("tool: \"register\""),
                 std::string::npos);
-      EXPECT_NE(tool_err.find("give --fixed, --moving and -o"), std::string::npos) << tool_err;
       continue;
     }
     EXPECT_EQ(tool_rc, 2) << c.body;
     const std::string prefix = "register: error: ";
     ASSERT_EQ(tool_err.rfind(prefix, 0), 0u) << tool_err;
-    EXPECT_EQ(inspect_err, "inspect-file: error: " + tool_err.substr(prefix.size())) << c.body;
+    std::string message = tool_err.substr(prefix.size());
+    // A check worded after the flag (a UsageError): the file instead of "see --help".
+    const std::string see_help = " (see --help)\n";
+    if (message.size() > see_help.size() &&
+        message.compare(message.size() - see_help.size(), see_help.size(), see_help) == 0) {
+      message = message.substr(0, message.size() - see_help.size()) + ", in " +
+                io::display_name(cfg.string()) + "\n";
+    }
+    EXPECT_EQ(inspect_err, "inspect-file: error: " + message) << c.body;
   }
   set_log_tool_name("");
+}
+
+// Each tool's config check: the value checks it makes after parsing, not the ones that need an
+// option given (a resolved config of one pair need not name a rig: --rig may come with it).
+TEST(CheckConfig, EachToolChecksValuesNotPresence) {
+  const struct {
+    void (*check)(const std::string&, const std::string&);
+    std::string text;
+    std::string error;  // describe(); empty: accepted
+  } cases[] = {
+      {check_stereo2range_config, "left: \"l.png\"\nright: \"r.png\"\n", ""},
+      {check_stereo2range_config, "rectified: true\n", ""},
+      {check_stereo2range_config, "# x\nvoxel: -1\n", "voxel must be >= 0, in c:2"},
+      {check_stereo2range_config, "# x\njobs: 300\n", "jobs must be in [0, 256], in c:2"},
+      {check_stereo2range_config, "# x\np1: 100\np2: 50\n",
+       "p1 must be less than the penalty for larger disparity changes, 50, in c:2"},
+      {check_stereo2range_config, "rectified: true\nbaseline: -0.1\n",
+       "baseline must be > 0 m, in c:2"},
+      {check_stereo2range_config, "rectified: true\nrig: \"rig.yaml\"\n",
+       "--rectified replaces --rig: give one of them, in c"},
+      {check_stereo2range_config, "dataset: \"ds\"\nleft: \"l.png\"\n",
+       "--dataset writes maps/ itself: no --left, --right, -o, --disparity or --rectified, in c"},
+      {check_stereo2range_config, "output: \"-\"\ndisparity: \"-\"\n",
+       "-o - and --disparity - would both go to standard output: give one a file, in c"},
+      {check_fuse_odometry_config, "mode: \"ekf\"\n", ""},
+      {check_fuse_odometry_config, "# x\nq_phi: -1\n", "q_phi must be finite and >= 0, in c:2"},
+      {check_fuse_odometry_config, "mode: \"dead-reckoning\"\nq_phi: -1\n", ""},
+      {check_fuse_odometry_config, "dataset: \"ds\"\nodometry: \"o.csv\"\n",
+       "give --dataset DIR or --odometry FILE, in c"},
+      {check_evaluate_trajectory_config, "align: \"sim3\"\n", ""},
+      {check_evaluate_trajectory_config, "delta: 0\n", "--delta must be > 0, in c"},
+      {check_evaluate_trajectory_config, "kitti_lengths: \"100,-1\"\n",
+       "--kitti-lengths: lengths must be > 0, in c"},
+      {check_evaluate_trajectory_config, "estimate_times: \"t.txt\"\n",
+       "--estimate-times/--reference-times need --format kitti, in c"},
+      {check_drive_rover_config, "seed: 3\n", ""},
+      {check_drive_rover_config, "max_steps: -2\n", "--max-steps must be -1 (all) or >= 0, in c"},
+      {check_drive_rover_config, "resume: true\nforce: true\n", "--resume and --force conflict, in c"},
+      {check_drive_rover_config, "check: \"ds\"\nmax_steps: -2\n", ""},  // --check takes no other
+  };
+  for (const auto& c : cases) {
+    std::string error;
+    try {
+      c.check(c.text, "c");
+    } catch (const InputError& e) {
+      error = e.describe();
+    }
+    EXPECT_EQ(error, c.error) << c.text;
+  }
 }
 
 TEST(RunGuarded, MapsErrorsToExitCodes) {

@@ -183,6 +183,29 @@ TEST(Triangulation, VoxelTooSmallForTheExtentIsAnInputError) {
   o.voxel_size_m = 1e-20;
   const cv::Mat grey(r.size, CV_8UC1, cv::Scalar(3));
   EXPECT_THROW(triangulate_disparity(disp, grey, r, o), InputError);
+  // Typed, with the two lengths, so that a tool can name its option (stereo2range: --voxel).
+  try {
+    triangulate_disparity(disp, grey, r, o);
+    ADD_FAILURE() << "no VoxelSizeError";
+  } catch (const VoxelSizeError& v) {
+    EXPECT_EQ(v.voxel_size_m(), 1e-20);
+    EXPECT_GT(v.reach_m(), 1.0);  // z = f b / d = 2 m
+  }
+}
+
+// Library messages name the quantity, never a tool's flag (stereo2range maps f_px to --focal).
+TEST(Rectification, FromRectifiedNamesItsParameters) {
+  const struct {
+    double f, b, doffs;
+    const char* message;
+  } cases[] = {{0.0, 0.2, 0.0, "f_px must be finite and > 0 px"},
+               {100.0, -1.0, 0.0, "baseline_m must be finite and > 0 m"},
+               {100.0, 0.2, std::nan(""), "doffs_px must be finite"}};
+  for (const auto& c : cases) {
+    const InputError e = roverkit::testing::expect_input_error(
+        [&] { from_rectified(cv::Size(100, 80), c.f, c.b, c.doffs); });
+    EXPECT_EQ(e.message(), c.message);
+  }
 }
 
 // The image size is checked against the rig before any map of the rig's size is built (audit: a

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "roverkit/camera/stereo_rig.hpp"
+#include "roverkit/cli/config_check.hpp"
 #include "roverkit/cli/dataset_recorder.hpp"
 #include "roverkit/cli/options.hpp"
 #include "roverkit/cli/tool.hpp"
@@ -479,9 +480,10 @@ int remove_uncommitted(const fs::path& dir, long long last_committed) {
 }
 
 int check_mode(const std::string& dir) {
-  const io::DatasetCheckReport report = io::check_dataset(dir);
+  const io::DatasetCheckReport report = check_dataset_and_configs(dir);
   if (report.ok()) {
-    std::cout << dir << ": ok, " << report.steps << " steps, " << report.frames << " frames\n";
+    std::cout << dir << ": ok, " << report.steps << " steps, " << report.frames << " frames, "
+              << report.maps << " range maps\n";
     return kExitOk;
   }
   // The problems are the check's output (stdout, one per line); stderr gets the one error line.
@@ -491,12 +493,14 @@ int check_mode(const std::string& dir) {
                    dir);
 }
 
-int drive(int argc, char** argv) {
-  DriveRoverOptions o;
-  OptionSet opts(kTool,
-                 "Runs a plan step by step on the rover's devices (read encoders, move, settle, grab "
-                 "a stereo pair, log)\nand records a dataset (design.md); the rover config chooses "
-                 "the backends (this build: sim).");
+constexpr const char* kSummary =
+    "Runs a plan step by step on the rover's devices (read encoders, move, settle, grab "
+    "a stereo pair, log)\nand records a dataset (design.md); the rover config chooses "
+    "the backends (this build: sim).";
+
+/// Every option of drive-rover, bound to the fields of `o` (their in-class values the
+/// defaults).
+void declare_options(OptionSet& opts, DriveRoverOptions& o) {
   opts.add("rover", &o.rover, "rover config YAML (geometry, devices, safety; sim: block)");
   opts.add("plan", &o.plan, "plan YAML (steps of drive_m / turn_deg)");
   opts.add("out", &o.out, "dataset directory to write");
@@ -512,18 +516,34 @@ int drive(int argc, char** argv) {
   opts.add("check", &o.check, "validate the dataset in this directory and exit (0 ok, 2 problems)");
   opts.set_example(
       "drive-rover --rover data/rovers/srr-sim.yaml --plan data/plans/paper-35.yaml --out runs/p35");
-  if (!opts.parse(argc, argv)) return kExitOk;
-  if (!o.check.empty()) return check_mode(o.check);
-  for (const char* key : {"rover", "plan", "out"}) {
-    if (!opts.given(key)) throw UsageError(std::string("--") + key + " is required (or give --check DIR)");
+}
+
+/// The checks of the parsed options before any file is read: their values, one against
+/// another, and on a command line (OptionSet::from_command_line) that the run's files are
+/// given and --out can be made. Nothing for --check DIR, which takes no other option.
+void check_options(const DriveRoverOptions& o, const OptionSet& opts) {
+  if (!o.check.empty()) return;
+  if (opts.from_command_line()) {
+    for (const char* key : {"rover", "plan", "out"}) {
+      if (!opts.given(key)) throw UsageError(std::string("--") + key + " is required (or give --check DIR)");
+    }
   }
-  if (o.out.empty() || io::is_stdio(o.out)) {
+  if ((opts.from_command_line() && o.out.empty()) || io::is_stdio(o.out)) {
     throw UsageError("--out must name a dataset directory ('" + o.out +
                      "': a dataset is a directory of files, it cannot go to standard output)");
   }
   if (o.resume && o.force) throw UsageError("--resume and --force conflict");
   if (o.max_steps < -1) throw UsageError("--max-steps must be -1 (all) or >= 0");
-  check_out_dir(o.out);
+  if (opts.from_command_line()) check_out_dir(o.out);
+}
+
+int drive(int argc, char** argv) {
+  DriveRoverOptions o;
+  OptionSet opts(kTool, kSummary);
+  declare_options(opts, o);
+  if (!opts.parse(argc, argv)) return kExitOk;
+  check_options(o, opts);
+  if (!o.check.empty()) return check_mode(o.check);
 
   const sim::RoverConfig rover = sim::read_rover_config(o.rover);
   const io::Plan plan = io::read_plan(o.plan);
@@ -690,6 +710,13 @@ int drive(int argc, char** argv) {
 
 int run_drive_rover(int argc, char** argv) {
   return run_guarded(kTool, [&] { return drive(argc, argv); });
+}
+
+void check_drive_rover_config(const std::string& text, const std::string& file) {
+  DriveRoverOptions o;
+  OptionSet opts(kTool, kSummary);
+  declare_options(opts, o);
+  opts.check_config(text, file, [&] { check_options(o, opts); });
 }
 
 }  // namespace roverkit::cli

@@ -40,16 +40,17 @@ std::vector<double> parse_lengths(const std::string& text) {
 Trajectory read_trajectory(const std::string& path, const std::string& times,
                            const std::string& format) {
   if (format == "kitti") return io::read_kitti(path, times);
-  if (!times.empty()) throw UsageError("--estimate-times/--reference-times need --format kitti");
-  return io::read_tum(path);
+  return io::read_tum(path);  // no times file without kitti: check_options
 }
 
-int evaluate(int argc, char** argv) {
-  EvaluateTrajectoryOptions o;
-  OptionSet opts(kTool,
-                 "Absolute and relative trajectory error of an estimate against a reference "
-                 "(TUM text or KITTI poses),\nas the TUM benchmark tools, evo and the KITTI "
-                 "devkit compute them; report as YAML.");
+constexpr const char* kSummary =
+    "Absolute and relative trajectory error of an estimate against a reference "
+    "(TUM text or KITTI poses),\nas the TUM benchmark tools, evo and the KITTI "
+    "devkit compute them; report as YAML.";
+
+/// Every option of evaluate-trajectory, bound to the fields of `o` (their in-class values the
+/// defaults).
+void declare_options(OptionSet& opts, EvaluateTrajectoryOptions& o) {
   opts.add("estimate", &o.estimate, "estimated trajectory");
   opts.add("reference", &o.reference, "reference (ground-truth) trajectory");
   opts.add("output", &o.output, "report YAML ('-': standard output)");
@@ -80,26 +81,45 @@ int evaluate(int argc, char** argv) {
   opts.set_example(
       "evaluate-trajectory --estimate KITTI_00_ORB.txt --reference KITTI_00_gt.txt "
       "--format kitti --kitti --delta 10 --delta-unit m -o report.yaml --plot report.png");
+}
+
+/// The checks of the parsed options before any file is read: their values, one against
+/// another, and on a command line (OptionSet::from_command_line) that the outputs can be
+/// written; there, too, the warning about lengths without --kitti (every resolved config
+/// holds kitti_lengths).
+void check_options(const EvaluateTrajectoryOptions& o, const OptionSet& opts) {
+  if (!(o.max_difference > 0)) throw UsageError("--max-difference must be > 0");
+  if (!(o.delta > 0)) throw UsageError("--delta must be > 0");
+  if (opts.from_command_line() && !o.kitti && opts.given("kitti-lengths"))
+    log_warning("--kitti-lengths has no effect without --kitti");
+  parse_lengths(o.kitti_lengths);
+  if (io::is_stdio(o.estimate) && io::is_stdio(o.reference)) {
+    throw UsageError("only one of --estimate and --reference can be standard input");
+  }
+  if (opts.from_command_line()) {
+    opts.check_output(o.output);
+    if (!o.plot.empty()) io::check_output_path(o.plot);
+  }
+  if (o.format != "kitti" && (!o.estimate_times.empty() || !o.reference_times.empty()))
+    throw UsageError("--estimate-times/--reference-times need --format kitti");
+}
+
+int evaluate(int argc, char** argv) {
+  EvaluateTrajectoryOptions o;
+  OptionSet opts(kTool, kSummary);
+  declare_options(opts, o);
   if (!opts.parse(argc, argv)) return kExitOk;
+  check_options(o, opts);
 
   evaluation::EvaluationOptions eo;
   eo.align = evaluation::parse_alignment_mode(o.align);
-  if (!(o.max_difference > 0)) throw UsageError("--max-difference must be > 0");
   eo.max_difference_s = o.max_difference;
   eo.offset_s = o.offset;
-  if (!(o.delta > 0)) throw UsageError("--delta must be > 0");
   eo.delta = o.delta;
   eo.delta_unit = evaluation::parse_delta_unit(o.delta_unit);
   eo.rpe_pairs = evaluation::parse_rpe_pairs(o.rpe_pairs);
   eo.kitti = o.kitti;
-  if (!o.kitti && opts.given("kitti-lengths"))
-    log_warning("--kitti-lengths has no effect without --kitti");
   eo.kitti_lengths_m = parse_lengths(o.kitti_lengths);
-  if (io::is_stdio(o.estimate) && io::is_stdio(o.reference)) {
-    throw UsageError("only one of --estimate and --reference can be standard input");
-  }
-  opts.check_output(o.output);
-  if (!o.plot.empty()) io::check_output_path(o.plot);
 
   const Trajectory estimate = read_trajectory(o.estimate, o.estimate_times, o.format);
   const Trajectory reference = read_trajectory(o.reference, o.reference_times, o.format);
@@ -151,6 +171,13 @@ int evaluate(int argc, char** argv) {
 
 int run_evaluate_trajectory(int argc, char** argv) {
   return run_guarded(kTool, [&] { return evaluate(argc, argv); });
+}
+
+void check_evaluate_trajectory_config(const std::string& text, const std::string& file) {
+  EvaluateTrajectoryOptions o;
+  OptionSet opts(kTool, kSummary);
+  declare_options(opts, o);
+  opts.check_config(text, file, [&] { check_options(o, opts); });
 }
 
 }  // namespace roverkit::cli

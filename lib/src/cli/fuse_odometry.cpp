@@ -21,16 +21,17 @@ namespace {
 
 constexpr const char* kTool = "fuse-odometry";
 
-int fuse(int argc, char** argv) {
-  FuseOdometryOptions o;
-  OptionSet opts(
-      kTool,
-      "The rover's trajectory from wheel odometry and range-map registration (methods.md §3); "
-      "writes TUM.\nModes: ekf, the default (wheel odometry along exact arcs in the average "
-      "wheel rotation alpha,\nfused with registration.csv by stochastic cloning, methods.md "
-      "§3.4; also writes the covariance\nsidecar <output>.cov.csv); registration (the "
-      "registration-only track: registration.csv chained,\nwheel odometry bridging steps "
-      "with no row, not converged or degenerate); dead-reckoning.");
+constexpr const char* kSummary =
+    "The rover's trajectory from wheel odometry and range-map registration (methods.md §3); "
+    "writes TUM.\nModes: ekf, the default (wheel odometry along exact arcs in the average "
+    "wheel rotation alpha,\nfused with registration.csv by stochastic cloning, methods.md "
+    "§3.4; also writes the covariance\nsidecar <output>.cov.csv); registration (the "
+    "registration-only track: registration.csv chained,\nwheel odometry bridging steps "
+    "with no row, not converged or degenerate); dead-reckoning.";
+
+/// Every option of fuse-odometry, bound to the fields of `o` (their in-class values the
+/// defaults).
+void declare_options(OptionSet& opts, FuseOdometryOptions& o) {
   opts.add("dataset", &o.dataset, "dataset directory: reads odometry.csv, and the rover named in dataset.yaml");
   opts.add("odometry", &o.odometry, "odometry CSV step,time_s,left_rad,right_rad (instead of --dataset)");
   opts.add("rover", &o.rover, "rover YAML: wheel_radius, track_width, effective_track_factor");
@@ -67,13 +68,29 @@ int fuse(int argc, char** argv) {
            "registration: chain each row's whole rigid motion (false: its planar part, the paper's "
            "flat-world chain)");
   opts.set_example("fuse-odometry --dataset runs/p35 -o runs/p35/ekf.tum");
-  if (!opts.parse(argc, argv)) return kExitOk;
-  if (o.dataset.empty() == o.odometry.empty()) throw UsageError("give --dataset DIR or --odometry FILE");
+}
 
+/// The checks of the parsed options before any file is read: their values, one against
+/// another, and on a command line (OptionSet::from_command_line) that an input is given. The
+/// inputs and outputs a dataset implies are checked once it is open (fuse()).
+void check_options(const FuseOdometryOptions& o, const OptionSet& opts) {
+  const bool both = !o.dataset.empty() && !o.odometry.empty();
+  if (both || (opts.from_command_line() && o.dataset.empty() && o.odometry.empty()))
+    throw UsageError("give --dataset DIR or --odometry FILE");
   const bool by_registration = o.mode == "registration" || o.mode == "ekf";
   if (!by_registration && !o.registration.empty()) {
     throw UsageError("--registration is read only by --mode registration and ekf");
   }
+  if (o.mode == "ekf") opts.validate([&] { o.ekf.check(); });  // the filter's, by its flags
+}
+
+int fuse(int argc, char** argv) {
+  FuseOdometryOptions o;
+  OptionSet opts(kTool, kSummary);
+  declare_options(opts, o);
+  if (!opts.parse(argc, argv)) return kExitOk;
+  check_options(o, opts);
+  const bool by_registration = o.mode == "registration" || o.mode == "ekf";
 
   std::string odometry_path = o.odometry, rover_path = o.rover, output = o.output;
   std::string registration_path = o.registration;
@@ -117,7 +134,6 @@ int fuse(int argc, char** argv) {
   const std::vector<io::RegistrationRow> regs = io::read_registration_csv(registration_path);
   if (o.mode == "ekf") {
     o.ekf.meas_mode = fusion::parse_measurement_mode(o.meas_mode);
-    opts.validate([&] { o.ekf.check(); });
     // Every odometry step is an image step (design.md): those after the first that no row
     // ends at are propagated through, which is not an error but is said.
     std::vector<long long> image_steps;
@@ -172,6 +188,13 @@ int fuse(int argc, char** argv) {
 
 int run_fuse_odometry(int argc, char** argv) {
   return run_guarded(kTool, [&] { return fuse(argc, argv); });
+}
+
+void check_fuse_odometry_config(const std::string& text, const std::string& file) {
+  FuseOdometryOptions o;
+  OptionSet opts(kTool, kSummary);
+  declare_options(opts, o);
+  opts.check_config(text, file, [&] { check_options(o, opts); });
 }
 
 }  // namespace roverkit::cli

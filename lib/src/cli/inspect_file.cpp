@@ -4,17 +4,12 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <map>
 #include <optional>
 #include <sstream>
 
 #include "roverkit/camera/stereo_rig.hpp"
-#include "roverkit/cli/drive_rover.hpp"
-#include "roverkit/cli/evaluate_trajectory.hpp"
-#include "roverkit/cli/fuse_odometry.hpp"
+#include "roverkit/cli/config_check.hpp"
 #include "roverkit/cli/options.hpp"
-#include "roverkit/cli/register.hpp"
-#include "roverkit/cli/stereo2range.hpp"
 #include "roverkit/cli/tool.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/pose.hpp"
@@ -41,7 +36,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kTool = "inspect-file";
-constexpr const char* kResolvedConfigLine = "# resolved configuration of ";
 using io::format_double;
 
 // A dataset's problems, found while summarising it: the summary is written, then the run ends
@@ -177,8 +171,9 @@ std::string summarise_dataset(const std::string& dir) {
     o << "registration_rows: " << io::read_registration_csv(d.registration_path().string()).size()
       << '\n';
   }
-  // The validator's verdict: the same checks as drive-rover --check, and exit 2 on a problem.
-  const io::DatasetCheckReport report = io::check_dataset(dir);
+  // The validator's verdict: the same checks as drive-rover --check (the resolved
+  // configurations included), and exit 2 on a problem.
+  const io::DatasetCheckReport report = check_dataset_and_configs(dir);
   o << "check_problems: " << report.problems.size() << '\n';
   if (!report.ok()) {
     o << "problems:\n";
@@ -195,40 +190,13 @@ std::string summarise_dataset(const std::string& dir) {
   return o.str();
 }
 
-// The tools that write a resolved configuration, by the name its first line gives.
-using ToolMain = int (*)(int, char**);
-const std::map<std::string, ToolMain>& config_tools() {
-  static const std::map<std::string, ToolMain> tools = {
-      {"drive-rover", run_drive_rover},
-      {"evaluate-trajectory", run_evaluate_trajectory},
-      {"fuse-odometry", run_fuse_odometry},
-      {"register", run_register},
-      {"stereo2range", run_stereo2range}};
-  return tools;
-}
-
 // A resolved configuration: the tool it replays (its first line) and its options, read by that
-// tool's own option table as its --config reads them, so a file the tool refuses exits 2 here
-// with the tool's message.
+// tool's own option table as its --config reads them and checked as the tool checks their
+// values, so a file the tool refuses exits 2 here with the tool's message.
 std::string summarise_config(const std::string& path) {
   const std::string text = io::read_input_text(path);
   const std::string file = io::display_name(path);
-  if (text.rfind(kResolvedConfigLine, 0) != 0) {
-    throw InputError(std::string("a resolved configuration starts with '") + kResolvedConfigLine +
-                         "<tool> <version>', which names the tool whose options it holds",
-                     file, 1);
-  }
-  const std::string rest = text.substr(std::string(kResolvedConfigLine).size());
-  const std::string tool = rest.substr(0, rest.find_first_of(" \n"));
-  const auto it = config_tools().find(tool);
-  if (it == config_tools().end()) {
-    std::string known;
-    for (const auto& entry : config_tools()) known += (known.empty() ? "" : ", ") + entry.first;
-    throw InputError("a resolved configuration of '" + io::printable_snippet(tool) +
-                         "', not a tool of this build (" + known + ")",
-                     file, 1);
-  }
-  check_config_as(tool, it->second, text, file);
+  const std::string tool = check_resolved_config(text, file);
   const YAML::Node root = io::load_yaml_string(text, file);  // a mapping: checked by the tool
   YAML::Emitter e;
   e << YAML::DoubleQuoted << tool;

@@ -3,7 +3,6 @@
 #include <boost/program_options.hpp>
 #include <cctype>
 #include <cmath>
-#include <exception>
 #include <functional>
 #include <iostream>
 #include <map>
@@ -213,6 +212,7 @@ struct OptionSet::Impl {
   std::string example;
   std::vector<Entry> entries;
   std::map<std::string, std::size_t> index;  // flag name -> entry
+  bool command_line = false;                 // parse() read one (from_command_line)
 
   Entry& add(const std::string& name, Kind kind, void* ptr, const std::string& help) {
     if (index.count(name) || name == "help" || name == "version" || name == "config" ||
@@ -259,20 +259,6 @@ struct OptionSet::Impl {
     }
   }
 };
-
-namespace {
-
-// An open check_config_as() on this thread: the next OptionSet::parse() merges `text` and stops.
-struct ConfigCheck {
-  const std::string& tool;
-  const std::string& text;
-  const std::string& file;
-  bool parsed = false;
-  std::exception_ptr error;
-};
-thread_local ConfigCheck* t_config_check = nullptr;
-
-}  // namespace
 
 OptionSet::OptionSet(std::string tool, std::string summary) : impl_(std::make_unique<Impl>()) {
   impl_->tool = std::move(tool);
@@ -344,23 +330,6 @@ std::string OptionSet::help_text() const {
 }
 
 bool OptionSet::parse(int argc, char** argv) {
-  if (ConfigCheck* check = t_config_check) {  // check_config_as: the config only, then stop
-    t_config_check = nullptr;                 // (one parse per check)
-    check->parsed = true;
-    try {
-      if (impl_->tool != check->tool) {
-        throw InternalError("check_config_as: the entry point of " + impl_->tool + " given for " +
-                            check->tool);
-      }
-      // As load_yaml_file reads a --config file.
-      const YAML::Node doc = io::load_yaml_string(check->text, check->file);
-      if (!doc || doc.IsNull()) throw InputError("empty YAML document", check->file);
-      impl_->merge_config(doc, check->file);
-    } catch (...) {
-      check->error = std::current_exception();
-    }
-    return false;
-  }
   po::options_description desc;
   desc.add_options()("help,h", "")("version", "")("config", po::value<std::string>(), "")(
       "quiet,q", "")("verbose,v", "");
@@ -413,8 +382,25 @@ bool OptionSet::parse(int argc, char** argv) {
   for (const Entry& e : impl_->entries) {
     if (e.required && !e.given) throw UsageError("missing required option --" + e.name);
   }
+  impl_->command_line = true;
   return true;
 }
+
+void OptionSet::check_config(const std::string& text, const std::string& file,
+                             const std::function<void()>& check_values) {
+  // As load_yaml_file reads a --config file.
+  const YAML::Node doc = io::load_yaml_string(text, file);
+  if (!doc || doc.IsNull()) throw InputError("empty YAML document", file);
+  impl_->merge_config(doc, file);
+  impl_->command_line = false;
+  try {
+    check_values();
+  } catch (const UsageError& e) {
+    throw InputError(e.message(), e.file().empty() ? file : e.file(), e.line());
+  }
+}
+
+bool OptionSet::from_command_line() const { return impl_->command_line; }
 
 namespace {
 
@@ -503,31 +489,8 @@ std::string OptionSet::resolved_yaml() const {
     }
   }
   out << YAML::EndMap;
-  return "# resolved configuration of " + impl_->tool + " " + version_string() +
+  return kResolvedConfigLine + impl_->tool + " " + version_string() +
          " (replay with --config)\n" + out.c_str() + "\n";
-}
-
-void check_config_as(const std::string& tool, const std::function<int(int, char**)>& tool_main,
-                     const std::string& text, const std::string& file) {
-  ConfigCheck check{tool, text, file, false, nullptr};
-  const std::string log_name = log_tool_name();  // the tool's error boundary sets its own
-  std::string argv0 = tool;
-  char* argv[] = {argv0.data(), nullptr};
-  t_config_check = &check;
-  int rc = kExitOk;
-  try {
-    rc = tool_main(1, argv);
-  } catch (...) {
-    t_config_check = nullptr;
-    set_log_tool_name(log_name);
-    throw;
-  }
-  t_config_check = nullptr;
-  set_log_tool_name(log_name);
-  if (check.error) std::rethrow_exception(check.error);
-  if (!check.parsed || rc != kExitOk) {
-    throw InternalError("check_config_as: " + tool + " did not stop at its option parsing");
-  }
 }
 
 std::filesystem::path resolved_config_path(const std::string& output_path) {

@@ -255,15 +255,16 @@ int run_dataset(const RegisterOptions& o, const registration::RegistrationOption
   return kExitOk;
 }
 
-int run(int argc, char** argv) {
-  RegisterOptions o;
+constexpr const char* kSummary =
+    "Registers a moving range map onto a fixed one and writes T_fixed_moving with its "
+    "covariance (methods.md §2),\nor each map of a dataset onto the previous one "
+    "(registration.csv). Modes: default (pyramid, robust\nweights, point-to-plane, "
+    "covariance, degeneracy test; §2.3-2.4) and paper (the paper's ICP/IPM hybrid, "
+    "§2.1).";
+
+/// Every option of register, bound to the fields of `o` (their in-class values the defaults).
+void declare_options(OptionSet& opts, RegisterOptions& o) {
   registration::RegistrationOptions& ro = o.registration;
-  OptionSet opts(kTool,
-                 "Registers a moving range map onto a fixed one and writes T_fixed_moving with its "
-                 "covariance (methods.md §2),\nor each map of a dataset onto the previous one "
-                 "(registration.csv). Modes: default (pyramid, robust\nweights, point-to-plane, "
-                 "covariance, degeneracy test; §2.3-2.4) and paper (the paper's ICP/IPM hybrid, "
-                 "§2.1).");
   opts.add("fixed", &o.fixed, "fixed range map (PCD or PLY)");
   opts.add("moving", &o.moving, "moving range map (PCD or PLY)");
   opts.add("init", &o.init, "initial T_fixed_moving (transform YAML)");
@@ -319,8 +320,13 @@ int run(int argc, char** argv) {
   opts.add("stop-translation-m", &ro.stop_translation_m, "paper mode: ... and its translation under this [m]");
   opts.add("relative-stop", &ro.relative_stop, "paper mode: stop thresholds relative to the point spacing (methods.md §2.3)");
   opts.set_example("register --fixed maps/000000.pcd --moving maps/000001.pcd -o T.yaml");
-  if (!opts.parse(argc, argv)) return kExitOk;
-  opts.validate([&] { ro.check(); });
+}
+
+/// The checks of the parsed options before any file is read: their values, one against
+/// another, and on a command line (OptionSet::from_command_line) that the inputs are given and
+/// the output can be written. run_dataset checks its output once the dataset is open.
+void check_options(const RegisterOptions& o, const OptionSet& opts) {
+  opts.validate([&] { o.registration.check(); });
   if (o.pairs_back < 1 || o.pairs_back > 16) throw UsageError("--pairs-back must be in [1, 16]");
   opts.validate([&] {  // named as the flag, or as the config key with its line
     if (!(o.turn_guesses_above_deg >= 0.0 && o.turn_guesses_above_deg <= 360.0))
@@ -331,13 +337,26 @@ int run(int argc, char** argv) {
     if (!o.fixed.empty() || !o.moving.empty() || !o.init.empty() || !o.init_xyzrpy.empty()) {
       throw UsageError("--dataset registers its own maps: no --fixed, --moving or --init");
     }
-    return run_dataset(o, ro, opts);
+    return;
   }
-  if (o.fixed.empty() || o.moving.empty() || o.output.empty()) {
-    throw UsageError("give --fixed, --moving and -o (or --dataset DIR)");
+  if (opts.from_command_line()) {
+    if (o.fixed.empty() || o.moving.empty() || o.output.empty()) {
+      throw UsageError("give --fixed, --moving and -o (or --dataset DIR)");
+    }
+    opts.check_output(o.output);
   }
-  opts.check_output(o.output);
   if (!o.init.empty() && !o.init_xyzrpy.empty()) throw UsageError("give --init or --init-xyzrpy, not both");
+  if (!o.init_xyzrpy.empty()) parse_xyzrpy(o.init_xyzrpy);  // six numbers
+}
+
+int run(int argc, char** argv) {
+  RegisterOptions o;
+  OptionSet opts(kTool, kSummary);
+  declare_options(opts, o);
+  if (!opts.parse(argc, argv)) return kExitOk;
+  check_options(o, opts);
+  const registration::RegistrationOptions& ro = o.registration;
+  if (!o.dataset.empty()) return run_dataset(o, ro, opts);
   Eigen::Isometry3d T_init = Eigen::Isometry3d::Identity();
   if (!o.init.empty()) T_init = io::read_transform_yaml(o.init).T;  // rigid, or InputError
   if (!o.init_xyzrpy.empty()) T_init = parse_xyzrpy(o.init_xyzrpy);
@@ -365,6 +384,13 @@ int run(int argc, char** argv) {
 
 int run_register(int argc, char** argv) {
   return run_guarded(kTool, [&] { return run(argc, argv); });
+}
+
+void check_register_config(const std::string& text, const std::string& file) {
+  RegisterOptions o;
+  OptionSet opts(kTool, kSummary);
+  declare_options(opts, o);
+  opts.check_config(text, file, [&] { check_options(o, opts); });
 }
 
 }  // namespace roverkit::cli

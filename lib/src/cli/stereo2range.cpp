@@ -29,6 +29,7 @@
 #include "roverkit/io/range_map_io.hpp"
 #include "roverkit/io/text_format.hpp"
 #include "roverkit/stereo/matcher.hpp"
+#include "roverkit/stereo/triangulation.hpp"
 
 namespace roverkit::cli {
 
@@ -133,6 +134,11 @@ constexpr FieldKey kRangeKeys[] = {
     {"voxel_size_m", "voxel"},
     {"frame", "frame"},
 };
+constexpr FieldKey kRectifiedKeys[] = {  // stereo::from_rectified's parameters
+    {"f_px", "focal"},
+    {"baseline_m", "baseline"},
+    {"doffs_px", "doffs"},
+};
 
 /// Runs an options struct's check(), its message's leading field (quoted or not) turned into
 /// the option's key: "voxel_size_m must be >= 0" -> "voxel must be >= 0".
@@ -227,6 +233,22 @@ void check_matcher_for_images(const Stereo2RangeOptions& o, const OptionSet& opt
         if (channels == 1 || channels == 3) check_penalties(m, channels);
       },
       image);
+}
+
+/// pipeline.process, a voxel too small for the pair's points named as the user gave it (the
+/// flag, or the config key with file:line) and with the left image. Called by the --dataset
+/// workers too: it only reads `opts`.
+stereo::StereoResult process_pair(const stereo::StereoPipeline& pipeline, const OptionSet& opts,
+                                  const cv::Mat& left, const cv::Mat& right,
+                                  const std::string& left_name, const std::string& right_name) {
+  try {
+    return pipeline.process(left, right, left_name, right_name);
+  } catch (const stereo::VoxelSizeError& e) {
+    opts.rethrow_from_config(InputError(
+        "voxel " + io::format_double(e.voxel_size_m()) + " m is too small for the map of " +
+        io::display_name(left_name) + " (a coordinate reaches " + io::format_double(e.reach_m()) +
+        " m: voxel indices would pass 2^62)"));
+  }
 }
 
 /// The points of one pair; exit 1 (ComputationError) when nothing survives the filters.
@@ -370,8 +392,9 @@ int run_dataset(Stereo2RangeOptions& o, const OptionSet& opts, io::CloudFormat f
                        rp = d.frame_path(step, io::Camera::kRight);
         const fs::path out = d.map_path(step);
         if (!o.force && up_to_date(out, {lp, rp, rig_path})) return PairResult{};
-        const stereo::StereoResult r = pipeline.process(
-            io::read_image(lp.string()), io::read_image(rp.string()), lp.string(), rp.string());
+        const stereo::StereoResult r =
+            process_pair(pipeline, opts, io::read_image(lp.string()), io::read_image(rp.string()),
+                         lp.string(), rp.string());
         if (r.map.empty()) return PairResult{Outcome::kEmpty, nullptr};
         return PairResult{Outcome::kMade, staged_map(r.map, out, format)};
       },
@@ -459,12 +482,14 @@ void write_pair_outputs(const Stereo2RangeOptions& o, const OptionSet& opts, io:
   }
 }
 
-int run(int argc, char** argv) {
-  Stereo2RangeOptions o;
-  OptionSet opts(kTool,
-                 "Range maps from stereo pairs (methods.md §1): rectify (maps built once per rig), "
-                 "match with SGBM,\ntriangulate into the rover frame with a per-point range sigma, "
-                 "filter; one pair, a rectified pair, or a dataset.");
+constexpr const char* kSummary =
+    "Range maps from stereo pairs (methods.md §1): rectify (maps built once per rig), "
+    "match with SGBM,\ntriangulate into the rover frame with a per-point range sigma, "
+    "filter; one pair, a rectified pair, or a dataset.";
+
+/// Every option of stereo2range, bound to the fields of `o` (their in-class values the
+/// defaults).
+void declare_options(OptionSet& opts, Stereo2RangeOptions& o) {
   opts.add("rig", &o.rig, "stereo rig YAML (default with --dataset: its rig.yaml)");
   opts.add("left", &o.left, "left image");
   opts.add("right", &o.right, "right image");
@@ -486,25 +511,10 @@ int run(int argc, char** argv) {
   opts.set_example(
       "stereo2range --rig rig.yaml --left frames/000000_left.png --right frames/000000_right.png "
       "-o map.pcd");
-  if (!opts.parse(argc, argv)) return kExitOk;
-  opts.validate([&] {  // named as the flag, or as the config key with its line
-    check_stereo_options(o.stereo);
-    if (!(o.jobs >= 0 && o.jobs <= 256)) throw InputError("jobs must be in [0, 256]");
-  });
-  const io::CloudFormat format = io::parse_cloud_format(o.format);
+}
 
-  if (!o.dataset.empty()) {
-    if (!o.left.empty() || !o.right.empty() || !o.output.empty() || o.rectified || !o.disparity.empty()) {
-      throw UsageError("--dataset writes maps/ itself: no --left, --right, -o, --disparity or --rectified");
-    }
-    return run_dataset(o, opts, format);
-  }
-  if (o.left.empty() || o.right.empty() || o.output.empty()) {
-    throw UsageError("give --left, --right and -o (or --dataset DIR)");
-  }
-  if (io::is_stdio(o.output) && io::is_stdio(o.disparity)) {
-    throw UsageError("-o - and --disparity - would both go to standard output: give one a file");
-  }
+/// One pair's output files: writable, and not one file twice.
+void check_pair_output_files(const Stereo2RangeOptions& o, const OptionSet& opts) {
   opts.check_output(o.output);
   if (!o.disparity.empty()) io::check_output_path(o.disparity);
   if (!o.disparity.empty() && !io::is_special_output(o.output) &&
@@ -516,26 +526,70 @@ int run(int argc, char** argv) {
       throw UsageError("--disparity names the same file as -o or its resolved config", o.disparity);
     }
   }
+}
+
+/// The checks of the parsed options before any file is read (the images' size and channels
+/// are checked against them once read: check_matcher_for_images). On a command line
+/// (OptionSet::from_command_line) also that the inputs are given and the outputs can be
+/// written; run_dataset checks its outputs once the dataset is open.
+void check_options(const Stereo2RangeOptions& o, const OptionSet& opts) {
+  opts.validate([&] {  // named as the flag, or as the config key with its line
+    check_stereo_options(o.stereo);
+    if (!(o.jobs >= 0 && o.jobs <= 256)) throw InputError("jobs must be in [0, 256]");
+  });
+  if (!o.dataset.empty()) {
+    if (!o.left.empty() || !o.right.empty() || !o.output.empty() || o.rectified || !o.disparity.empty()) {
+      throw UsageError("--dataset writes maps/ itself: no --left, --right, -o, --disparity or --rectified");
+    }
+    return;
+  }
+  if (opts.from_command_line() && (o.left.empty() || o.right.empty() || o.output.empty())) {
+    throw UsageError("give --left, --right and -o (or --dataset DIR)");
+  }
+  if (io::is_stdio(o.output) && io::is_stdio(o.disparity)) {
+    throw UsageError("-o - and --disparity - would both go to standard output: give one a file");
+  }
+  if (opts.from_command_line()) check_pair_output_files(o, opts);
+  if (!o.rectified) {
+    if (opts.from_command_line() && o.rig.empty())
+      throw UsageError("give --rig (or --rectified with --focal and --baseline)");
+    return;
+  }
+  if (!o.rig.empty()) throw UsageError("--rectified replaces --rig: give one of them");
+  if (opts.given("frame") && o.stereo.range.frame != "camera") {
+    throw UsageError("--rectified has no rover frame: use --frame camera");
+  }
+  opts.validate([&] {
+    if (o.focal < 0.0) throw InputError("focal must be > 0 px");
+    if (o.baseline < 0.0) throw InputError("baseline must be > 0 m");
+  });
+  if (!opts.from_command_line()) return;
+  // Left at 0 (their defaults): not given.
+  if (!(o.focal > 0.0)) throw UsageError("--focal must be > 0 px (--rectified needs it)");
+  if (!(o.baseline > 0.0)) throw UsageError("--baseline must be > 0 m (--rectified needs it)");
+}
+
+int run(int argc, char** argv) {
+  Stereo2RangeOptions o;
+  OptionSet opts(kTool, kSummary);
+  declare_options(opts, o);
+  if (!opts.parse(argc, argv)) return kExitOk;
+  check_options(o, opts);
+  const io::CloudFormat format = io::parse_cloud_format(o.format);
+  if (!o.dataset.empty()) return run_dataset(o, opts, format);
+
   const cv::Mat left = io::read_image(o.left);
   const cv::Mat right = io::read_image(o.right);
   stereo::RectifiedRig rect;
   if (o.rectified) {
-    if (!o.rig.empty()) throw UsageError("--rectified replaces --rig: give one of them");
-    if (opts.given("frame") && o.stereo.range.frame != "camera") {
-      throw UsageError("--rectified has no rover frame: use --frame camera");
-    }
     o.stereo.range.frame = "camera";  // no rig, so the points stay in the left camera's frame
-    opts.validate([&] {
-      if (o.focal < 0.0) throw InputError("focal must be > 0 px");
-      if (o.baseline < 0.0) throw InputError("baseline must be > 0 m");
+    opts.validate([&] {  // the library's checks of the geometry, named as the user gave it
+      check_by_key(
+          [&] { rect = stereo::from_rectified(left.size(), o.focal, o.baseline, o.doffs); },
+          kRectifiedKeys);
     });
-    // Left at 0 (their defaults): not given.
-    if (!(o.focal > 0.0)) throw UsageError("--focal must be > 0 px (--rectified needs it)");
-    if (!(o.baseline > 0.0)) throw UsageError("--baseline must be > 0 m (--rectified needs it)");
-    rect = stereo::from_rectified(left.size(), o.focal, o.baseline, o.doffs);
     check_matcher_for_images(o, opts, rect.size, left.channels(), std::nullopt, o.left);
   } else {
-    if (o.rig.empty()) throw UsageError("give --rig (or --rectified with --focal and --baseline)");
     const camera::StereoRig rig = camera::read_stereo_rig(o.rig);
     // Before the maps, which grow with the rig's image size (the right image: process()).
     stereo::check_image_size(rig, left.size(), o.left);
@@ -549,7 +603,7 @@ int run(int argc, char** argv) {
            rect.cy_px, "), baseline ", rect.baseline_m, " m; ", o.stereo.matcher.num_disparities,
            " disparities");
   const stereo::StereoPipeline pipeline(std::move(rect), o.stereo);
-  const stereo::StereoResult r = pipeline.process(left, right, o.left, o.right);
+  const stereo::StereoResult r = process_pair(pipeline, opts, left, right, o.left, o.right);
   const RangeMap map = require_points(r, o.left);
   write_pair_outputs(o, opts, format, r.disparity, map);
   log_info(map.size(), " points written to ", io::display_name(o.output));
@@ -560,6 +614,13 @@ int run(int argc, char** argv) {
 
 int run_stereo2range(int argc, char** argv) {
   return run_guarded(kTool, [&] { return run(argc, argv); });
+}
+
+void check_stereo2range_config(const std::string& text, const std::string& file) {
+  Stereo2RangeOptions o;
+  OptionSet opts(kTool, kSummary);
+  declare_options(opts, o);
+  opts.check_config(text, file, [&] { check_options(o, opts); });
 }
 
 }  // namespace roverkit::cli

@@ -175,9 +175,11 @@ void check_image_size(const camera::StereoRig& rig, cv::Size size, const std::st
 
 RectifiedRig from_rectified(cv::Size size, double f_px, double baseline_m, double doffs_px,
                             double cx_px, double cy_px) {
-  if (!(f_px > 0.0) || !std::isfinite(f_px)) throw InputError("--focal must be > 0 px");
-  if (!(baseline_m > 0.0) || !std::isfinite(baseline_m)) throw InputError("--baseline must be > 0 m");
-  if (!std::isfinite(doffs_px)) throw InputError("--doffs must be finite");
+  // Each message starts with the parameter it is about (a tool names its option).
+  if (!(f_px > 0.0) || !std::isfinite(f_px)) throw InputError("f_px must be finite and > 0 px");
+  if (!(baseline_m > 0.0) || !std::isfinite(baseline_m))
+    throw InputError("baseline_m must be finite and > 0 m");
+  if (!std::isfinite(doffs_px)) throw InputError("doffs_px must be finite");
   RectifiedRig r;
   r.method = "rectified";
   r.size = size;

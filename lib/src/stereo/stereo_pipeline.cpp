@@ -51,8 +51,12 @@ StereoResult StereoPipeline::process(const cv::Mat& left, const cv::Mat& right,
   if (!unmatchable_.empty()) out.disparity.setTo(std::numeric_limits<float>::infinity(), unmatchable_);
   try {
     out.map = triangulate_disparity(out.disparity, l, rig_, options_.range);
+  } catch (const VoxelSizeError& e) {
+    // A voxel too small for this pair's extent: named after the pair, still a VoxelSizeError.
+    if (!e.file().empty()) throw;
+    throw VoxelSizeError(e.voxel_size_m(), e.reach_m(), left_name);
   } catch (const InputError& e) {
-    // Options that do not suit this pair's points (a voxel too small for its extent): name it.
+    // Options that do not suit this pair's points: name it.
     if (!e.file().empty()) throw;
     throw InputError(e.message(), left_name);
   }

@@ -86,6 +86,14 @@ RangeMap triangulate_disparity(const cv::Mat& disparity, const cv::Mat& intensit
   return m;
 }
 
+VoxelSizeError::VoxelSizeError(double voxel_size_m, double reach_m, const std::string& file)
+    : InputError("voxel size " + io::format_double(voxel_size_m) +
+                     " m is too small for the map's extent (a coordinate reaches " +
+                     io::format_double(reach_m) + " m: voxel indices would pass 2^62)",
+                 file),
+      voxel_size_m_(voxel_size_m),
+      reach_m_(reach_m) {}
+
 RangeMap voxel_downsample(const RangeMap& map, double voxel) {
   ROVERKIT_ASSERT(voxel > 0.0, "voxel size must be > 0");
   if (map.size() > 0) {
@@ -93,9 +101,7 @@ RangeMap voxel_downsample(const RangeMap& map, double voxel) {
     // undefined and distinct points fall into one key (594 of 6347 points kept at 1e-20 m).
     const double reach = static_cast<double>(map.points.cwiseAbs().maxCoeff());
     if (!(reach / voxel < kMaxVoxelIndex)) {
-      throw InputError("voxel size " + io::format_double(voxel) +
-                       " m is too small for the map's extent (a coordinate reaches " +
-                       io::format_double(reach) + " m: voxel indices would pass 2^62)");
+      throw VoxelSizeError(voxel, reach);
     }
   }
   using Key = std::tuple<std::int64_t, std::int64_t, std::int64_t>;

@@ -24,5 +24,10 @@ struct DriveRoverOptions {
 };
 
 int run_drive_rover(int argc, char** argv);
+/// Reads a resolved configuration (`text`, named `file` in messages) as `drive-rover --config`
+/// does, and makes the checks of the option values that drive-rover makes before reading any
+/// file; those that need an option given (the inputs a command line adds) or the output paths
+/// are left out (OptionSet::check_config). Throws the tool's error. For cli/config_check.hpp.
+void check_drive_rover_config(const std::string& text, const std::string& file);
 
 }  // namespace roverkit::cli

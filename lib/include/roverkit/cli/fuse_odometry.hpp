@@ -24,5 +24,10 @@ struct FuseOdometryOptions {
 };
 
 int run_fuse_odometry(int argc, char** argv);
+/// Reads a resolved configuration (`text`, named `file` in messages) as `fuse-odometry --config`
+/// does, and makes the checks of the option values that fuse-odometry makes before reading any
+/// file; those that need an option given (the inputs a command line adds) or the output paths
+/// are left out (OptionSet::check_config). Throws the tool's error. For cli/config_check.hpp.
+void check_fuse_odometry_config(const std::string& text, const std::string& file);
 
 }  // namespace roverkit::cli

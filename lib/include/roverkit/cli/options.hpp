@@ -47,6 +47,19 @@ class OptionSet {
   /// Parses the command line (and --config). Returns false when --help or --version was
   /// printed, in which case the tool returns 0. Throws UsageError on bad usage.
   bool parse(int argc, char** argv);
+  /// Reads a configuration on its own, as `--config` reads one but with no command line (for
+  /// inspect-file and the dataset check: a tool's resolved `<output>.config.yaml`), then runs
+  /// `check_values`, the tool's checks of its parsed option values. Throws what --config throws
+  /// (an InputError with file:line: unknown or repeated key, wrong type, not a choice, a second
+  /// YAML document) and what the checks throw; a UsageError of theirs, worded after the flags
+  /// ("--pairs-back must be in [1, 16]"), becomes an InputError naming `file`. Required options
+  /// are not asked for, and from_command_line() is false: a command line may complete the file.
+  void check_config(const std::string& text, const std::string& file,
+                    const std::function<void()>& check_values);
+  /// True once parse() has read a command line (the options are the run's, in full); false for
+  /// check_config(), where the checks that an option is given, or of the output paths, do not
+  /// apply.
+  bool from_command_line() const;
 
   /// True when the option was set on the command line or in the config file.
   bool given(const std::string& name) const;
@@ -78,14 +91,8 @@ class OptionSet {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Reads a configuration as the tool whose entry point is `tool_main` (its run_<tool>) reads
-/// `--config`, and does nothing else: the tool's OptionSet::parse() merges `text` (named `file`
-/// in messages) into its own option table, then returns false, so the tool returns at once.
-/// Throws what that merge throws: an InputError with file:line for an unknown or repeated key, a
-/// value of the wrong type or not one of the choices, a second YAML document. The tool's later
-/// checks (required options, ranges checked after parsing) are not run. For inspect-file.
-void check_config_as(const std::string& tool, const std::function<int(int, char**)>& tool_main,
-                     const std::string& text, const std::string& file);
+/// The first line of every resolved configuration (resolved_yaml): this, then the tool's name.
+inline constexpr const char* kResolvedConfigLine = "# resolved configuration of ";
 
 /// "<output>.config.yaml" beside an output file.
 std::filesystem::path resolved_config_path(const std::string& output_path);

@@ -34,5 +34,10 @@ struct RegisterOptions {
 };
 
 int run_register(int argc, char** argv);
+/// Reads a resolved configuration (`text`, named `file` in messages) as `register --config`
+/// does, and makes the checks of the option values that register makes before reading any
+/// file; those that need an option given (the inputs a command line adds) or the output paths
+/// are left out (OptionSet::check_config). Throws the tool's error. For cli/config_check.hpp.
+void check_register_config(const std::string& text, const std::string& file);
 
 }  // namespace roverkit::cli

@@ -30,5 +30,10 @@ struct Stereo2RangeOptions {
 };
 
 int run_stereo2range(int argc, char** argv);
+/// Reads a resolved configuration (`text`, named `file` in messages) as `stereo2range --config`
+/// does, and makes the checks of the option values that stereo2range makes before reading any
+/// file; those that need an option given (the inputs a command line adds) or the output paths
+/// are left out (OptionSet::check_config). Throws the tool's error. For cli/config_check.hpp.
+void check_stereo2range_config(const std::string& text, const std::string& file);
 
 }  // namespace roverkit::cli

@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "roverkit/core/error.hpp"
 #include "roverkit/core/range_map.hpp"
 #include "roverkit/stereo/rectification.hpp"
 
@@ -23,8 +24,8 @@ struct RangeOptions {
   /// Height window in the rover frame (z up, origin on the ground) [m]; frame rover only.
   double min_height_m = -1e9;
   double max_height_m = 1e9;
-  /// > 0: one point per voxel (the centroid) [m]; too small for the map's extent is an
-  /// InputError (voxel_downsample).
+  /// > 0: one point per voxel (the centroid) [m]; too small for the map's extent is a
+  /// VoxelSizeError (voxel_downsample).
   double voxel_size_m = 0.0;
   std::string frame = "rover";      ///< output frame: rover, or camera (the rectified left camera)
 
@@ -42,9 +43,23 @@ RangeMap triangulate_disparity(const cv::Mat& disparity, const cv::Mat& intensit
 /// 64-bit keys.
 constexpr double kMaxVoxelIndex = 4611686018427387904.0;
 
+/// A voxel too small for a map's extent (voxel_downsample): an InputError that keeps the two
+/// lengths, so that a tool can name the option that set the voxel.
+class VoxelSizeError : public InputError {
+ public:
+  /// @param voxel_size_m  the voxel [m]; @param reach_m  the map's largest |coordinate| [m].
+  VoxelSizeError(double voxel_size_m, double reach_m, const std::string& file = {});
+  double voxel_size_m() const noexcept { return voxel_size_m_; }
+  double reach_m() const noexcept { return reach_m_; }
+
+ private:
+  double voxel_size_m_;
+  double reach_m_;
+};
+
 /// One point per voxel: the mean position, intensity and sigma of the points in it, in a fixed
-/// order (sorted voxel keys), so the output is deterministic. Throws InputError when the voxel is
-/// too small for the map's extent (some |coordinate| / voxel_size_m reaches kMaxVoxelIndex);
+/// order (sorted voxel keys), so the output is deterministic. Throws VoxelSizeError when the voxel
+/// is too small for the map's extent (some |coordinate| / voxel_size_m reaches kMaxVoxelIndex);
 /// down to that, every distinct point keeps a voxel of its own.
 RangeMap voxel_downsample(const RangeMap& map, double voxel_size_m);
 

@@ -93,7 +93,8 @@ struct Errors {
 Errors errors(const Eigen::Isometry3d& est, const Eigen::Isometry3d& gt,
               const RangeMap* moving = nullptr) {
   const Eigen::AngleAxisd aa(est.linear() * gt.linear().transpose());
-  Errors e{std::abs(aa.angle()) * 180.0 / M_PI, (est.translation() - gt.translation()).norm() * 1e3};
+  Errors e{std::abs(aa.angle()) * 180.0 / M_PI,
+           (est.translation() - gt.translation()).norm() * 1e3};
   if (moving != nullptr && moving->size() > 0) {
     double sum2 = 0.0;
     for (Eigen::Index i = 0; i < moving->points.cols(); ++i) {
@@ -338,8 +339,8 @@ void summary_vs_pcl(const char* name, double t_rk, double t_plane, double rot_rk
               "%d of %d: roverkit error %s\n",
               rot_rk, rot_plane, vr, tr_rk, tr_plane, vt, ok_rk, ok_plane, seeds,
               equal_or_better ? "equal or better" : "WORSE");
-  std::printf("   median disp %.3f vs %.3f mm (%s): over the moving scan roverkit error %s\n", disp_rk,
-              disp_plane, vd, scan_equal_or_better ? "equal or better" : "WORSE");
+  std::printf("   median disp %.3f vs %.3f mm (%s): over the moving scan roverkit error %s\n",
+              disp_rk, disp_plane, vd, scan_equal_or_better ? "equal or better" : "WORSE");
 }
 
 /// One block of rows: every method over `seeds` seeds from the same starts.
@@ -401,8 +402,9 @@ void table(const char* title, const Pair& pair, const Eigen::Isometry3d& T_gt, d
     const std::vector<double>&ts = c.ts, &rs = c.rs, &tr = c.tr, &its = c.its;
     const int ok = c.ok, ok_target = c.ok_target, levels = c.levels;
     const double t_med = median(ts);
-    const Stats st{t_med, median(rs), median(tr), median(c.ds),
-                   *std::max_element(rs.begin(), rs.end()), ok, ok_target};
+    const Stats st{
+        t_med, median(rs), median(tr), median(c.ds), *std::max_element(rs.begin(), rs.end()),
+        ok,    ok_target};
     if (m == Method::kRoverkit) rk = st;
     if (m == Method::kRoverkitScan) scan = st;
     if (m == Method::kPclPlane) plane = st;

@@ -344,9 +344,9 @@ TEST(OptionSet, OutputChecksAndNoSidecarBesideASpecialOutput) {
 
 // The error OptionSet::check_config throws for `text` read as Demo's options, whose value
 // checks are `check_values` (nullptr when none).
-std::unique_ptr<Error> config_check_error(const std::string& text,
-                                          const std::function<void(const Demo&, const OptionSet&)>&
-                                              check_values = nullptr) {
+std::unique_ptr<Error> config_check_error(
+    const std::string& text,
+    const std::function<void(const Demo&, const OptionSet&)>& check_values = nullptr) {
   Demo d;
   OptionSet o("demo", "summary");
   declare(o, d);
@@ -380,7 +380,8 @@ TEST(CheckConfig, ReadsAConfigAloneThroughTheOptionTable) {
       {"mode: other\n", "key 'mode': 'other' is not one of paper, default", 1},
       {"fast: maybe\n", "key 'fast': expected true or false, got 'maybe'", 1},
       {"gate_m: 0.1\ngate_m: 0.2\n", "key 'gate_m' given twice", 2},
-      {"gate_m: 0.1\n---\ngate_m: 0.2\n", "more than one YAML document (a second one starts at '---')", 2},
+      {"gate_m: 0.1\n---\ngate_m: 0.2\n",
+       "more than one YAML document (a second one starts at '---')", 2},
       {"- gate_m\n", "config must be a mapping of option names to values", 0},
       {"# nothing\n", "empty YAML document", 0},
   };
@@ -433,15 +434,23 @@ TEST(CheckConfig, InspectFileGivesTheToolsOwnMessage) {
   const struct {
     std::string body;
     int exit;
-  } cases[] = {{"mode: \"paper\"\nvoxel: 0.01\n", 0},  {"voxel: 0.01\nvoxle: 2\n", 2},
-               {"voxel: abc\n", 2},                     {"mode: fast\n", 2},
-               {"voxel: [1, 2]\n", 2},                  {"voxel: 0.01\n---\nvoxel: 2\n", 2},
-               {"pairs_back: 1.5\n", 2},                {"reject_boundary: maybe\n", 2},
-               {"voxel: -1\n", 2},                      {"turn_guesses_above_deg: 400\n", 2},
-               {"gate_factor: 0\n", 2},                 {"pairs_back: 0\n", 2},
-               {"jobs: 300\n", 2},                      {"dataset: \"ds\"\nfixed: \"a.pcd\"\n", 2},
+  } cases[] = {{"mode: \"paper\"\nvoxel: 0.01\n", 0},
+               {"voxel: 0.01\nvoxle: 2\n", 2},
+               {"voxel: abc\n", 2},
+               {"mode: fast\n", 2},
+               {"voxel: [1, 2]\n", 2},
+               {"voxel: 0.01\n---\nvoxel: 2\n", 2},
+               {"pairs_back: 1.5\n", 2},
+               {"reject_boundary: maybe\n", 2},
+               {"voxel: -1\n", 2},
+               {"turn_guesses_above_deg: 400\n", 2},
+               {"gate_factor: 0\n", 2},
+               {"pairs_back: 0\n", 2},
+               {"jobs: 300\n", 2},
+               {"dataset: \"ds\"\nfixed: \"a.pcd\"\n", 2},
                {"init: \"T.yaml\"\ninit_xyzrpy: \"0,0,0,0,0,0\"\n", 2},
-               {"init_xyzrpy: \"0,0,0\"\n", 2},        {"dataset: \"ds\"\npairs_back: 2\n", 0}};
+               {"init_xyzrpy: \"0,0,0\"\n", 2},
+               {"dataset: \"ds\"\npairs_back: 2\n", 0}};
   for (const auto& c : cases) {
     const auto cfg = dir.write("T.yaml.config.yaml", header + c.body);
     ::testing::internal::CaptureStderr();
@@ -513,7 +522,8 @@ TEST(CheckConfig, EachToolChecksValuesNotPresence) {
        "--estimate-times/--reference-times need --format kitti, in c"},
       {check_drive_rover_config, "seed: 3\n", ""},
       {check_drive_rover_config, "max_steps: -2\n", "--max-steps must be -1 (all) or >= 0, in c"},
-      {check_drive_rover_config, "resume: true\nforce: true\n", "--resume and --force conflict, in c"},
+      {check_drive_rover_config, "resume: true\nforce: true\n",
+       "--resume and --force conflict, in c"},
       {check_drive_rover_config, "check: \"ds\"\nmax_steps: -2\n", ""},  // --check takes no other
   };
   for (const auto& c : cases) {

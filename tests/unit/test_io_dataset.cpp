@@ -730,7 +730,8 @@ void write_maps(const fs::path& dir, const std::vector<long long>& steps) {
   RangeMap map;
   map.points = Eigen::Matrix3Xf::Random(3, 20);
   map.sigma.assign(20, 0.01f);
-  for (const long long s : steps) write_range_map(map, (dir / "maps" / (step_stem(s) + ".pcd")).string());
+  for (const long long s : steps)
+    write_range_map(map, (dir / "maps" / (step_stem(s) + ".pcd")).string());
 }
 
 std::string all_problems(const DatasetCheckReport& report) {
@@ -1070,7 +1071,8 @@ TEST(DatasetCheck, RangeMapsAreReadAndForTheDatasetsSteps) {
   DatasetCheckReport report = check_dataset(dir);
   EXPECT_TRUE(report.ok()) << all_problems(report);
   EXPECT_EQ(report.maps, kSteps);
-  // PLY content under the .pcd name (stereo2range --format ply) reads too; other files are not maps.
+  // PLY content under the .pcd name (stereo2range --format ply) reads too; other files are not
+  // maps.
   RangeMap one;
   one.points = Eigen::Matrix3Xf::Random(3, 5);
   write_range_map(one, (dir / "maps" / "000003.pcd").string(), CloudFormat::kPly);
@@ -1079,11 +1081,11 @@ TEST(DatasetCheck, RangeMapsAreReadAndForTheDatasetsSteps) {
 
   const fs::path maps = dir / "maps";
   const std::string good = read_file(maps / "000001.pcd");
-  write_bytes(maps / "000001.pcd", good.substr(0, good.size() - 7));     // a torn map
-  write_bytes(maps / "000002.pcd", "");                                 // an empty file
-  write_bytes(maps / "000007.pcd", good);                               // a step with no row
-  write_bytes(maps / "0000003.pcd", good);                              // step 3, misnamed
-  write_bytes(maps / "left.ply", good);                                 // no step's name
+  write_bytes(maps / "000001.pcd", good.substr(0, good.size() - 7));  // a torn map
+  write_bytes(maps / "000002.pcd", "");                               // an empty file
+  write_bytes(maps / "000007.pcd", good);                             // a step with no row
+  write_bytes(maps / "0000003.pcd", good);                            // step 3, misnamed
+  write_bytes(maps / "left.ply", good);                               // no step's name
   write_bytes(maps / "000000.pcd",
               "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
               "WIDTH 1\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\nnan nan nan\n");
@@ -1091,12 +1093,15 @@ TEST(DatasetCheck, RangeMapsAreReadAndForTheDatasetsSteps) {
   ASSERT_EQ(report.problems.size(), 6u) << all_problems(report);
   DatasetProblem p = expect_problem(report, "range map maps/000001.pcd: truncated PCD file");
   EXPECT_EQ(p.file, (maps / "000001.pcd").string());
-  EXPECT_EQ(expect_problem(report, "range map maps/000002.pcd").file, (maps / "000002.pcd").string());
+  EXPECT_EQ(expect_problem(report, "range map maps/000002.pcd").file,
+            (maps / "000002.pcd").string());
   p = expect_problem(report, "extra range map");
-  EXPECT_EQ(p.message, "extra range map: maps/000007.pcd is for step 7, which odometry.csv does not have");
+  EXPECT_EQ(p.message,
+            "extra range map: maps/000007.pcd is for step 7, which odometry.csv does not have");
   EXPECT_EQ(p.file, (maps / "000007.pcd").string());
-  EXPECT_THAT(expect_problem(report, "misnamed range map").message,
-              HasSubstr("maps/0000003.pcd reads as step 3, whose map stereo2range names maps/000003.pcd"));
+  EXPECT_THAT(
+      expect_problem(report, "misnamed range map").message,
+      HasSubstr("maps/0000003.pcd reads as step 3, whose map stereo2range names maps/000003.pcd"));
   EXPECT_EQ(expect_problem(report, "stray file in maps/").file, (maps / "left.ply").string());
   EXPECT_EQ(expect_problem(report, "has no finite point").file, (maps / "000000.pcd").string());
   EXPECT_EQ(report.maps, kSteps + 1);  // 000000-000003 and 000007

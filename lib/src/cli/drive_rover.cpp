@@ -525,7 +525,8 @@ void check_options(const DriveRoverOptions& o, const OptionSet& opts) {
   if (!o.check.empty()) return;
   if (opts.from_command_line()) {
     for (const char* key : {"rover", "plan", "out"}) {
-      if (!opts.given(key)) throw UsageError(std::string("--") + key + " is required (or give --check DIR)");
+      if (!opts.given(key))
+        throw UsageError(std::string("--") + key + " is required (or give --check DIR)");
     }
   }
   if ((opts.from_command_line() && o.out.empty()) || io::is_stdio(o.out)) {

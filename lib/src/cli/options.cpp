@@ -489,8 +489,8 @@ std::string OptionSet::resolved_yaml() const {
     }
   }
   out << YAML::EndMap;
-  return kResolvedConfigLine + impl_->tool + " " + version_string() +
-         " (replay with --config)\n" + out.c_str() + "\n";
+  return kResolvedConfigLine + impl_->tool + " " + version_string() + " (replay with --config)\n" +
+         out.c_str() + "\n";
 }
 
 std::filesystem::path resolved_config_path(const std::string& output_path) {

@@ -134,7 +134,8 @@ constexpr FieldKey kRangeKeys[] = {
     {"voxel_size_m", "voxel"},
     {"frame", "frame"},
 };
-constexpr FieldKey kRectifiedKeys[] = {  // stereo::from_rectified's parameters
+constexpr FieldKey kRectifiedKeys[] = {
+    // stereo::from_rectified's parameters
     {"f_px", "focal"},
     {"baseline_m", "baseline"},
     {"doffs_px", "doffs"},
@@ -538,8 +539,10 @@ void check_options(const Stereo2RangeOptions& o, const OptionSet& opts) {
     if (!(o.jobs >= 0 && o.jobs <= 256)) throw InputError("jobs must be in [0, 256]");
   });
   if (!o.dataset.empty()) {
-    if (!o.left.empty() || !o.right.empty() || !o.output.empty() || o.rectified || !o.disparity.empty()) {
-      throw UsageError("--dataset writes maps/ itself: no --left, --right, -o, --disparity or --rectified");
+    if (!o.left.empty() || !o.right.empty() || !o.output.empty() || o.rectified ||
+        !o.disparity.empty()) {
+      throw UsageError(
+          "--dataset writes maps/ itself: no --left, --right, -o, --disparity or --rectified");
     }
     return;
   }

@@ -32,10 +32,10 @@ struct EvaluateTrajectoryOptions {
 
 /// The tool: parses argv, evaluates, writes the report; returns the exit code (design.md).
 int run_evaluate_trajectory(int argc, char** argv);
-/// Reads a resolved configuration (`text`, named `file` in messages) as `evaluate-trajectory --config`
-/// does, and makes the checks of the option values that evaluate-trajectory makes before reading any
-/// file; those that need an option given (the inputs a command line adds) or the output paths
-/// are left out (OptionSet::check_config). Throws the tool's error. For cli/config_check.hpp.
+/// Reads a resolved configuration (`text`, named `file` in messages) as `evaluate-trajectory
+/// --config` does, and makes the checks of the option values that evaluate-trajectory makes before
+/// reading any file; those that need an option given (the inputs a command line adds) or the output
+/// paths are left out (OptionSet::check_config). Throws the tool's error. For cli/config_check.hpp.
 void check_evaluate_trajectory_config(const std::string& text, const std::string& file);
 
 }  // namespace roverkit::cli

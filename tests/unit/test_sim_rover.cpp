@@ -210,7 +210,8 @@ TEST(RoverConfig, RejectsBadValuesNamingTheKey) {
   c = ideal_config();
   c.wheels = 5;
   EXPECT_THROW(c.check(), InputError);
-  EXPECT_THROW(RoverMotion(c, FlatGround(), 1), InputError);
+  const FlatGround flat;
+  EXPECT_THROW(RoverMotion(c, flat, 1), InputError);
 }
 
 // ---------------------------------------------------------------------------- motion
@@ -397,7 +398,8 @@ TEST(RoverMotion, FollowsATiltedPlane) {
     }
   }
   // Driving up the x slope: 1 m along the ground covers cos(pitch) horizontally, and z follows.
-  RoverMotion rover(ideal_config(), PlaneGround(0.0, 0.1, 0.0), 1);
+  const PlaneGround slope(0.0, 0.1, 0.0);  // RoverMotion keeps the ground by reference
+  RoverMotion rover(ideal_config(), slope, 1);
   rover.apply(drive_command(1.0, rover.config()));
   EXPECT_NEAR(rover.planar_pose().x_m, std::cos(std::atan(0.1)), 1e-9);
   EXPECT_NEAR(rover.z_m(), 0.1 * rover.planar_pose().x_m, 1e-9);

@@ -51,6 +51,9 @@ class RoverMotion {
  public:
   RoverMotion(RoverConfig config, const GroundModel& ground, std::uint64_t seed,
               const PlanarPose& start = {});
+  /// The ground is kept by reference: a temporary one would dangle (ASAN found one in a test).
+  RoverMotion(RoverConfig config, const GroundModel&& ground, std::uint64_t seed,
+              const PlanarPose& start = {}) = delete;
 
   /// Turns the wheels by `cmd` and moves the body: sub-steps of at most substep_wheel_rad per
   /// side, each an exact arc (methods.md §3.2) with the true radius, along-track slip from the

@@ -84,3 +84,10 @@ roverkit_add_cli_test(et_nees_wrong_rows EXIT 2 STDERR "2 covariance rows for 10
 roverkit_add_cli_test(et_kitti_lengths_trailing_comma EXIT 2 STDERR "--kitti-lengths: empty value"
                       ABSENT "@W@/report.yaml*"
                       COMMAND ${ET} --estimate ${GOOD} --reference ${GOOD} --kitti --kitti-lengths 0.5,1, -o @W@/report.yaml)
+# A replayed resolved config holds the default kitti_lengths: no warning about them (review:
+# every replay warned); lengths set without --kitti still warn.
+roverkit_add_cli_test(et_replay_no_lengths_warning EXIT 0 STDERR "^$"
+                      SETUP "@BIN@/${ET} --estimate ${GOOD} --reference ${GOOD} -o r.yaml"
+                      COMMAND ${ET} --config r.yaml.config.yaml -o r2.yaml)
+roverkit_add_cli_test(et_lengths_without_kitti_warn EXIT 0 STDERR "warning: --kitti-lengths has no effect without --kitti"
+                      COMMAND ${ET} --estimate ${GOOD} --reference ${GOOD} --kitti-lengths 50 -o @W@/r.yaml)

@@ -148,8 +148,8 @@ roverkit_add_cli_test(if_config_value_check_register EXIT 2
                       STDERR "^inspect-file: error: voxel must be >= 0, in T.yaml.config.yaml:2\n$"
                       SETUP "printf '${RESOLVED} register 0.1.0 (replay with --config)\\nvoxel: -1\\n' > T.yaml.config.yaml"
                       COMMAND ${IF} -i T.yaml.config.yaml)
-roverkit_add_cli_test(if_config_value_check_register_flag_words EXIT 2
-                      STDERR "^inspect-file: error: --pairs-back must be in \\[1, 16\\], in T.yaml.config.yaml\n$"
+roverkit_add_cli_test(if_config_value_check_register_pairs_back EXIT 2
+                      STDERR "^inspect-file: error: pairs_back must be in \\[1, 16\\], in T.yaml.config.yaml:2\n$"
                       SETUP "printf '${RESOLVED} register 0.1.0 (replay with --config)\\npairs_back: 0\\n' > T.yaml.config.yaml"
                       COMMAND ${IF} -i T.yaml.config.yaml)
 roverkit_add_cli_test(if_config_value_check_stereo2range EXIT 2
@@ -168,7 +168,7 @@ roverkit_add_cli_test(if_config_value_check_fuse_odometry EXIT 2
                       SETUP "printf '${RESOLVED} fuse-odometry 0.1.0 (replay with --config)\\nq_phi: -1\\n' > t.tum.config.yaml"
                       COMMAND ${IF} -i t.tum.config.yaml)
 roverkit_add_cli_test(if_config_value_check_evaluate_trajectory EXIT 2
-                      STDERR "^inspect-file: error: --delta must be > 0, in r.yaml.config.yaml\n$"
+                      STDERR "^inspect-file: error: delta must be > 0, in r.yaml.config.yaml:2\n$"
                       SETUP "printf '${RESOLVED} evaluate-trajectory 0.1.0 (replay with --config)\\ndelta: 0\\n' > r.yaml.config.yaml"
                       COMMAND ${IF} -i r.yaml.config.yaml)
 roverkit_add_cli_test(if_config_value_check_drive_rover EXIT 2

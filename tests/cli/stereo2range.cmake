@@ -30,6 +30,9 @@ roverkit_add_cli_test(s2r_dataset_config_replays EXIT 0 STDOUT "num_disparities:
                       COMMAND sh -c "cp -r ${PROJECT_SOURCE_DIR}/data/datasets/example-4 a && cp -r ${PROJECT_SOURCE_DIR}/data/datasets/example-4 b && @BIN@/${S2R} -q --dataset a && grep num_disparities a/maps.config.yaml && @BIN@/${S2R} -q --config a/maps.config.yaml --dataset b && diff -r a/maps b/maps && echo same maps")
 roverkit_add_cli_test(s2r_dataset_bad_frame EXIT 2 STDERR "000002_left.png"
                       COMMAND sh -c "cp -r ${PROJECT_SOURCE_DIR}/data/datasets/example-4 ds && echo garbage > ds/frames/000002_left.png && @BIN@/${S2R} -q --dataset ds --jobs 2")
+# A run that fails at its first pair leaves no empty maps/ behind.
+roverkit_add_cli_test(s2r_dataset_first_pair_fails EXIT 2 STDERR "000000_right.png" ABSENT "@W@/ds/maps"
+                      COMMAND sh -c "cp -r ${PROJECT_SOURCE_DIR}/data/datasets/example-4 ds && echo garbage > ds/frames/000000_right.png && @BIN@/${S2R} -q --dataset ds --jobs 1")
 roverkit_add_cli_test(s2r_bad_jobs EXIT 2 STDERR "--jobs must be in \\[0, 256\\]"
                       COMMAND ${S2R} --dataset ${PROJECT_SOURCE_DIR}/data/datasets/example-4 --jobs 300)
 

@@ -534,7 +534,9 @@ void check_options(const DriveRoverOptions& o, const OptionSet& opts) {
                      "': a dataset is a directory of files, it cannot go to standard output)");
   }
   if (o.resume && o.force) throw UsageError("--resume and --force conflict");
-  if (o.max_steps < -1) throw UsageError("--max-steps must be -1 (all) or >= 0");
+  opts.validate([&] {  // named as the flag, or as the config key with its line
+    if (o.max_steps < -1) throw InputError("max_steps must be -1 (all) or >= 0");
+  });
   if (opts.from_command_line()) check_out_dir(o.out);
 }
 

@@ -88,9 +88,13 @@ void declare_options(OptionSet& opts, EvaluateTrajectoryOptions& o) {
 /// written; there, too, the warning about lengths without --kitti (every resolved config
 /// holds kitti_lengths).
 void check_options(const EvaluateTrajectoryOptions& o, const OptionSet& opts) {
-  if (!(o.max_difference > 0)) throw UsageError("--max-difference must be > 0");
-  if (!(o.delta > 0)) throw UsageError("--delta must be > 0");
-  if (opts.from_command_line() && !o.kitti && opts.given("kitti-lengths"))
+  opts.validate([&] {  // named as the flag, or as the config key with its line
+    if (!(o.max_difference > 0)) throw InputError("max_difference must be > 0");
+    if (!(o.delta > 0)) throw InputError("delta must be > 0");
+  });
+  // Lengths other than the default's: a replayed config holds the default ones whatever --kitti.
+  if (opts.from_command_line() && !o.kitti &&
+      o.kitti_lengths != EvaluateTrajectoryOptions{}.kitti_lengths)
     log_warning("--kitti-lengths has no effect without --kitti");
   parse_lengths(o.kitti_lengths);
   if (io::is_stdio(o.estimate) && io::is_stdio(o.reference)) {

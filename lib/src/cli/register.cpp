@@ -327,12 +327,13 @@ void declare_options(OptionSet& opts, RegisterOptions& o) {
 /// the output can be written. run_dataset checks its output once the dataset is open.
 void check_options(const RegisterOptions& o, const OptionSet& opts) {
   opts.validate([&] { o.registration.check(); });
-  if (o.pairs_back < 1 || o.pairs_back > 16) throw UsageError("--pairs-back must be in [1, 16]");
   opts.validate([&] {  // named as the flag, or as the config key with its line
+    if (!(o.pairs_back >= 1 && o.pairs_back <= 16))
+      throw InputError("pairs_back must be in [1, 16]");
     if (!(o.turn_guesses_above_deg >= 0.0 && o.turn_guesses_above_deg <= 360.0))
       throw InputError("turn_guesses_above_deg must be in [0, 360] (0: off)");
+    if (!(o.jobs >= 0 && o.jobs <= 256)) throw InputError("jobs must be in [0, 256]");
   });
-  if (o.jobs < 0 || o.jobs > 256) throw UsageError("--jobs must be in [0, 256]");
   if (!o.dataset.empty()) {
     if (!o.fixed.empty() || !o.moving.empty() || !o.init.empty() || !o.init_xyzrpy.empty()) {
       throw UsageError("--dataset registers its own maps: no --fixed, --moving or --init");

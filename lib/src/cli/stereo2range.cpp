@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cstdint>
 #include <cstring>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -364,9 +365,21 @@ int run_dataset(Stereo2RangeOptions& o, const OptionSet& opts, io::CloudFormat f
   log_info("rectification ", rect.method, ": f ", rect.f_px, " px, baseline ", rect.baseline_m,
            " m; ", so.matcher.num_disparities, " disparities");
   const stereo::StereoPipeline pipeline(std::move(rect), so);
+  const fs::path maps_dir = d.dir() / "maps";
   std::error_code ec;
-  fs::create_directories(d.dir() / "maps", ec);
-  if (ec) throw OutputError("cannot create maps/ (" + ec.message() + ")", (d.dir() / "maps").string());
+  const bool made_maps_dir = !fs::exists(maps_dir, ec);
+  fs::create_directories(maps_dir, ec);
+  if (ec) throw OutputError("cannot create maps/ (" + ec.message() + ")", maps_dir.string());
+  // A run that fails before its first map leaves no empty maps/ that it made.
+  struct EmptyDirCleanup {
+    const fs::path& dir;
+    bool armed;
+    ~EmptyDirCleanup() {
+      std::error_code ignored;
+      if (armed && std::uncaught_exceptions() > 0 && fs::is_empty(dir, ignored))
+        fs::remove(dir, ignored);
+    }
+  } cleanup{maps_dir, made_maps_dir};
   ProgressBar progress("maps", steps.size());
   std::size_t made = 0, skipped = 0, empty = 0;
   // Each pair on its own thread, encoded there to a temporary file; the outcomes are taken in

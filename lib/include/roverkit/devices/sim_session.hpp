@@ -22,6 +22,8 @@ class SimSession {
   /// (yaw and position; z on the ground under the rover). The world must outlive the session.
   SimSession(const sim::RoverConfig& rover, const sim::World& world, camera::StereoRig rig,
              const sim::StartPose& start, std::uint64_t seed);
+  SimSession(const sim::RoverConfig& rover, const sim::World&& world, camera::StereoRig rig,
+             const sim::StartPose& start, std::uint64_t seed) = delete;  // kept by reference
 
   SimClock& clock() { return clock_; }
   sim::RoverMotion& motion() { return motion_; }

@@ -34,6 +34,8 @@ class StereoRenderer {
   /// Precomputes every pixel's ray (camera frame) from the rig's models. The world must outlive
   /// the renderer.
   StereoRenderer(const World& world, camera::StereoRig rig, RenderOptions options = {});
+  /// The world is kept by reference: a temporary one would dangle.
+  StereoRenderer(const World&& world, camera::StereoRig rig, RenderOptions options = {}) = delete;
 
   /// Both views from the rover's true pose; noise is drawn from `noise_seed` (one seed per frame
   /// gives the same images whatever was rendered before).

@@ -106,3 +106,8 @@ roverkit_add_cli_test(reg_bad_turn_guesses EXIT 2 STDERR "--turn-guesses-above-d
 roverkit_add_cli_test(reg_voxel_too_small_names_the_map EXIT 2
                       STDERR "over 2\\^21 voxels.*, in .*bun000.ply" ABSENT "@W@/T.yaml*"
                       COMMAND ${REG} --fixed ${BUN} --moving ${BUN} --voxel 1e-30 -o @W@/T.yaml)
+# The example dataset with every default, from outside the repository: its rover.yaml makes it
+# self-contained, and its raw stereo maps' drives converge (they need up to 143 steps at the
+# finest level: the default max_iterations is 150).
+roverkit_add_cli_test(reg_example4_defaults_converge EXIT 0 STDOUT "0,1,.*,1\n1,2,.*,1\n2,3,.*,1\n3,4,.*,1\n"
+                      COMMAND sh -c "cp -r ${PROJECT_SOURCE_DIR}/data/datasets/example-4 ds && @BIN@/stereo2range -q --dataset ds && @BIN@/${REG} -q --dataset ds && cut -d, -f1-3,12 ds/registration.csv")

@@ -57,7 +57,10 @@ struct RegistrationOptions {
   /// paper: the default mode's scale-relative stop (with the fixed cloud's median spacing s:
   /// |dt| < 0.01 s and |rotvec(dR)| r_rms < 0.01 s) instead of the two thresholds above.
   bool relative_stop = false;
-  int max_iterations = 50;  ///< Iterations before giving up (default mode: per level).
+  /// Iterations before giving up (default mode: per level). Stereo maps on rolling ground slide
+  /// slowly at the finest level: example-4's raw default-stereo drives need 143, and 50 had left
+  /// 2 of lsr-6m's 41 hazcam pairs unconverged; the bunny and synthetic cases stop far earlier.
+  int max_iterations = 150;
 
   // --- the default mode (2.3) ---
   /// The largest initial error to recover from [m] and [deg]: the top level's gate covers

@@ -10,7 +10,6 @@
 #include <sstream>
 #include <string_view>
 
-#include "roverkit/cli/tool.hpp"
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/log.hpp"
 #include "roverkit/core/version.hpp"
@@ -388,10 +387,7 @@ bool OptionSet::parse(int argc, char** argv) {
 
 void OptionSet::check_config(const std::string& text, const std::string& file,
                              const std::function<void()>& check_values) {
-  // As load_yaml_file reads a --config file.
-  const YAML::Node doc = io::load_yaml_string(text, file);
-  if (!doc || doc.IsNull()) throw InputError("empty YAML document", file);
-  impl_->merge_config(doc, file);
+  impl_->merge_config(io::load_yaml_document(text, file), file);  // as --config reads a file
   impl_->command_line = false;
   try {
     check_values();

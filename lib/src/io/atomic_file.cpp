@@ -191,17 +191,26 @@ void write_path_atomically(const fs::path& target,
   file.commit();
 }
 
+namespace {
+void write_stdout(const std::function<void(std::ostream&)>& writer) {
+  std::ostringstream buffer;  // build fully first: a failure writes nothing
+  buffer.imbue(std::locale::classic());
+  writer(buffer);
+  std::cout << buffer.str() << std::flush;
+  if (!std::cout) throw OutputError("writing to standard output failed");
+}
+}  // namespace
+
 void write_text_output(const std::string& path_or_dash,
                        const std::function<void(std::ostream&)>& writer) {
-  if (is_stdio(path_or_dash)) {
-    std::ostringstream buffer;  // build fully first: a failure writes nothing
-    buffer.imbue(std::locale::classic());
-    writer(buffer);
-    std::cout << buffer.str() << std::flush;
-    if (!std::cout) throw OutputError("writing to standard output failed");
-    return;
-  }
+  if (is_stdio(path_or_dash)) return write_stdout(writer);
   write_text_atomically(path_or_dash, writer);
+}
+
+void write_binary_output(const std::string& path_or_dash,
+                         const std::function<void(std::ostream&)>& writer) {
+  if (is_stdio(path_or_dash)) return write_stdout(writer);
+  write_binary_atomically(path_or_dash, writer);
 }
 
 std::ifstream open_input(const fs::path& path, bool binary) {

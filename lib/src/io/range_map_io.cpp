@@ -713,14 +713,8 @@ void write_range_map(const RangeMap& map, const std::string& path_or_dash, Cloud
   const pcl::PCLPointCloud2 cloud = to_cloud2(map);
   if (cloud.width == 0) throw ComputationError("range map has no finite point: nothing written", path_or_dash);
   if (format == CloudFormat::kPcdBinary) {
-    if (is_stdio(path_or_dash)) {
-      // Exactly the header and the records, no padding (what -o FILE writes).
-      write_binary_pcd(cloud, std::cout);
-      std::cout.flush();
-      if (!std::cout) throw OutputError("writing to standard output failed");
-      return;
-    }
-    write_binary_atomically(path_or_dash, [&](std::ostream& out) { write_binary_pcd(cloud, out); });
+    // Standard output gets exactly what -o FILE writes: the header and the records, no padding.
+    write_binary_output(path_or_dash, [&](std::ostream& out) { write_binary_pcd(cloud, out); });
     return;
   }
   // Ascii PCD and PLY through PCL, to a file (also for standard output).

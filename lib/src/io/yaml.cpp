@@ -52,12 +52,14 @@ YAML::Node load_yaml_string(const std::string& text, const std::string& name) {
   }
 }
 
-YAML::Node load_yaml_file(const std::string& path_or_dash) {
-  const std::string text = read_input_text(path_or_dash);
-  const std::string name = display_name(path_or_dash);
+YAML::Node load_yaml_document(const std::string& text, const std::string& name) {
   YAML::Node node = load_yaml_string(text, name);
   if (!node || node.IsNull()) throw InputError("empty YAML document", name);
   return node;
+}
+
+YAML::Node load_yaml_file(const std::string& path_or_dash) {
+  return load_yaml_document(read_input_text(path_or_dash), display_name(path_or_dash));
 }
 
 int yaml_line(const YAML::Node& node) {

@@ -52,9 +52,13 @@ void write_binary_atomically(const std::filesystem::path& target,
 void write_path_atomically(const std::filesystem::path& target,
                            const std::function<void(const std::filesystem::path&)>& writer);
 
-/// `-` -> standard output; anything else -> write_text_atomically.
+/// `-` -> standard output (built in full first: a failure writes nothing); anything else ->
+/// write_text_atomically.
 void write_text_output(const std::string& path_or_dash,
                        const std::function<void(std::ostream&)>& writer);
+/// The same for binary content (-> write_binary_atomically).
+void write_binary_output(const std::string& path_or_dash,
+                         const std::function<void(std::ostream&)>& writer);
 
 /// True for the path `-` (standard input or output).
 inline bool is_stdio(const std::string& path) { return path == "-"; }

@@ -18,6 +18,9 @@ namespace roverkit::io {
 YAML::Node load_yaml_file(const std::string& path_or_dash);
 /// Loads YAML text; `name` is used in messages.
 YAML::Node load_yaml_string(const std::string& text, const std::string& name);
+/// load_yaml_string, and an InputError when the text holds no document (what load_yaml_file
+/// reads from a file).
+YAML::Node load_yaml_document(const std::string& text, const std::string& name);
 
 /// 1-based line of a node (0 when unknown).
 int yaml_line(const YAML::Node& node);

@@ -142,3 +142,21 @@ roverkit_add_cli_test(dr_out_parent_not_a_directory EXIT 2
 roverkit_add_cli_test(dr_out_created_in_existing_parent EXIT 0 STDOUT "sub/ds: ok, 2 steps, 4 frames"
                       SETUP "${STEP1} && mkdir sub"
                       COMMAND sh -c "@BIN@/${DR} -q --rover ${SRR} --plan p.yaml --out sub/ds/ && @BIN@/${DR} --check sub/ds")
+# Two options that conflict are named where each came from: the flag (the message as it always
+# was), or the --config key with file:line; a flag that overrides the key is the flag again.
+roverkit_add_cli_test(dr_resume_force_conflict EXIT 2
+                      STDERR "^drive-rover: error: --resume and --force conflict \\(see --help\\)\n$"
+                      ABSENT "@W@/ds"
+                      COMMAND ${DR} -q --rover ${SRR} --plan ${EX4} --out ds --resume --force)
+roverkit_add_cli_test(dr_resume_force_conflict_config EXIT 2
+                      STDERR "^drive-rover: error: resume and --force conflict, in c.yaml:2\n$"
+                      SETUP "printf 'seed: 3\\nresume: true\\n' > c.yaml" ABSENT "@W@/ds"
+                      COMMAND ${DR} -q --config c.yaml --rover ${SRR} --plan ${EX4} --out ds --force)
+roverkit_add_cli_test(dr_resume_force_conflict_config_both EXIT 2
+                      STDERR "^drive-rover: error: resume and force conflict \\(resume at line 1\\), in c.yaml:2\n$"
+                      SETUP "printf 'resume: true\\nforce: true\\n' > c.yaml" ABSENT "@W@/ds"
+                      COMMAND ${DR} -q --config c.yaml --rover ${SRR} --plan ${EX4} --out ds)
+roverkit_add_cli_test(dr_resume_force_conflict_flag_overrides_config EXIT 2
+                      STDERR "^drive-rover: error: --resume and --force conflict \\(see --help\\)\n$"
+                      SETUP "printf 'resume: true\\n' > c.yaml" ABSENT "@W@/ds"
+                      COMMAND ${DR} -q --config c.yaml --rover ${SRR} --plan ${EX4} --out ds --resume --force)

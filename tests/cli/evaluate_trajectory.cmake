@@ -91,3 +91,17 @@ roverkit_add_cli_test(et_replay_no_lengths_warning EXIT 0 STDERR "^$"
                       COMMAND ${ET} --config r.yaml.config.yaml -o r2.yaml)
 roverkit_add_cli_test(et_lengths_without_kitti_warn EXIT 0 STDERR "warning: --kitti-lengths has no effect without --kitti"
                       COMMAND ${ET} --estimate ${GOOD} --reference ${GOOD} --kitti-lengths 50 -o @W@/r.yaml)
+# Two options that conflict are named where each came from: the flag (the message as it always
+# was), or the --config key with file:line.
+roverkit_add_cli_test(et_times_need_kitti EXIT 2
+                      STDERR "^evaluate-trajectory: error: --estimate-times/--reference-times need --format kitti \\(see --help\\)\n$"
+                      ABSENT "@W@/r.yaml*"
+                      COMMAND ${ET} --estimate ${GOOD} --reference ${GOOD} --estimate-times t.txt -o @W@/r.yaml)
+roverkit_add_cli_test(et_times_need_kitti_config EXIT 2
+                      STDERR "^evaluate-trajectory: error: estimate_times/--reference-times need format kitti \\(format at line 1\\), in c.yaml:2\n$"
+                      SETUP "printf 'format: tum\\nestimate_times: t.txt\\n' > c.yaml" ABSENT "@W@/r.yaml*"
+                      COMMAND ${ET} --config c.yaml --estimate ${GOOD} --reference ${GOOD} -o @W@/r.yaml)
+roverkit_add_cli_test(et_both_stdin_config EXIT 2
+                      STDERR "^evaluate-trajectory: error: only one of estimate and --reference can be standard input, in c.yaml:1\n$"
+                      SETUP "printf 'estimate: \"-\"\\n' > c.yaml"
+                      COMMAND ${ET} --config c.yaml --reference -)

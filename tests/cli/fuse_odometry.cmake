@@ -89,3 +89,16 @@ $"
 roverkit_add_cli_test(fo_bad_sigma_flag EXIT 2 STDERR "error: --registration-sigma-xy must be finite and > 0"
                       ABSENT "@W@/t.tum*" "@W@/t.cov.csv"
                       COMMAND ${FO} ${FO_EKF} --registration-sigma-xy 0 -o @W@/t.tum)
+# Two options that conflict are named where each came from: the flag (the message as it always
+# was, fo_registration_only_in_its_mode), or the --config key with file:line.
+roverkit_add_cli_test(fo_registration_only_in_its_mode_config EXIT 2
+                      STDERR "^fuse-odometry: error: --registration is read only by mode registration and ekf, in c.yaml:1\n$"
+                      SETUP "printf 'mode: dead-reckoning\\n' > c.yaml" ABSENT "@W@/t.tum*"
+                      COMMAND ${FO} --config c.yaml ${FO_IN} --registration ${FOD}/example4_registration.csv -o @W@/t.tum)
+roverkit_add_cli_test(fo_dataset_odometry_conflict EXIT 2
+                      STDERR "^fuse-odometry: error: give --dataset DIR or --odometry FILE \\(see --help\\)\n$"
+                      COMMAND ${FO} ${FO_IN} --dataset ${EX4DS})
+roverkit_add_cli_test(fo_dataset_odometry_conflict_config EXIT 2
+                      STDERR "^fuse-odometry: error: give --dataset DIR or odometry FILE, in c.yaml:1\n$"
+                      SETUP "printf 'odometry: o.csv\\n' > c.yaml"
+                      COMMAND ${FO} --config c.yaml --dataset ${EX4DS})

@@ -172,7 +172,7 @@ roverkit_add_cli_test(if_config_value_check_evaluate_trajectory EXIT 2
                       SETUP "printf '${RESOLVED} evaluate-trajectory 0.1.0 (replay with --config)\\ndelta: 0\\n' > r.yaml.config.yaml"
                       COMMAND ${IF} -i r.yaml.config.yaml)
 roverkit_add_cli_test(if_config_value_check_drive_rover EXIT 2
-                      STDERR "^inspect-file: error: --resume and --force conflict, in drive-rover.config.yaml\n$"
+                      STDERR "^inspect-file: error: resume and force conflict \\(resume at line 2\\), in drive-rover.config.yaml:3\n$"
                       SETUP "printf '${RESOLVED} drive-rover 0.1.0 (replay with --config)\\nresume: true\\nforce: true\\n' > drive-rover.config.yaml"
                       COMMAND ${IF} -i drive-rover.config.yaml)
 # The dataset check reads the dataset's resolved configurations too (*.config.yaml beside
@@ -187,4 +187,23 @@ roverkit_add_cli_test(if_dataset_bad_configs_drive_rover_check EXIT 2
                       STDOUT "^ds/maps.config.yaml:1: a resolved configuration starts with [^\n]*\nds/registration.csv.config.yaml:3: voxel must be >= 0\n$"
                       STDERR "^drive-rover: error: the dataset has 2 problem\\(s\\), the first: ds/maps.config.yaml:1: "
                       SETUP "${BAD_CONFIG}"
+                      COMMAND drive-rover --check ds)
+# A tool's record goes beside its output, also in a dataset's subdirectory: stereo2range -o
+# ds/maps/000000.pcd writes ds/maps/000000.pcd.config.yaml. The check reads it (it is a record,
+# not a stray map), and one its tool refuses is a problem; so is a *.config.yaml there that is
+# no resolved configuration, as beside dataset.yaml.
+roverkit_add_cli_test(if_dataset_map_record_ok EXIT 0 STDOUT "^ds: ok, 5 steps, 10 frames, 1 range maps\n$"
+                      SETUP "cp -r ${D}/datasets/example-4 ds && mkdir ds/maps && @BIN@/stereo2range -q --rig ds/rig.yaml --left ds/frames/000000_left.png --right ds/frames/000000_right.png -o ds/maps/000000.pcd"
+                      PRESENT "@W@/ds/maps/000000.pcd.config.yaml"
+                      COMMAND drive-rover --check ds)
+set(MAP_RECORDS "cp -r ${D}/datasets/example-4 ds && mkdir ds/maps && cp ${CLI_DATA}/good.pcd ds/maps/000000.pcd && printf '${RESOLVED} stereo2range 0.1.0 (replay with --config)\\nleft: \"l.png\"\\njobs: 300\\n' > ds/maps/000000.pcd.config.yaml && printf '${RESOLVED} register 0.1.0 (replay with --config)\\nvoxel: 0.01\\n' > ds/maps/T.yaml.config.yaml && printf 'voxel: 0.01\\n' > ds/maps/notes.config.yaml")
+roverkit_add_cli_test(if_dataset_map_records EXIT 2
+                      STDOUT "range_maps: 1\n.*check_problems: 2\nproblems:\n  - \"ds/maps/000000.pcd.config.yaml:3: jobs must be in \\[0, 256\\]\"\n  - \"ds/maps/notes.config.yaml:1: a resolved configuration starts with [^\n]*\"\n$"
+                      STDERR "^inspect-file: error: the dataset has 2 problem\\(s\\), the first: ds/maps/000000.pcd.config.yaml:3: jobs must be in"
+                      SETUP "${MAP_RECORDS}"
+                      COMMAND ${IF} -i ds)
+roverkit_add_cli_test(if_dataset_map_records_drive_rover_check EXIT 2
+                      STDOUT "^ds/maps/000000.pcd.config.yaml:3: jobs must be in \\[0, 256\\]\nds/maps/notes.config.yaml:1: a resolved configuration starts with [^\n]*\n$"
+                      STDERR "^drive-rover: error: the dataset has 2 problem\\(s\\), the first: ds/maps/000000.pcd.config.yaml:3: "
+                      SETUP "${MAP_RECORDS}"
                       COMMAND drive-rover --check ds)

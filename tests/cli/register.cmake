@@ -111,3 +111,20 @@ roverkit_add_cli_test(reg_voxel_too_small_names_the_map EXIT 2
 # finest level: the default max_iterations is 150).
 roverkit_add_cli_test(reg_example4_defaults_converge EXIT 0 STDOUT "0,1,.*,1\n1,2,.*,1\n2,3,.*,1\n3,4,.*,1\n"
                       COMMAND sh -c "cp -r ${PROJECT_SOURCE_DIR}/data/datasets/example-4 ds && @BIN@/stereo2range -q --dataset ds && @BIN@/${REG} -q --dataset ds && cut -d, -f1-3,12 ds/registration.csv")
+# Two options that conflict are named where each came from: the flag (the message as it always
+# was), or the --config key with file:line.
+roverkit_add_cli_test(reg_init_conflict EXIT 2
+                      STDERR "^register: error: give --init or --init-xyzrpy, not both \\(see --help\\)\n$"
+                      ABSENT "@W@/T.yaml*"
+                      COMMAND ${REG} --fixed ${BUN} --moving ${BUN} --init ${CLI_DATA}/transform.yaml --init-xyzrpy 0,0,0,0,0,0 -o @W@/T.yaml)
+roverkit_add_cli_test(reg_init_conflict_config EXIT 2
+                      STDERR "^register: error: give --init or init_xyzrpy, not both, in c.yaml:1\n$"
+                      SETUP "printf 'init_xyzrpy: \"0,0,0,0,0,0\"\\n' > c.yaml" ABSENT "@W@/T.yaml*"
+                      COMMAND ${REG} --config c.yaml --fixed ${BUN} --moving ${BUN} --init ${CLI_DATA}/transform.yaml -o @W@/T.yaml)
+roverkit_add_cli_test(reg_dataset_conflict EXIT 2
+                      STDERR "^register: error: --dataset registers its own maps: no --fixed, --moving or --init \\(see --help\\)\n$"
+                      COMMAND ${REG} --dataset ds --fixed ${BUN})
+roverkit_add_cli_test(reg_dataset_conflict_config EXIT 2
+                      STDERR "^register: error: dataset registers its own maps: no --fixed, --moving or --init, in c.yaml:1\n$"
+                      SETUP "printf 'dataset: ds\\n' > c.yaml"
+                      COMMAND ${REG} --config c.yaml --fixed ${BUN})

@@ -228,3 +228,20 @@ roverkit_add_cli_test(s2r_stdout_pcd_exact_size EXIT 0 STDOUT "exact size, [0-9]
                       COMMAND sh -c "@BIN@/${S2R} -q ${S2R_PAIR_SH} -o - > s.pcd && @BIN@/${S2R} -q ${S2R_PAIR_SH} -o f.pcd && cmp s.pcd f.pcd && h=$(sed '/^DATA binary$/q' s.pcd | wc -c) && n=$(sed '/^DATA/q' s.pcd | sed -n 's/^POINTS //p') && test $(wc -c < s.pcd) -eq $((h + n * 20)) && echo exact size, $n points")
 roverkit_add_cli_test(s2r_stdout_pcd_full EXIT 1 STDERR "writing to standard output failed"
                       COMMAND sh -c "@BIN@/${S2R} -q ${S2R_PAIR_SH} -o - > /dev/full")
+# Two options that conflict are named where each came from: the flag (the message as it always
+# was), or the --config key with file:line (-o's key is output).
+roverkit_add_cli_test(s2r_rectified_rig_conflict EXIT 2
+                      STDERR "^stereo2range: error: --rectified replaces --rig: give one of them \\(see --help\\)\n$"
+                      ABSENT "@W@/m.pcd*"
+                      COMMAND ${S2R} --rectified --rig ${EXRIG} ${PAIR} -o @W@/m.pcd)
+roverkit_add_cli_test(s2r_rectified_rig_conflict_config EXIT 2
+                      STDERR "^stereo2range: error: rectified replaces --rig: give one of them, in c.yaml:1\n$"
+                      SETUP "printf 'rectified: true\\nfocal: 500\\n' > c.yaml" ABSENT "@W@/m.pcd*"
+                      COMMAND ${S2R} --config c.yaml --rig ${EXRIG} ${PAIR} -o @W@/m.pcd)
+roverkit_add_cli_test(s2r_dataset_conflict EXIT 2
+                      STDERR "^stereo2range: error: --dataset writes maps/ itself: no --left, --right, -o, --disparity or --rectified \\(see --help\\)\n$"
+                      COMMAND ${S2R} --dataset ds -o m.pcd)
+roverkit_add_cli_test(s2r_dataset_conflict_config EXIT 2
+                      STDERR "^stereo2range: error: --dataset writes maps/ itself: no --left, --right, output, --disparity or --rectified, in c.yaml:1\n$"
+                      SETUP "printf 'output: m.pcd\\n' > c.yaml"
+                      COMMAND ${S2R} --config c.yaml --dataset ds)

@@ -304,6 +304,71 @@ TEST(OptionSet, ValidateNamesTheOptionAsTheUserGaveIt) {
   }
 }
 
+// Two options that cannot go together: the flag text as it is when both are flags; a key the
+// --config file set is named as the key, at its line (the later key's when the file set both).
+TEST(OptionSet, ConflictNamesEachOptionWhereItCameFrom) {
+  roverkit::testing::TempDir dir;
+  struct Pair {
+    std::string init, init_xyzrpy;
+    bool fast = false;
+  };
+  const auto conflict_error = [&](std::vector<std::string> args) -> std::unique_ptr<Error> {
+    Pair p;
+    Demo d;
+    OptionSet o("tool", "summary");
+    declare(o, d);
+    o.add("init", &p.init, "initial guess file");
+    o.add("init-xyzrpy", &p.init_xyzrpy, "initial guess");
+    Args a(std::move(args));
+    EXPECT_TRUE(o.parse(a.argc(), a.argv()));
+    try {
+      if (!p.init.empty() && !p.init_xyzrpy.empty())
+        o.conflict("give --init or --init-xyzrpy, not both", {"init", "init-xyzrpy"});
+      if (!d.input.empty() && d.fast) o.conflict("-i and --fast conflict", {"input", "fast"});
+    } catch (const InputError& e) {
+      return std::make_unique<InputError>(e);
+    } catch (const UsageError& e) {
+      return std::make_unique<UsageError>(e);
+    }
+    return nullptr;
+  };
+  {  // both flags: the text, unchanged
+    const auto e = conflict_error({"--init", "T.yaml", "--init-xyzrpy", "0,0,0,0,0,0"});
+    ASSERT_TRUE(e && dynamic_cast<const UsageError*>(e.get()));
+    EXPECT_EQ(e->describe(), "give --init or --init-xyzrpy, not both");
+  }
+  const auto one = dir.write("one.yaml", "gate_m: 0.5\ninit_xyzrpy: \"0,0,0,0,0,0\"\n");
+  {  // a key and a flag: the key at its line; "--init" is not renamed inside "--init-xyzrpy"
+    const auto e = conflict_error({"--config", one.string(), "--init", "T.yaml"});
+    ASSERT_TRUE(e && dynamic_cast<const InputError*>(e.get()));
+    EXPECT_EQ(e->describe(), "give --init or init_xyzrpy, not both, in " + one.string() + ":2");
+  }
+  {  // a flag overrides the key: named as the flag again
+    const auto e = conflict_error(
+        {"--config", one.string(), "--init", "T.yaml", "--init-xyzrpy", "1,0,0,0,0,0"});
+    ASSERT_TRUE(e && dynamic_cast<const UsageError*>(e.get()));
+    EXPECT_EQ(e->describe(), "give --init or --init-xyzrpy, not both");
+  }
+  const auto both = dir.write("both.yaml", "init_xyzrpy: \"0,0,0,0,0,0\"\n\ninit: \"T.yaml\"\n");
+  {  // both keys: at the later one's line, the earlier one's said
+    const auto e = conflict_error({"--config", both.string()});
+    ASSERT_TRUE(e && dynamic_cast<const InputError*>(e.get()));
+    EXPECT_EQ(e->describe(), "give init or init_xyzrpy, not both (init_xyzrpy at line 1), in " +
+                                 both.string() + ":3");
+  }
+  const auto alias = dir.write("alias.yaml", "fast: true\ninput: \"x.pcd\"\n");
+  {  // an option the text names by its alias
+    const auto e = conflict_error({"--config", alias.string()});
+    ASSERT_TRUE(e);
+    EXPECT_EQ(e->describe(),
+              "input and fast conflict (fast at line 1), in " + alias.string() + ":2");
+    const auto f = conflict_error({"--config", alias.string(), "-i", "y.pcd"});
+    ASSERT_TRUE(f);
+    EXPECT_EQ(f->describe(), "-i and fast conflict, in " + alias.string() + ":1");
+  }
+  EXPECT_FALSE(conflict_error({"--init", "T.yaml", "--fast"}));
+}
+
 TEST(OptionSet, RethrowFromConfigMapsTheFieldByName) {
   LibTool t;
   OptionSet o("tool", "summary");
@@ -447,7 +512,8 @@ TEST(CheckConfig, InspectFileGivesTheToolsOwnMessage) {
                {"gate_factor: 0\n", 2},
                {"pairs_back: 0\n", 2},
                {"jobs: 300\n", 2},
-               {"dataset: \"ds\"\nfixed: \"a.pcd\"\n", 2},
+               // (init: the tool's command line below gives --fixed, which would name the flag)
+               {"dataset: \"ds\"\ninit: \"T.yaml\"\n", 2},
                {"init: \"T.yaml\"\ninit_xyzrpy: \"0,0,0,0,0,0\"\n", 2},
                {"init_xyzrpy: \"0,0,0\"\n", 2},
                {"dataset: \"ds\"\npairs_back: 2\n", 0}};
@@ -503,27 +569,44 @@ TEST(CheckConfig, EachToolChecksValuesNotPresence) {
        "p1 must be less than the penalty for larger disparity changes, 50, in c:2"},
       {check_stereo2range_config, "rectified: true\nbaseline: -0.1\n",
        "baseline must be > 0 m, in c:2"},
+      // Conflicts of two keys: named as keys, at the later one's line.
       {check_stereo2range_config, "rectified: true\nrig: \"rig.yaml\"\n",
-       "--rectified replaces --rig: give one of them, in c"},
+       "rectified replaces rig: give one of them (rectified at line 1), in c:2"},
+      {check_stereo2range_config, "rectified: true\nframe: \"rover\"\n",
+       "rectified has no rover frame: use frame camera (rectified at line 1), in c:2"},
       {check_stereo2range_config, "dataset: \"ds\"\nleft: \"l.png\"\n",
-       "--dataset writes maps/ itself: no --left, --right, -o, --disparity or --rectified, in c"},
+       "dataset writes maps/ itself: no left, --right, -o, --disparity or --rectified (dataset "
+       "at line 1), in c:2"},
+      {check_stereo2range_config, "output: \"m.pcd\"\ndataset: \"ds\"\n",
+       "dataset writes maps/ itself: no --left, --right, output, --disparity or --rectified "
+       "(output at line 1), in c:2"},
       {check_stereo2range_config, "output: \"-\"\ndisparity: \"-\"\n",
-       "-o - and --disparity - would both go to standard output: give one a file, in c"},
+       "output - and disparity - would both go to standard output: give one a file (output at "
+       "line 1), in c:2"},
       {check_fuse_odometry_config, "mode: \"ekf\"\n", ""},
       {check_fuse_odometry_config, "# x\nq_phi: -1\n", "q_phi must be finite and >= 0, in c:2"},
       {check_fuse_odometry_config, "mode: \"dead-reckoning\"\nq_phi: -1\n", ""},
       {check_fuse_odometry_config, "dataset: \"ds\"\nodometry: \"o.csv\"\n",
-       "give --dataset DIR or --odometry FILE, in c"},
+       "give dataset DIR or odometry FILE (dataset at line 1), in c:2"},
+      {check_fuse_odometry_config, "mode: \"dead-reckoning\"\nregistration: \"r.csv\"\n",
+       "registration is read only by mode registration and ekf (mode at line 1), in c:2"},
+      {check_register_config, "init: \"T.yaml\"\ninit_xyzrpy: \"0,0,0,0,0,0\"\n",
+       "give init or init_xyzrpy, not both (init at line 1), in c:2"},
+      {check_register_config, "dataset: \"ds\"\ninit_xyzrpy: \"0,0,0,0,0,0\"\n",
+       "dataset registers its own maps: no --fixed, --moving or --init (dataset at line 1), in "
+       "c:2"},
       {check_evaluate_trajectory_config, "align: \"sim3\"\n", ""},
       {check_evaluate_trajectory_config, "delta: 0\n", "delta must be > 0, in c:1"},
       {check_evaluate_trajectory_config, "kitti_lengths: \"100,-1\"\n",
        "--kitti-lengths: lengths must be > 0, in c"},
       {check_evaluate_trajectory_config, "estimate_times: \"t.txt\"\n",
-       "--estimate-times/--reference-times need --format kitti, in c"},
+       "estimate_times/--reference-times need --format kitti, in c:1"},
+      {check_evaluate_trajectory_config, "estimate: \"-\"\nreference: \"-\"\n",
+       "only one of estimate and reference can be standard input (estimate at line 1), in c:2"},
       {check_drive_rover_config, "seed: 3\n", ""},
       {check_drive_rover_config, "max_steps: -2\n", "max_steps must be -1 (all) or >= 0, in c:1"},
       {check_drive_rover_config, "resume: true\nforce: true\n",
-       "--resume and --force conflict, in c"},
+       "resume and force conflict (resume at line 1), in c:2"},
       {check_drive_rover_config, "check: \"ds\"\nmax_steps: -2\n", ""},  // --check takes no other
   };
   for (const auto& c : cases) {

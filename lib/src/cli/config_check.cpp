@@ -65,17 +65,26 @@ io::DatasetCheckReport check_dataset_and_configs(const fs::path& dir) {
   io::DatasetCheckReport report = io::check_dataset(dir);
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return report;  // the check said so
-  // Hidden names are temporary files of atomic writes (the check reports those).
+  // Beside dataset.yaml and in its subdirectories: a tool's record goes beside its output, and
+  // -o may put that in maps/ (stereo2range -o DIR/maps/000003.pcd writes
+  // maps/000003.pcd.config.yaml). Hidden names are temporary files of atomic writes (the check
+  // reports those); hidden directories are not the dataset's.
   std::vector<fs::path> configs;
-  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+  for (fs::recursive_directory_iterator it(dir, fs::directory_options::skip_permission_denied, ec),
+       end;
+       !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
     std::error_code type_ec;
-    if (name[0] != '.' && ends_with(name, ".config.yaml") && it->is_regular_file(type_ec))
+    if (name[0] == '.') {
+      if (it->is_directory(type_ec)) it.disable_recursion_pending();
+      continue;
+    }
+    if (ends_with(name, ".config.yaml") && it->is_regular_file(type_ec))
       configs.push_back(it->path());
   }
   if (ec) {
     report.problems.push_back(
-        {dir.string(), 0, "cannot list the directory (" + ec.message() + ")"});
+        {dir.string(), 0, "cannot list the dataset for its *.config.yaml (" + ec.message() + ")"});
   }
   std::sort(configs.begin(), configs.end());
   for (const fs::path& path : configs) {

@@ -533,7 +533,7 @@ void check_options(const DriveRoverOptions& o, const OptionSet& opts) {
     throw UsageError("--out must name a dataset directory ('" + o.out +
                      "': a dataset is a directory of files, it cannot go to standard output)");
   }
-  if (o.resume && o.force) throw UsageError("--resume and --force conflict");
+  if (o.resume && o.force) opts.conflict("--resume and --force conflict", {"resume", "force"});
   opts.validate([&] {  // named as the flag, or as the config key with its line
     if (o.max_steps < -1) throw InputError("max_steps must be -1 (all) or >= 0");
   });
@@ -581,7 +581,11 @@ int drive(int argc, char** argv) {
     const std::uint64_t seed = o.seed + (rover.sim ? rover.sim->seed_offset : 0);
     session.emplace(rover, *world, rig, start, seed);
   } else if (opts.given("start") || opts.given("world")) {
-    throw UsageError("--start and --world apply to simulated rovers only");
+    std::vector<std::string> given;  // named as the user gave them
+    for (const char* name : {"start", "world"}) {
+      if (opts.given(name)) given.emplace_back(name);
+    }
+    opts.conflict("--start and --world apply to simulated rovers only", given);
   }
   devices::SimClock* sim_clock = session ? &session->clock() : nullptr;
   devices::SystemClock system_clock;

@@ -98,14 +98,19 @@ void check_options(const EvaluateTrajectoryOptions& o, const OptionSet& opts) {
     log_warning("--kitti-lengths has no effect without --kitti");
   parse_lengths(o.kitti_lengths);
   if (io::is_stdio(o.estimate) && io::is_stdio(o.reference)) {
-    throw UsageError("only one of --estimate and --reference can be standard input");
+    opts.conflict("only one of --estimate and --reference can be standard input",
+                  {"estimate", "reference"});
   }
   if (opts.from_command_line()) {
     opts.check_output(o.output);
     if (!o.plot.empty()) io::check_output_path(o.plot);
   }
-  if (o.format != "kitti" && (!o.estimate_times.empty() || !o.reference_times.empty()))
-    throw UsageError("--estimate-times/--reference-times need --format kitti");
+  if (o.format != "kitti" && (!o.estimate_times.empty() || !o.reference_times.empty())) {
+    std::vector<std::string> with = {"format"};  // and the times files given
+    if (!o.estimate_times.empty()) with.emplace_back("estimate-times");
+    if (!o.reference_times.empty()) with.emplace_back("reference-times");
+    opts.conflict("--estimate-times/--reference-times need --format kitti", with);
+  }
 }
 
 int evaluate(int argc, char** argv) {

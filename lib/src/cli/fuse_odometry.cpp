@@ -74,12 +74,14 @@ void declare_options(OptionSet& opts, FuseOdometryOptions& o) {
 /// another, and on a command line (OptionSet::from_command_line) that an input is given. The
 /// inputs and outputs a dataset implies are checked once it is open (fuse()).
 void check_options(const FuseOdometryOptions& o, const OptionSet& opts) {
-  const bool both = !o.dataset.empty() && !o.odometry.empty();
-  if (both || (opts.from_command_line() && o.dataset.empty() && o.odometry.empty()))
+  if (!o.dataset.empty() && !o.odometry.empty())
+    opts.conflict("give --dataset DIR or --odometry FILE", {"dataset", "odometry"});
+  if (opts.from_command_line() && o.dataset.empty() && o.odometry.empty())
     throw UsageError("give --dataset DIR or --odometry FILE");
   const bool by_registration = o.mode == "registration" || o.mode == "ekf";
   if (!by_registration && !o.registration.empty()) {
-    throw UsageError("--registration is read only by --mode registration and ekf");
+    opts.conflict("--registration is read only by --mode registration and ekf",
+                  {"registration", "mode"});
   }
   if (o.mode == "ekf") opts.validate([&] { o.ekf.check(); });  // the filter's, by its flags
 }

@@ -1,5 +1,6 @@
 #include "roverkit/cli/options.hpp"
 
+#include <algorithm>
 #include <boost/program_options.hpp>
 #include <cctype>
 #include <cmath>
@@ -363,6 +364,7 @@ bool OptionSet::parse(int argc, char** argv) {
     std::cout << impl_->tool << " (roverkit) " << version_string() << '\n';
     return false;
   }
+  // Flags only (not config keys), so this conflict is always the command line's.
   if (vm.count("quiet") && vm.count("verbose")) throw UsageError("--quiet and --verbose conflict");
   if (vm.count("quiet")) set_log_level(LogLevel::kQuiet);
   if (vm.count("verbose")) set_log_level(LogLevel::kInfo);
@@ -437,7 +439,52 @@ bool field_names_key(const std::string& field, const std::string& key) {
   throw UsageError(text);
 }
 
+bool is_name_char(char c) {
+  return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_';
+}
+
+// `text` with every whole-word `token` ("--init", not the start of "--init-xyzrpy") replaced.
+std::string replace_token(const std::string& text, const std::string& token,
+                          const std::string& by) {
+  std::string out;
+  std::size_t from = 0;
+  for (std::size_t pos = text.find(token); pos != std::string::npos;
+       pos = text.find(token, pos + 1)) {
+    const std::size_t end = pos + token.size();
+    if ((pos > 0 && is_name_char(text[pos - 1])) || (end < text.size() && is_name_char(text[end])))
+      continue;
+    out += text.substr(from, pos - from) + by;
+    from = end;
+  }
+  return out + text.substr(from);
+}
+
 }  // namespace
+
+void OptionSet::conflict(const std::string& text, const std::vector<std::string>& names) const {
+  // The options a --config file set, by line (a flag clears an entry's config_file).
+  std::vector<const Entry*> from_config;
+  for (const std::string& name : names) {
+    const Entry& e = impl_->get(name);
+    if (!e.config_file.empty() &&
+        std::find(from_config.begin(), from_config.end(), &e) == from_config.end())
+      from_config.push_back(&e);
+  }
+  if (from_config.empty()) throw UsageError(text);
+  std::sort(from_config.begin(), from_config.end(),
+            [](const Entry* a, const Entry* b) { return a->config_line < b->config_line; });
+  std::string what = text;
+  std::string earlier;  // "resume at line 2": the keys before the one the error points at
+  for (const Entry* e : from_config) {
+    const std::string key = key_of(e->name);
+    what = replace_token(what, "--" + e->name, key);
+    if (!e->short_name.empty()) what = replace_token(what, "-" + e->short_name, key);
+    if (e != from_config.back())
+      earlier += (earlier.empty() ? "" : ", ") + key + " at line " + std::to_string(e->config_line);
+  }
+  if (!earlier.empty()) what += " (" + earlier + ")";
+  throw InputError(what, from_config.back()->config_file, from_config.back()->config_line);
+}
 
 void OptionSet::validate(const std::function<void()>& check) const {
   try {

@@ -335,9 +335,14 @@ void check_options(const RegisterOptions& o, const OptionSet& opts) {
     if (!(o.jobs >= 0 && o.jobs <= 256)) throw InputError("jobs must be in [0, 256]");
   });
   if (!o.dataset.empty()) {
-    if (!o.fixed.empty() || !o.moving.empty() || !o.init.empty() || !o.init_xyzrpy.empty()) {
-      throw UsageError("--dataset registers its own maps: no --fixed, --moving or --init");
+    std::vector<std::string> with = {"dataset"};  // and the single-pair inputs given
+    for (const auto& [name, value] : {std::pair{"fixed", &o.fixed}, std::pair{"moving", &o.moving},
+                                      std::pair{"init", &o.init},
+                                      std::pair{"init-xyzrpy", &o.init_xyzrpy}}) {
+      if (!value->empty()) with.emplace_back(name);
     }
+    if (with.size() > 1)
+      opts.conflict("--dataset registers its own maps: no --fixed, --moving or --init", with);
     return;
   }
   if (opts.from_command_line()) {
@@ -346,7 +351,8 @@ void check_options(const RegisterOptions& o, const OptionSet& opts) {
     }
     opts.check_output(o.output);
   }
-  if (!o.init.empty() && !o.init_xyzrpy.empty()) throw UsageError("give --init or --init-xyzrpy, not both");
+  if (!o.init.empty() && !o.init_xyzrpy.empty())
+    opts.conflict("give --init or --init-xyzrpy, not both", {"init", "init-xyzrpy"});
   if (!o.init_xyzrpy.empty()) parse_xyzrpy(o.init_xyzrpy);  // six numbers
 }
 

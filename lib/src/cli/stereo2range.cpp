@@ -552,10 +552,17 @@ void check_options(const Stereo2RangeOptions& o, const OptionSet& opts) {
     if (!(o.jobs >= 0 && o.jobs <= 256)) throw InputError("jobs must be in [0, 256]");
   });
   if (!o.dataset.empty()) {
-    if (!o.left.empty() || !o.right.empty() || !o.output.empty() || o.rectified ||
-        !o.disparity.empty()) {
-      throw UsageError(
-          "--dataset writes maps/ itself: no --left, --right, -o, --disparity or --rectified");
+    std::vector<std::string> with = {"dataset"};  // and the single-pair options given
+    for (const auto& [name, set] :
+         {std::pair{"left", !o.left.empty()}, std::pair{"right", !o.right.empty()},
+          std::pair{"output", !o.output.empty()}, std::pair{"disparity", !o.disparity.empty()},
+          std::pair{"rectified", o.rectified}}) {
+      if (set) with.emplace_back(name);
+    }
+    if (with.size() > 1) {
+      opts.conflict(
+          "--dataset writes maps/ itself: no --left, --right, -o, --disparity or --rectified",
+          with);
     }
     return;
   }
@@ -563,7 +570,8 @@ void check_options(const Stereo2RangeOptions& o, const OptionSet& opts) {
     throw UsageError("give --left, --right and -o (or --dataset DIR)");
   }
   if (io::is_stdio(o.output) && io::is_stdio(o.disparity)) {
-    throw UsageError("-o - and --disparity - would both go to standard output: give one a file");
+    opts.conflict("-o - and --disparity - would both go to standard output: give one a file",
+                  {"output", "disparity"});
   }
   if (opts.from_command_line()) check_pair_output_files(o, opts);
   if (!o.rectified) {
@@ -571,9 +579,10 @@ void check_options(const Stereo2RangeOptions& o, const OptionSet& opts) {
       throw UsageError("give --rig (or --rectified with --focal and --baseline)");
     return;
   }
-  if (!o.rig.empty()) throw UsageError("--rectified replaces --rig: give one of them");
+  if (!o.rig.empty())
+    opts.conflict("--rectified replaces --rig: give one of them", {"rectified", "rig"});
   if (opts.given("frame") && o.stereo.range.frame != "camera") {
-    throw UsageError("--rectified has no rover frame: use --frame camera");
+    opts.conflict("--rectified has no rover frame: use --frame camera", {"rectified", "frame"});
   }
   opts.validate([&] {
     if (o.focal < 0.0) throw InputError("focal must be > 0 px");

@@ -295,7 +295,8 @@ class Checker {
     for (const fs::path& p : paths) {
       const std::string name = p.filename().string();
       if (is_temporary_name(name)) continue;  // reported by check_temporaries
-      if (!ends_with(name, ".pcd") && !ends_with(name, ".ply")) continue;  // not a map
+      // Not a map (a `<map>.config.yaml` record is cli::check_dataset_and_configs's to read).
+      if (!ends_with(name, ".pcd") && !ends_with(name, ".ply")) continue;
       const std::optional<long long> step = parse_map_name(name);
       if (!step) {
         add(p, 0,

@@ -17,11 +17,12 @@ namespace roverkit::cli {
 /// not of this build, or what the tool refuses (its own message, with file:line where known).
 std::string check_resolved_config(const std::string& text, const std::string& file);
 
-/// io::check_dataset, then every resolved configuration in the dataset directory (`*.config.yaml`
-/// there: drive-rover.config.yaml, maps.config.yaml of stereo2range --dataset,
-/// registration.csv.config.yaml of register --dataset, ...), in name order, by
+/// io::check_dataset, then every resolved configuration in the dataset directory and its
+/// subdirectories (`*.config.yaml`: drive-rover.config.yaml, maps.config.yaml of stereo2range
+/// --dataset, registration.csv.config.yaml of register --dataset, maps/000003.pcd.config.yaml of
+/// stereo2range -o DIR/maps/000003.pcd, ...; hidden names skipped), in path order, by
 /// check_resolved_config: one that is refused or unreadable is a problem naming the file (and
-/// line), after the others.
+/// line), after the others. In maps/ such a file is a record, not a stray map.
 io::DatasetCheckReport check_dataset_and_configs(const std::filesystem::path& dir);
 
 }  // namespace roverkit::cli

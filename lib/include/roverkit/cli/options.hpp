@@ -69,6 +69,14 @@ class OptionSet {
   /// "--voxel must be >= 0" (UsageError), or "voxel must be >= 0, in f.yaml:3" (InputError) when
   /// a --config file set it. Without such an option the error is rethrown unchanged.
   void validate(const std::function<void()>& check) const;
+  /// Throws the error of options that cannot go together (or not with the inputs): `text` is
+  /// worded after the flags, naming each of `names` as `--name` (or its alias, `-o`), and is
+  /// thrown unchanged as a UsageError when none of them came from a --config file ("--resume and
+  /// --force conflict"). Otherwise each one the file set is named as its key, and the error is an
+  /// InputError at the line of the last of them; an earlier one's line is said before that:
+  /// "resume and --force conflict, in run.yaml:2", "resume and force conflict (resume at line 2),
+  /// in run.yaml:3". A name `text` does not spell still counts for the line.
+  [[noreturn]] void conflict(const std::string& text, const std::vector<std::string>& names) const;
   /// Re-throws an options struct's check() error (whose message starts with a field name, as
   /// "q_phi must be >= 0") naming the option with that key, or that key and a unit suffix
   /// ("voxel_m": voxel), as validate() does. Prefer validate(), which finds it by storage.

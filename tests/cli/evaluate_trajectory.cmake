@@ -105,3 +105,11 @@ roverkit_add_cli_test(et_both_stdin_config EXIT 2
                       STDERR "^evaluate-trajectory: error: only one of estimate and --reference can be standard input, in c.yaml:1\n$"
                       SETUP "printf 'estimate: \"-\"\\n' > c.yaml"
                       COMMAND ${ET} --config c.yaml --reference -)
+
+# An output that names an input, or -o and --plot naming one file, is refused before any work.
+roverkit_add_cli_test(et_output_is_estimate EXIT 2 STDERR "the output is an input \\(--estimate\\): nothing was written, in e.tum"
+                      SETUP "cp ${GOOD} e.tum"
+                      COMMAND sh -c "@BIN@/${ET} --estimate e.tum --reference ${GOOD} -o e.tum; rc=$?; cmp -s e.tum ${GOOD} && exit $rc")
+roverkit_add_cli_test(et_plot_is_output EXIT 2 STDERR "--plot names the same file as -o or its resolved config, in .*w.png"
+                      ABSENT "@W@/w.png*"
+                      COMMAND ${ET} --estimate ${GOOD} --reference ${GOOD} --plot @W@/w.png -o @W@/w.png)

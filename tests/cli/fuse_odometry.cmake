@@ -102,3 +102,12 @@ roverkit_add_cli_test(fo_dataset_odometry_conflict_config EXIT 2
                       STDERR "^fuse-odometry: error: give --dataset DIR or odometry FILE, in c.yaml:1\n$"
                       SETUP "printf 'odometry: o.csv\\n' > c.yaml"
                       COMMAND ${FO} --config c.yaml --dataset ${EX4DS})
+
+# An output that names what the run reads (an input flag's file, or the dataset's own files) is
+# refused before any work; the file is left as it was.
+roverkit_add_cli_test(fo_output_is_odometry EXIT 2 STDERR "the output is an input \\(the dataset's odometry.csv\\): nothing was written"
+                      SETUP "cp -r ${EX4DS} ds"
+                      COMMAND sh -c "@BIN@/${FO} --dataset ds --mode dead-reckoning -o ds/odometry.csv; rc=$?; cmp -s ds/odometry.csv ${EX4DS}/odometry.csv && exit $rc")
+roverkit_add_cli_test(fo_output_is_registration EXIT 2 STDERR "the output is an input \\(--registration\\): nothing was written, in r.csv"
+                      SETUP "cp ${FOD}/example4_registration.csv r.csv"
+                      COMMAND sh -c "@BIN@/${FO} --odometry ${EX4DS}/odometry.csv --rover ${PROJECT_SOURCE_DIR}/data/rovers/srr-sim.yaml --registration r.csv --mode ekf -o r.csv; rc=$?; cmp -s r.csv ${FOD}/example4_registration.csv && exit $rc")

@@ -207,3 +207,12 @@ roverkit_add_cli_test(if_dataset_map_records_drive_rover_check EXIT 2
                       STDERR "^drive-rover: error: the dataset has 2 problem\\(s\\), the first: ds/maps/000000.pcd.config.yaml:3: "
                       SETUP "${MAP_RECORDS}"
                       COMMAND drive-rover --check ds)
+
+# The summary may not replace its input, nor go into the dataset it inspects.
+roverkit_add_cli_test(if_output_is_input EXIT 2 STDERR "the output is an input \\(--input\\): nothing was written, in x.tum"
+                      SETUP "cp ${CLI_DATA}/good.tum x.tum"
+                      COMMAND sh -c "@BIN@/${IF} -i x.tum -o x.tum; rc=$?; cmp -s x.tum ${CLI_DATA}/good.tum && exit $rc")
+roverkit_add_cli_test(if_output_in_dataset EXIT 2 STDERR "the output lies in the dataset being inspected: write it elsewhere, in ds/s.yaml"
+                      SETUP "cp -r ${D}/datasets/example-4 ds"
+                      ABSENT "@W@/ds/s.yaml"
+                      COMMAND ${IF} -i ds -o ds/s.yaml)

@@ -128,3 +128,18 @@ roverkit_add_cli_test(reg_dataset_conflict_config EXIT 2
                       STDERR "^register: error: dataset registers its own maps: no --fixed, --moving or --init, in c.yaml:1\n$"
                       SETUP "printf 'dataset: ds\\n' > c.yaml"
                       COMMAND ${REG} --config c.yaml --fixed ${BUN})
+
+# An output that names an input (the same file, through a link too, or a file of the dataset
+# registered) is refused before any work, and the input is left as it was.
+roverkit_add_cli_test(reg_output_is_input EXIT 2 STDERR "the output is an input \\(--moving\\): nothing was written, in m.ply"
+                      SETUP "cp ${BUN} m.ply"
+                      COMMAND sh -c "@BIN@/${REG} --fixed ${BUN} --moving m.ply -o m.ply; rc=$?; cmp -s m.ply ${BUN} && exit $rc")
+roverkit_add_cli_test(reg_output_is_input_by_link EXIT 2 STDERR "the output is an input \\(--fixed\\): nothing was written, in m.ply"
+                      SETUP "cp ${BUN} m.ply && ln -s m.ply l.ply"
+                      COMMAND sh -c "@BIN@/${REG} --fixed l.ply --moving ${BUN} -o m.ply; rc=$?; cmp -s m.ply ${BUN} && exit $rc")
+roverkit_add_cli_test(reg_dataset_output_is_map EXIT 2 STDERR "the output is an input \\(the dataset's maps/000001.pcd\\): nothing was written, in ds/maps/000001.pcd"
+                      SETUP "cp -r ${PROJECT_SOURCE_DIR}/data/datasets/example-4 ds && mkdir ds/maps && printf x > ds/maps/000001.pcd"
+                      COMMAND sh -c "@BIN@/${REG} --dataset ds -o ds/maps/000001.pcd; rc=$?; test \"$(cat ds/maps/000001.pcd)\" = x && exit $rc")
+roverkit_add_cli_test(reg_dataset_output_is_odometry EXIT 2 STDERR "the output is an input \\(the dataset's odometry.csv\\)"
+                      SETUP "cp -r ${PROJECT_SOURCE_DIR}/data/datasets/example-4 ds"
+                      COMMAND sh -c "@BIN@/${REG} --dataset ds -o ds/odometry.csv; rc=$?; cmp -s ds/odometry.csv ${PROJECT_SOURCE_DIR}/data/datasets/example-4/odometry.csv && exit $rc")

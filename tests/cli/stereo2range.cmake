@@ -245,3 +245,11 @@ roverkit_add_cli_test(s2r_dataset_conflict_config EXIT 2
                       STDERR "^stereo2range: error: --dataset writes maps/ itself: no --left, --right, output, --disparity or --rectified, in c.yaml:1\n$"
                       SETUP "printf 'output: m.pcd\\n' > c.yaml"
                       COMMAND ${S2R} --config c.yaml --dataset ds)
+
+# An output that names an input is refused before any work; the input is left as it was.
+roverkit_add_cli_test(s2r_output_is_left EXIT 2 STDERR "the output is an input \\(--left\\): nothing was written, in l.png"
+                      SETUP "cp ${EXF}/000000_left.png l.png"
+                      COMMAND sh -c "@BIN@/${S2R} --rig ${EXRIG} --left l.png --right ${EXF}/000000_right.png -o l.png; rc=$?; cmp -s l.png ${EXF}/000000_left.png && exit $rc")
+roverkit_add_cli_test(s2r_disparity_is_rig EXIT 2 STDERR "the output is an input \\(--rig\\): nothing was written, in r.yaml"
+                      SETUP "cp ${EXRIG} r.yaml"
+                      COMMAND sh -c "@BIN@/${S2R} --rig r.yaml --left ${EXF}/000000_left.png --right ${EXF}/000000_right.png -o m.pcd --disparity r.yaml; rc=$?; cmp -s r.yaml ${EXRIG} && exit $rc")

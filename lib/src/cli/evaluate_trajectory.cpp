@@ -71,6 +71,7 @@ void declare_options(OptionSet& opts, EvaluateTrajectoryOptions& o) {
   opts.add_number_list("kitti-lengths", &o.kitti_lengths,
                        "KITTI metric: segment lengths [m], comma-separated");
   opts.add("plot", &o.plot, "write a PNG plot: paths from above, error over time");
+  opts.inputs({"estimate", "reference", "estimate-times", "reference-times"});
   opts.add_choice("plot-plane", &o.plot_plane, {"xy", "xz", "yz"}, "plot: the top view's axes");
   opts.add(
       "covariance", &o.covariance,
@@ -103,7 +104,15 @@ void check_options(const EvaluateTrajectoryOptions& o, const OptionSet& opts) {
   }
   if (opts.from_command_line()) {
     opts.check_output(o.output);
-    if (!o.plot.empty()) io::check_output_path(o.plot);
+    if (!o.plot.empty()) {
+      io::check_output_path(o.plot);
+      opts.check_not_an_input(o.plot);
+      if (io::same_file(o.plot, o.output) ||
+          (!io::is_special_output(o.output) &&
+           io::same_file(o.plot, resolved_config_path(o.output).string()))) {
+        throw UsageError("--plot names the same file as -o or its resolved config", o.plot);
+      }
+    }
   }
   if (o.format != "kitti" && (!o.estimate_times.empty() || !o.reference_times.empty())) {
     std::vector<std::string> with = {"format"};  // and the times files given

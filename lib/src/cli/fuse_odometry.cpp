@@ -38,6 +38,7 @@ void declare_options(OptionSet& opts, FuseOdometryOptions& o) {
   opts.add("registration", &o.registration,
            "--mode registration, ekf: registration CSV (default <dataset>/registration.csv)");
   opts.add("output", &o.output, "trajectory TUM ('-': standard output; default <dataset>/trajectory.tum)");
+  opts.inputs({"odometry", "rover", "registration"});
   opts.alias("o", "output");
   opts.add_choice("mode", &o.mode, {"dead-reckoning", "registration", "ekf"}, "estimator");
   // The filter's options (a --config YAML holds them as the filter config, keys with '_').
@@ -116,9 +117,17 @@ int fuse(int argc, char** argv) {
   if (by_registration && registration_path.empty()) {
     throw UsageError("--registration is required with --odometry and --mode " + o.mode);
   }
-  opts.check_output(output);
+  // What a dataset run reads besides the inputs() options: the output may replace none of it.
+  std::vector<io::NamedPath> read;
+  if (!o.dataset.empty()) {
+    read = io::Dataset::open(o.dataset).recorded_files();
+    if (by_registration) read.push_back({registration_path, "the registration CSV"});
+  }
+  opts.check_output(output, read);
   if (o.mode == "ekf" && !io::is_special_output(output)) {
-    io::check_output_path(io::covariance_sidecar_path(output).string());
+    const std::string cov = io::covariance_sidecar_path(output).string();
+    io::check_output_path(cov);
+    opts.check_not_an_input(cov, read);
   }
 
   const sim::RoverConfig rover = sim::read_rover_config(rover_path);

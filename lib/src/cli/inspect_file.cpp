@@ -318,6 +318,21 @@ std::string summarise_kind(const InspectFileOptions& o, const std::string& kind)
   return s.str();
 }
 
+/// A summary written into the dataset being inspected would change it (a stray file for the
+/// next check, or a replaced recording): refused before reading anything.
+void check_not_in_dataset(const std::string& input, const std::string& output) {
+  std::error_code ec;
+  if (io::is_stdio(input) || io::is_special_output(output) || !fs::is_directory(input, ec)) return;
+  const fs::path dir = fs::weakly_canonical(fs::absolute(input, ec), ec);
+  if (ec) return;
+  const fs::path out = fs::weakly_canonical(fs::absolute(output, ec), ec);
+  if (ec) return;
+  const fs::path rel = out.lexically_relative(dir);
+  if (!rel.empty() && rel.begin()->string() != "..") {
+    throw UsageError("the output lies in the dataset being inspected: write it elsewhere", output);
+  }
+}
+
 int inspect(int argc, char** argv) {
   InspectFileOptions o;
   OptionSet opts(kTool,
@@ -335,9 +350,12 @@ int inspect(int argc, char** argv) {
   opts.add("output", &o.output, "summary YAML ('-': standard output)");
   opts.alias("o", "output");
   opts.require("input");
+  opts.inputs({"input"});
   opts.set_example("inspect-file --input runs/pit-01/maps/000012.pcd");
   if (!opts.parse(argc, argv)) return kExitOk;
   io::check_output_path(o.output);
+  opts.check_not_an_input(o.output);
+  check_not_in_dataset(o.input, o.output);
   const std::string summary = "# inspect-file: " + io::display_name(o.input) + "\n" + summarise(o);
   io::write_text_output(o.output, [&](std::ostream& out) { out << summary; });
   return kExitOk;

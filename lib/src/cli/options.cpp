@@ -213,6 +213,7 @@ struct OptionSet::Impl {
   std::vector<Entry> entries;
   std::map<std::string, std::size_t> index;  // flag name -> entry
   bool command_line = false;                 // parse() read one (from_command_line)
+  std::vector<std::string> inputs;           // options naming files the tool reads (inputs())
 
   Entry& add(const std::string& name, Kind kind, void* ptr, const std::string& help) {
     if (index.count(name) || name == "help" || name == "version" || name == "config" ||
@@ -283,6 +284,13 @@ void OptionSet::add_number_list(const std::string& name, std::string* value,
 }
 
 void OptionSet::require(const std::string& name) { impl_->get(name).required = true; }
+void OptionSet::inputs(const std::vector<std::string>& names) {
+  for (const std::string& name : names) {
+    if (impl_->get(name).kind != Kind::kString)
+      throw InternalError("--" + name + " is not a path option");
+    impl_->inputs.push_back(name);
+  }
+}
 void OptionSet::alias(const std::string& s, const std::string& name) { impl_->get(name).short_name = s; }
 void OptionSet::set_example(const std::string& example) { impl_->example = example; }
 const std::string& OptionSet::tool() const { return impl_->tool; }
@@ -547,11 +555,27 @@ void OptionSet::write_resolved_config(const std::string& output_path) const {
                             [&](std::ostream& out) { out << text; });
 }
 
-void OptionSet::check_output(const std::string& output_path) const {
+void OptionSet::check_not_an_input(const std::string& output_path,
+                                   const std::vector<io::NamedPath>& extra_inputs) const {
+  std::vector<io::NamedPath> read = extra_inputs;
+  for (const std::string& name : impl_->inputs) {
+    const Entry& e = impl_->get(name);
+    const std::string& path = *static_cast<const std::string*>(e.ptr);
+    read.push_back({path, e.config_file.empty() ? "--" + e.name : key_of(e.name)});
+  }
+  io::check_not_an_input(output_path, read);
+}
+
+void OptionSet::check_output(const std::string& output_path,
+                             const std::vector<io::NamedPath>& extra_inputs) const {
   if (output_path.empty()) return;
   io::check_output_path(output_path);
-  if (!io::is_special_output(output_path))
-    io::check_output_path(resolved_config_path(output_path).string());
+  check_not_an_input(output_path, extra_inputs);
+  if (!io::is_special_output(output_path)) {
+    const std::string config = resolved_config_path(output_path).string();
+    io::check_output_path(config);
+    check_not_an_input(config, extra_inputs);
+  }
 }
 
 }  // namespace roverkit::cli

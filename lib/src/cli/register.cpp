@@ -102,7 +102,8 @@ void log_dropped(const std::string& file, std::size_t far, std::size_t duplicate
 int run_dataset(const RegisterOptions& o, const registration::RegistrationOptions& ro,
                 const OptionSet& opts) {
   const io::Dataset d = io::Dataset::open(o.dataset);
-  opts.check_output(o.output.empty() ? d.registration_path().string() : o.output);  // before work
+  opts.check_output(o.output.empty() ? d.registration_path().string() : o.output,
+                    d.recorded_files());  // before work
   const std::vector<long long> steps = d.map_steps();
   if (steps.size() < 2) throw InputError("the dataset needs at least two range maps (run stereo2range --dataset)", o.dataset);
   const std::string rover_path = o.rover.empty() ? d.rover_path().string() : o.rover;
@@ -274,6 +275,7 @@ void declare_options(OptionSet& opts, RegisterOptions& o) {
   opts.alias("o", "output");
   opts.add("dataset", &o.dataset, "dataset directory: maps/ pairwise to registration.csv");
   opts.add("rover", &o.rover, "--dataset: rover YAML for the odometry guess (default: dataset.yaml's)");
+  opts.inputs({"fixed", "moving", "init", "rover"});
   opts.add("turn-guesses-above-deg", &o.turn_guesses_above_deg,
            "--dataset: turns over this are also tried from 0.75x and 1.25x the odometry's [deg]; 0: off");
   opts.add("pairs-back", &o.pairs_back,

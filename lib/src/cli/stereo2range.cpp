@@ -508,6 +508,7 @@ void declare_options(OptionSet& opts, Stereo2RangeOptions& o) {
   opts.add("left", &o.left, "left image");
   opts.add("right", &o.right, "right image");
   opts.add("output", &o.output, "range map, PCD or PLY ('-': standard output)");
+  opts.inputs({"rig", "left", "right"});
   opts.alias("o", "output");
   opts.add("dataset", &o.dataset, "dataset directory: every pair to maps/NNNNNN.pcd");
   opts.add("disparity", &o.disparity,
@@ -530,7 +531,10 @@ void declare_options(OptionSet& opts, Stereo2RangeOptions& o) {
 /// One pair's output files: writable, and not one file twice.
 void check_pair_output_files(const Stereo2RangeOptions& o, const OptionSet& opts) {
   opts.check_output(o.output);
-  if (!o.disparity.empty()) io::check_output_path(o.disparity);
+  if (!o.disparity.empty()) {
+    io::check_output_path(o.disparity);
+    opts.check_not_an_input(o.disparity);
+  }
   if (!o.disparity.empty() && !io::is_special_output(o.output) &&
       !io::is_special_output(o.disparity)) {
     std::error_code e1, e2;

@@ -97,6 +97,24 @@ void check_output_path(const std::string& path) {
   }
 }
 
+bool same_file(const std::string& a, const std::string& b) {
+  if (a.empty() || b.empty() || is_special_output(a) || is_special_output(b)) return false;
+  std::error_code ec;
+  if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec) && !ec;
+  const fs::path ca = fs::weakly_canonical(fs::absolute(a, ec), ec);
+  if (ec) return false;
+  const fs::path cb = fs::weakly_canonical(fs::absolute(b, ec), ec);
+  return !ec && ca == cb;
+}
+
+void check_not_an_input(const std::string& output, const std::vector<NamedPath>& inputs) {
+  for (const NamedPath& in : inputs) {
+    if (same_file(output, in.path)) {
+      throw UsageError("the output is an input (" + in.name + "): nothing was written", output);
+    }
+  }
+}
+
 AtomicFile::AtomicFile(fs::path target, bool binary) : target_(std::move(target)) {
   if (target_.empty()) throw OutputError("empty output path");
   const auto mode =

@@ -199,4 +199,28 @@ std::vector<long long> Dataset::frame_steps() const {
 
 std::vector<long long> Dataset::map_steps() const { return steps_with_suffix(dir_ / "maps", ".pcd"); }
 
+std::vector<NamedPath> Dataset::recorded_files() const {
+  std::vector<NamedPath> out;
+  const auto add = [&](const fs::path& p) {
+    const std::string inside = p.lexically_relative(dir_).generic_string();
+    out.push_back({p.string(), inside.empty() || inside.rfind("..", 0) == 0
+                                   ? "the dataset's " + p.filename().string() + " (" + p.string() + ")"
+                                   : "the dataset's " + inside});
+  };
+  add(info_path());
+  add(rig_path());
+  add(rover_path());
+  add(odometry_path());
+  add(events_path());
+  add(groundtruth_path());
+  for (const char* sub : {"frames", "maps"}) {
+    std::error_code ec;
+    for (fs::directory_iterator it(dir_ / sub, ec), end; !ec && it != end; it.increment(ec)) {
+      std::error_code type_ec;
+      if (it->is_regular_file(type_ec)) add(it->path());
+    }
+  }
+  return out;
+}
+
 }  // namespace roverkit::io

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "roverkit/core/error.hpp"
+#include "roverkit/io/atomic_file.hpp"
 
 namespace roverkit::cli {
 
@@ -39,6 +40,9 @@ class OptionSet {
   void add_number_list(const std::string& name, std::string* value, const std::string& help);
   /// Marks an option as required (a UsageError names it when absent after merging the config).
   void require(const std::string& name);
+  /// Marks string options whose values name files the tool reads: check_output refuses an output
+  /// that is one of them (io::check_not_an_input), as the run would replace its own input.
+  void inputs(const std::vector<std::string>& names);
   /// Shorthand flags, e.g. alias("o", "output") gives `-o FILE`.
   void alias(const std::string& short_name, const std::string& name);
   /// One worked example shown by --help.
@@ -90,8 +94,13 @@ class OptionSet {
   void write_resolved_config(const std::string& output_path) const;
   /// Checks before any work that `output_path` and the `<output>.config.yaml` that
   /// write_resolved_config() will write can be written (io::check_output_path: a UsageError
-  /// naming the path). Nothing for an empty path.
-  void check_output(const std::string& output_path) const;
+  /// naming the path), and that neither is an input (check_not_an_input). Nothing for an empty
+  /// path.
+  void check_output(const std::string& output_path, const std::vector<io::NamedPath>& extra_inputs = {}) const;
+  /// UsageError when `output_path` names the file of an inputs() option or one of
+  /// `extra_inputs` (those a dataset implies): the run would replace what it reads.
+  void check_not_an_input(const std::string& output_path,
+                          const std::vector<io::NamedPath>& extra_inputs = {}) const;
   const std::string& tool() const;
 
  private:

@@ -11,6 +11,7 @@
 #include <functional>
 #include <ostream>
 #include <string>
+#include <vector>
 
 namespace roverkit::io {
 
@@ -73,6 +74,22 @@ bool is_special_output(const std::string& path);
 /// when its directory does not exist, is not a directory or is not writable, or when a directory
 /// sits at the path itself. `-` and special outputs pass; a symlink is checked at its target.
 void check_output_path(const std::string& path);
+
+/// An input of a tool as check_not_an_input sees it: its path and how the user named it
+/// ("--fixed", "the dataset's odometry.csv").
+struct NamedPath {
+  std::string path;
+  std::string name;
+};
+
+/// True when `a` and `b` name one file: the same existing file (hard and symbolic links
+/// included), or, where one does not exist yet, the same path once made absolute and normal.
+/// `-`, special outputs and empty paths are never the same file as anything.
+bool same_file(const std::string& a, const std::string& b);
+
+/// Throws UsageError, before any work, when `output` names one of `inputs` (same_file): a run
+/// would replace what it reads ("the output is an input (--moving): nothing was written").
+void check_not_an_input(const std::string& output, const std::vector<NamedPath>& inputs);
 
 /// Opens an input for reading, with a clear InputError when missing or unreadable. `-` is not
 /// handled here (see read_input_text).

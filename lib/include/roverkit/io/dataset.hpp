@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "roverkit/io/atomic_file.hpp"
+
 namespace roverkit::io {
 
 /// What made a dataset (dataset.yaml).
@@ -71,6 +73,10 @@ class Dataset {
   std::vector<long long> frame_steps() const;
   /// Steps that have a range map, in increasing order.
   std::vector<long long> map_steps() const;
+  /// What the dataset was recorded with and the range maps made from it, which a tool's output
+  /// must not replace (OptionSet::check_output): dataset.yaml, the rig, the rover, odometry.csv,
+  /// events.log, groundtruth.tum and every file in frames/ and maps/.
+  std::vector<NamedPath> recorded_files() const;
 
  private:
   std::filesystem::path dir_;

@@ -113,3 +113,8 @@ roverkit_add_cli_test(et_output_is_estimate EXIT 2 STDERR "the output is an inpu
 roverkit_add_cli_test(et_plot_is_output EXIT 2 STDERR "--plot names the same file as -o or its resolved config, in .*w.png"
                       ABSENT "@W@/w.png*"
                       COMMAND ${ET} --estimate ${GOOD} --reference ${GOOD} --plot @W@/w.png -o @W@/w.png)
+
+# A UTF-8 byte-order mark before the first line (an editor's) is not part of the data.
+roverkit_add_cli_test(et_bom_tum EXIT 0 STDOUT "matched: 10"
+                      SETUP "printf '\\357\\273\\277' > bom.tum && cat ${GOOD} >> bom.tum"
+                      COMMAND ${ET} --estimate bom.tum --reference ${GOOD})

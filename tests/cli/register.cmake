@@ -143,3 +143,15 @@ roverkit_add_cli_test(reg_dataset_output_is_map EXIT 2 STDERR "the output is an 
 roverkit_add_cli_test(reg_dataset_output_is_odometry EXIT 2 STDERR "the output is an input \\(the dataset's odometry.csv\\)"
                       SETUP "cp -r ${PROJECT_SOURCE_DIR}/data/datasets/example-4 ds"
                       COMMAND sh -c "@BIN@/${REG} --dataset ds -o ds/odometry.csv; rc=$?; cmp -s ds/odometry.csv ${PROJECT_SOURCE_DIR}/data/datasets/example-4/odometry.csv && exit $rc")
+
+# The --init file must hold T_fixed_moving; T_moving_fixed is inverted (the same registration as
+# the T_fixed_moving file of its inverse), any other pair of frames is refused.
+roverkit_add_cli_test(reg_init_moving_fixed_inverted EXIT 0 STDOUT "same"
+                      SETUP "printf 'T_moving_fixed: [1, 0, 0, -0.01, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\\n' > inv.yaml"
+                      COMMAND sh -c "@BIN@/${REG} -q --fixed ${BUN} --moving ${BUN} --voxel 0.003 --init inv.yaml -o a.yaml && @BIN@/${REG} -q --fixed ${BUN} --moving ${BUN} --voxel 0.003 --init ${RD}/shift_1cm.yaml -o b.yaml && grep -v time_s a.yaml > a && grep -v time_s b.yaml > b && cmp a b && echo same")
+roverkit_add_cli_test(reg_init_other_frames EXIT 2 STDERR "the initial guess must be T_fixed_moving \\(or T_moving_fixed, inverted\\), not T_world_rover, in .*w.yaml"
+                      SETUP "printf 'T_world_rover: [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\\n' > w.yaml"
+                      ABSENT "@W@/T.yaml*"
+                      COMMAND ${REG} --fixed ${BUN} --moving ${BUN} --init w.yaml -o @W@/T.yaml)
+roverkit_add_cli_test(reg_two_stdin_inputs EXIT 2 STDERR "only one of --fixed and --moving can be standard input"
+                      COMMAND ${REG} --fixed - --moving - -o @W@/T.yaml)

@@ -391,6 +391,16 @@ bool OptionSet::parse(int argc, char** argv) {
   for (const Entry& e : impl_->entries) {
     if (e.required && !e.given) throw UsageError("missing required option --" + e.name);
   }
+  // Standard input is read once: at most one input may be `-`.
+  std::vector<std::string> from_stdin;
+  for (const std::string& name : impl_->inputs)
+    if (io::is_stdio(*static_cast<const std::string*>(impl_->get(name).ptr))) from_stdin.push_back(name);
+  if (from_stdin.size() > 1) {
+    std::string list;
+    for (std::size_t k = 0; k < from_stdin.size(); ++k)
+      list += (k == 0 ? "--" : k + 1 == from_stdin.size() ? " and --" : ", --") + from_stdin[k];
+    conflict("only one of " + list + " can be standard input", from_stdin);
+  }
   impl_->command_line = true;
   return true;
 }

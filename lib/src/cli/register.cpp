@@ -96,6 +96,21 @@ void log_dropped(const std::string& file, std::size_t far, std::size_t duplicate
   if (duplicates > 0) log_info(file, ": ", duplicates, " exact duplicate point(s) dropped");
 }
 
+/// The --init file's T_fixed_moving (design.md: `T_a_b` maps frame b into frame a). A file of
+/// T_moving_fixed (another registration's, the other way round) is inverted; any other pair of
+/// frames is not a guess of this registration.
+Eigen::Isometry3d initial_guess(const std::string& path) {
+  const io::TransformRecord r = io::read_transform_yaml(path);  // rigid, or InputError
+  if (r.to_frame == "fixed" && r.from_frame == "moving") return r.T;
+  if (r.to_frame == "moving" && r.from_frame == "fixed") {
+    log_info(path, ": T_moving_fixed, inverted to T_fixed_moving");
+    return r.T.inverse();
+  }
+  throw InputError("the initial guess must be T_fixed_moving (or T_moving_fixed, inverted), not T_" +
+                       r.to_frame + "_" + r.from_frame,
+                   path);
+}
+
 /// Each map onto the previous one, and with pairs_back > 1 onto the ones before it too (from = j
 /// fixed, to = k moving: T_j_k directly, methods.md §2.1), the initial guess from the wheel
 /// odometry between the two steps (§2.3 item 7).
@@ -367,7 +382,7 @@ int run(int argc, char** argv) {
   const registration::RegistrationOptions& ro = o.registration;
   if (!o.dataset.empty()) return run_dataset(o, ro, opts);
   Eigen::Isometry3d T_init = Eigen::Isometry3d::Identity();
-  if (!o.init.empty()) T_init = io::read_transform_yaml(o.init).T;  // rigid, or InputError
+  if (!o.init.empty()) T_init = initial_guess(o.init);
   if (!o.init_xyzrpy.empty()) T_init = parse_xyzrpy(o.init_xyzrpy);
   const RangeMap fixed = io::read_range_map(o.fixed);
   const RangeMap moving = io::read_range_map(o.moving);

@@ -10,6 +10,7 @@
 #include <iterator>
 #include <random>
 #include <sstream>
+#include <utility>
 
 #include "roverkit/core/error.hpp"
 
@@ -241,15 +242,22 @@ std::ifstream open_input(const fs::path& path, bool binary) {
   return in;
 }
 
+namespace {
+// A UTF-8 byte-order mark that an editor put before a text file's first line.
+std::string without_bom(std::string s) {
+  if (s.rfind("\xEF\xBB\xBF", 0) == 0) s.erase(0, 3);
+  return s;
+}
+}  // namespace
+
 std::string read_input_text(const std::string& path_or_dash) {
   if (is_stdio(path_or_dash)) {
-    std::string s{std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>()};
-    return s;
+    return without_bom({std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>()});
   }
   std::ifstream in = open_input(path_or_dash, true);
   std::string s{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
   if (in.bad()) throw InputError("read error", path_or_dash);
-  return s;
+  return without_bom(std::move(s));
 }
 
 std::string display_name(const std::string& path_or_dash) {

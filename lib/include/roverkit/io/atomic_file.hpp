@@ -94,7 +94,8 @@ void check_not_an_input(const std::string& output, const std::vector<NamedPath>&
 /// Opens an input for reading, with a clear InputError when missing or unreadable. `-` is not
 /// handled here (see read_input_text).
 std::ifstream open_input(const std::filesystem::path& path, bool binary = false);
-/// The whole content of a file, or of standard input for `-`.
+/// The whole content of a file, or of standard input for `-`, without a leading UTF-8 byte-order
+/// mark (which no binary format the readers take starts with: PNG, PFM, PCD, PLY).
 std::string read_input_text(const std::string& path_or_dash);
 
 /// A path's text for messages: `-` is shown as "<stdin>".

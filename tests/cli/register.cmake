@@ -155,3 +155,15 @@ roverkit_add_cli_test(reg_init_other_frames EXIT 2 STDERR "the initial guess mus
                       COMMAND ${REG} --fixed ${BUN} --moving ${BUN} --init w.yaml -o @W@/T.yaml)
 roverkit_add_cli_test(reg_two_stdin_inputs EXIT 2 STDERR "only one of --fixed and --moving can be standard input"
                       COMMAND ${REG} --fixed - --moving - -o @W@/T.yaml)
+
+# In a dataset, a pair the odometry's guess leaves without overlap (here a map that is another
+# scene) is a failed pair: every row is written, that one converged 0, and the run exits 1. A map
+# of a step the odometry lacks is left out with a warning.
+set(REG_MAPS "cp -r ${PROJECT_SOURCE_DIR}/data/datasets/example-4 ds && @BIN@/stereo2range --dataset ds --voxel 0.05 -q")
+roverkit_add_cli_test(reg_dataset_pair_without_overlap EXIT 1
+                      STDERR "registrations did not converge \\(rows written, converged 0\\), in .*r.csv"
+                      SETUP "${REG_MAPS} && cp ${SHARED}/bunny/pcl_test/bun0.pcd ds/maps/000002.pcd"
+                      COMMAND sh -c "@BIN@/${REG} -q --dataset ds -o r.csv; rc=$?; test $(grep -c '^2,3,.*,0,0,0,' r.csv) -eq 1 && test $(wc -l < r.csv) -eq 5 && exit $rc")
+roverkit_add_cli_test(reg_dataset_stray_map EXIT 0 STDERR "000009.pcd: no odometry row for step 9: left out"
+                      SETUP "${REG_MAPS} && cp ds/maps/000004.pcd ds/maps/000009.pcd"
+                      COMMAND sh -c "@BIN@/${REG} --dataset ds -o r.csv 2>&1 >/dev/null | grep 'left out' >&2 && test $(wc -l < r.csv) -eq 5")

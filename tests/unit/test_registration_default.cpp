@@ -271,6 +271,27 @@ TEST(RegisterDefault, BestOfGuessesKeepsTheConvergedLowestRmse) {
   EXPECT_EQ(chosen, 0u);
 }
 
+TEST(RegisterDefault, BestOfGuessesPassesOverAGuessWithoutOverlap) {
+  const RangeMap fixed = bumpy_grid();
+  const Eigen::Isometry3d T_true(Eigen::Translation3d(0.01, 0.0, 0.0));
+  const RangeMap moving = transformed(fixed, T_true.inverse());
+  const Eigen::Isometry3d away(Eigen::Translation3d(50.0, 0.0, 0.0));  // no point within any gate
+  std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> guesses = {away, T_true};
+  std::size_t chosen = 99;
+  const RegistrationResult r = register_best_of(fixed, moving, guesses, {}, &chosen);
+  EXPECT_EQ(chosen, 1u);
+  EXPECT_TRUE(r.converged) << r.failure;
+  // Every guess without overlap: the first one's OverlapError (a MapInputError on the moving map).
+  guesses[1] = away;
+  try {
+    register_best_of(fixed, moving, guesses);
+    ADD_FAILURE() << "no OverlapError";
+  } catch (const OverlapError& e) {
+    EXPECT_EQ(e.map(), MapInputError::Map::kMoving);
+    EXPECT_NE(std::string(e.what()).find("too few points in overlap"), std::string::npos) << e.what();
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // 3. Scale (methods.md 2.3 item 3): inputs x1000 with the absolute keys x1000.
 //

@@ -119,11 +119,24 @@ int run_dataset(const RegisterOptions& o, const registration::RegistrationOption
   const io::Dataset d = io::Dataset::open(o.dataset);
   opts.check_output(o.output.empty() ? d.registration_path().string() : o.output,
                     d.recorded_files());  // before work
-  const std::vector<long long> steps = d.map_steps();
-  if (steps.size() < 2) throw InputError("the dataset needs at least two range maps (run stereo2range --dataset)", o.dataset);
+  std::vector<long long> steps = d.map_steps();
   const std::string rover_path = o.rover.empty() ? d.rover_path().string() : o.rover;
   const fusion::WheelGeometry geometry = fusion::WheelGeometry::from_rover(sim::read_rover_config(rover_path));
   const std::vector<io::OdometryRow> odo = io::read_odometry_csv(d.odometry_path().string());
+  // A map of a step the odometry does not have (a stray file) has no guess and no place in the
+  // track: said and left out, as stereo2range leaves out frames of no step.
+  steps.erase(std::remove_if(steps.begin(), steps.end(),
+                             [&](long long step) {
+                               const bool known = std::any_of(odo.begin(), odo.end(), [&](const io::OdometryRow& r) {
+                                 return r.step == step;
+                               });
+                               if (!known)
+                                 log_warning(d.map_path(step).string(), ": no odometry row for step ", step,
+                                             ": left out");
+                               return !known;
+                             }),
+              steps.end());
+  if (steps.size() < 2) throw InputError("the dataset needs at least two range maps (run stereo2range --dataset)", o.dataset);
   // A step without a map of its own (stereo2range failed or was not run there) is said: between
   // the first and the last map its neighbours are registered to each other.
   for (const io::OdometryRow& r : odo) {
@@ -167,9 +180,19 @@ int run_dataset(const RegisterOptions& o, const registration::RegistrationOption
       }
     }
     PairOutcome out;
-    const registration::RegistrationResult r = naming_maps(
-        d.map_path(from).string(), d.map_path(to).string(),
-        [&] { return registration::register_best_of(fixed, moving, guesses, ro, &out.chosen); });
+    const registration::RegistrationResult r =
+        naming_maps(d.map_path(from).string(), d.map_path(to).string(), [&] {
+          try {
+            return registration::register_best_of(fixed, moving, guesses, ro, &out.chosen);
+          } catch (const registration::OverlapError& e) {
+            // The odometry's guess left the maps without overlap: a pair that failed (its row
+            // written, converged 0, the guess as its delta), not bad input of the dataset.
+            registration::RegistrationResult failed;
+            failed.T_fixed_moving = guesses.front();
+            failed.failure = e.message();
+            return failed;
+          }
+        });
     out.fixed_far = r.fixed_far_points;
     out.fixed_duplicates = r.fixed_duplicate_points;
     out.moving_far = r.moving_far_points;

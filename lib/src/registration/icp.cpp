@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <cmath>
 #include <memory>
 #include <sstream>
@@ -397,8 +398,7 @@ RegistrationResult register_maps(const PreparedMap& fixed_map, const PreparedMap
             6, std::min<std::size_t>(static_cast<std::size_t>(options.min_inliers),
                                      static_cast<std::size_t>(level.moving->size()) / 10));
         if (pairs.size() < need) {
-          throw MapInputError(
-              MapInputError::Map::kMoving,
+          throw OverlapError(
               detail::concat("too few points in overlap: ", pairs.size(), " of the ",
                              level.moving->size(), " moving points of the coarsest level (",
                              level.voxel_m, " m voxels) lie within ", level.gate_m,
@@ -603,22 +603,34 @@ RegistrationResult register_best_of(
     const std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>>& guesses,
     const RegistrationOptions& options, std::size_t* chosen) {
   ROVERKIT_ASSERT(!guesses.empty(), "register_best_of needs a guess");
-  std::vector<RegistrationResult> results;
+  // A guess that leaves too few points in overlap is skipped while another has some; when none
+  // has, the first guess's OverlapError.
+  std::vector<std::optional<RegistrationResult>> results;
+  std::optional<OverlapError> first_overlap;
   std::size_t most_inliers = 0;
   for (const Eigen::Isometry3d& guess : guesses) {
-    results.push_back(register_maps(fixed, moving, guess, options));
-    if (results.back().converged) most_inliers = std::max(most_inliers, results.back().inliers);
+    try {
+      results.emplace_back(register_maps(fixed, moving, guess, options));
+    } catch (const OverlapError& e) {
+      if (!first_overlap) first_overlap = e;
+      results.emplace_back();
+      continue;
+    }
+    if (results.back()->converged) most_inliers = std::max(most_inliers, results.back()->inliers);
   }
-  std::size_t best = 0;
+  std::size_t best = results.size();
   bool found = false;
   for (std::size_t k = 0; k < results.size(); ++k) {
-    const RegistrationResult& r = results[k];
+    if (!results[k]) continue;
+    if (best == results.size()) best = k;  // the first result, when none converged
+    const RegistrationResult& r = *results[k];
     if (!r.converged || static_cast<double>(r.inliers) < 0.8 * static_cast<double>(most_inliers)) continue;
-    if (!found || r.rmse_m < results[best].rmse_m) best = k;
+    if (!found || r.rmse_m < results[best]->rmse_m) best = k;
     found = true;
   }
+  if (best == results.size()) throw *first_overlap;
   if (chosen != nullptr) *chosen = best;
-  return results[best];
+  return *results[best];
 }
 
 RegistrationResult register_paper(const RangeMap& fixed, const RangeMap& moving,

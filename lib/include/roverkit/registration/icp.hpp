@@ -137,6 +137,14 @@ class MapInputError : public InputError {
   Map map_;
 };
 
+/// Too few moving points lie within the top level's gate of the fixed surface at the initial
+/// guess (a MapInputError about the moving map): for one pair bad input, in a dataset one pair
+/// the odometry's guess left without overlap.
+class OverlapError : public MapInputError {
+ public:
+  explicit OverlapError(const std::string& what) : MapInputError(Map::kMoving, what) {}
+};
+
 /// Outcome of a registration; non-convergence is a status, not an exception.
 struct RegistrationResult {
   /// Maps moving points into the fixed frame: p_fixed = T_fixed_moving * p_moving [m].
@@ -182,7 +190,9 @@ RegistrationResult register_maps(const RangeMap& fixed, const RangeMap& moving,
 /// 80 % of the most inliers, the lowest rmse (on rolling terrain a wrong basin can gather more
 /// pairs than the right one but fits them worse: lsr-6m seed 3, a 15 deg turn on soft soil,
 /// 18.4 deg with 12687 inliers at 8.6 mm against 14.7 deg with 12285 at 8.1 mm). When none
-/// converged, the first guess's result. `chosen` (optional) receives the index of the guess kept.
+/// converged, the first guess's result. A guess with too few points in overlap is passed over;
+/// when every guess has too few, the first one's OverlapError is thrown. `chosen` (optional)
+/// receives the index of the guess kept.
 RegistrationResult register_best_of(const RangeMap& fixed, const RangeMap& moving,
                                     const std::vector<Eigen::Isometry3d,
                                                       Eigen::aligned_allocator<Eigen::Isometry3d>>& guesses,

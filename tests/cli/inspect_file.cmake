@@ -216,3 +216,7 @@ roverkit_add_cli_test(if_output_in_dataset EXIT 2 STDERR "the output lies in the
                       SETUP "cp -r ${D}/datasets/example-4 ds"
                       ABSENT "@W@/ds/s.yaml"
                       COMMAND ${IF} -i ds -o ds/s.yaml)
+
+# --kind png asks for a PNG: another image format the decoder would take is refused.
+roverkit_add_cli_test(if_png_kind_not_png EXIT 2 STDERR "not a PNG file \\(no PNG signature\\), in .*im2.ppm"
+                      COMMAND ${IF} -i ${SHARED}/middlebury/teddy/im2.ppm --kind png)

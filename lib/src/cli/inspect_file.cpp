@@ -301,7 +301,7 @@ std::string summarise_kind(const InspectFileOptions& o, const std::string& kind)
       << "\nresolution_m: " << format_double(w.terrain.resolution_m)
       << "\nobjects: " << w.objects.size() << "\nstarts: " << w.starts.size() + 1 << '\n';
   } else if (kind == "png") {
-    const cv::Mat img = io::read_image(o.input);
+    const cv::Mat img = io::read_png(o.input);  // --kind png (or a .png name) asks for a PNG
     s << "kind: image\nwidth: " << img.cols << "\nheight: " << img.rows
       << "\nchannels: " << img.channels() << "\nbits: " << (img.depth() == CV_16U ? 16 : 8) << '\n';
   } else if (kind == "pfm") {

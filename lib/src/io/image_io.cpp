@@ -60,11 +60,8 @@ std::string with_stderr_captured(Fn&& fn) {
 }
 }  // namespace
 
-cv::Mat read_image(const std::string& path) {
-  // Decoding from memory serves files and standard input alike, and open errors come from
-  // read_input_text with a clear message.
-  const std::string bytes = read_input_text(path);
-  const std::string name = display_name(path);
+namespace {
+cv::Mat decode_image(const std::string& bytes, const std::string& name) {
   if (bytes.empty()) throw InputError("empty image file", name);
   cv::Mat img;
   std::string decoder_error;
@@ -84,6 +81,21 @@ cv::Mat read_image(const std::string& path) {
     throw InputError("cannot decode image (" + why + ")", name);
   }
   return img;
+}
+}  // namespace
+
+cv::Mat read_image(const std::string& path) {
+  // Decoding from memory serves files and standard input alike, and open errors come from
+  // read_input_text with a clear message.
+  return decode_image(read_input_text(path), display_name(path));
+}
+
+cv::Mat read_png(const std::string& path) {
+  const std::string bytes = read_input_text(path);
+  static const std::string kSignature("\x89PNG\r\n\x1a\n", 8);
+  if (!bytes.empty() && bytes.compare(0, kSignature.size(), kSignature) != 0)
+    throw InputError("not a PNG file (no PNG signature)", display_name(path));
+  return decode_image(bytes, display_name(path));
 }
 
 void write_png(const cv::Mat& image, const std::string& path) {

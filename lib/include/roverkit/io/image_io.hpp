@@ -12,6 +12,8 @@ namespace roverkit::io {
 /// Reads an image as stored (grey or colour, 8 or 16 bit); `-` reads standard input. Throws
 /// InputError when missing, unreadable or empty.
 cv::Mat read_image(const std::string& path);
+/// read_image for a PNG only: another format (a PFM, a PPM) is an InputError.
+cv::Mat read_png(const std::string& path);
 /// Writes a PNG atomically (8- or 16-bit, 1/3/4 channels).
 void write_png(const cv::Mat& image, const std::string& path);
 

@@ -577,6 +577,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadHeaderCase{"two_widths", "WIDTH 4", "WIDTH 4 4", "WIDTH needs one value", 7},
         BadHeaderCase{"viewpoint_short", "VIEWPOINT 0 0 0 1 0 0 0", "VIEWPOINT 0 0 0", "VIEWPOINT", 9},
         BadHeaderCase{"viewpoint_nan", "VIEWPOINT 0 0 0 1 0 0 0", "VIEWPOINT 0 0 nan 1 0 0 0", "VIEWPOINT", 9},
+        BadHeaderCase{"viewpoint_zero_quaternion", "VIEWPOINT 0 0 0 1 0 0 0", "VIEWPOINT 0 0 0 0 0 0 0",
+                      "VIEWPOINT's quaternion (qw qx qy qz) is not of unit length", 9},
         BadHeaderCase{"unknown_data", "DATA binary", "DATA zip", "unknown PCD DATA type", 11},
         BadHeaderCase{"no_data_line", "DATA binary\n", "", "no DATA line", 0},
         BadHeaderCase{"missing_width", "WIDTH 4\n", "", "lacks", 0},

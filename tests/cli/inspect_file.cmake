@@ -121,7 +121,7 @@ roverkit_add_cli_test(if_config_unknown_key EXIT 2
                       SETUP "printf '${RESOLVED} register 0.1.0 (replay with --config)\\nvoxel: 0.01\\nvoxle: 2\\n' > T.yaml.config.yaml"
                       COMMAND ${IF} -i T.yaml.config.yaml)
 roverkit_add_cli_test(if_config_bad_choice EXIT 2
-                      STDERR "^inspect-file: error: key 'format': 'tiff' is not one of pcd, pcd-ascii, ply, in m.pcd.config.yaml:2\n$"
+                      STDERR "^inspect-file: error: key 'format': 'tiff' is not one of auto, pcd, pcd-ascii, ply, in m.pcd.config.yaml:2\n$"
                       SETUP "printf '${RESOLVED} stereo2range 0.1.0 (replay with --config)\\nformat: \"tiff\"\\n' > m.pcd.config.yaml"
                       COMMAND ${IF} -i m.pcd.config.yaml)
 roverkit_add_cli_test(if_config_second_document EXIT 2

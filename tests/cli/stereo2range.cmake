@@ -253,3 +253,101 @@ roverkit_add_cli_test(s2r_output_is_left EXIT 2 STDERR "the output is an input \
 roverkit_add_cli_test(s2r_disparity_is_rig EXIT 2 STDERR "the output is an input \\(--rig\\): nothing was written, in r.yaml"
                       SETUP "cp ${EXRIG} r.yaml"
                       COMMAND sh -c "@BIN@/${S2R} --rig r.yaml --left ${EXF}/000000_left.png --right ${EXF}/000000_right.png -o m.pcd --disparity r.yaml; rc=$?; cmp -s r.yaml ${EXRIG} && exit $rc")
+
+# Audit fixes, second round.
+# 11. A map is up to date only when it is a regular, non-empty file not older than its frames and
+#     the rig, and maps.config.yaml records this run's options (all but dataset and force; jobs
+#     where it can matter). Otherwise every map is remade, with an info line saying why; the
+#     remade maps are those a fresh run makes, and the record then says what they were made with.
+roverkit_add_cli_test(s2r_dataset_options_changed EXIT 0
+                      STDERR "info: ds/maps.config.yaml records other options \\(voxel 0.05, not 0.1\\): every map is remade.*info: 5 maps written, 0 up to date, 0 empty"
+                      STDOUT "voxel: 0.1\nsame maps"
+                      COMMAND sh -c "cp -r ${EX4} ds && cp -r ${EX4} fresh && @BIN@/${S2R} -q --dataset ds --voxel 0.05 && @BIN@/${S2R} -v --dataset ds --voxel 0.1 && @BIN@/${S2R} -q --dataset fresh --voxel 0.1 && diff -r ds/maps fresh/maps && grep '^voxel' ds/maps.config.yaml && echo same maps")
+# Options that change no map (the dataset's spelling, --jobs with one OpenCV thread a pair,
+# --format pcd for the default) keep the maps up to date.
+roverkit_add_cli_test(s2r_dataset_same_options_up_to_date EXIT 0 STDERR "info: 0 maps written, 5 up to date, 0 empty"
+                      COMMAND sh -c "cp -r ${EX4} ds && @BIN@/${S2R} -q --dataset ds --jobs 1 && @BIN@/${S2R} -v --dataset ./ds --jobs 3 --format pcd")
+roverkit_add_cli_test(s2r_dataset_record_missing EXIT 0
+                      STDERR "info: ds/maps.config.yaml is missing: every map is remade.*info: 5 maps written, 0 up to date, 0 empty"
+                      PRESENT "@W@/ds/maps.config.yaml"
+                      COMMAND sh -c "cp -r ${EX4} ds && @BIN@/${S2R} -q --dataset ds && rm ds/maps.config.yaml && @BIN@/${S2R} -v --dataset ds")
+roverkit_add_cli_test(s2r_dataset_empty_map_remade EXIT 0 STDERR "info: 1 maps written, 4 up to date, 0 empty"
+                      COMMAND sh -c "cp -r ${EX4} ds && @BIN@/${S2R} -q --dataset ds && : > ds/maps/000003.pcd && @BIN@/${S2R} -v --dataset ds && test -s ds/maps/000003.pcd")
+# A directory (or a FIFO) where a map goes is bad input, refused before any map is written.
+roverkit_add_cli_test(s2r_dataset_map_is_directory EXIT 2
+                      STDERR "^stereo2range: error: where the map of step 2 goes is a directory, not a regular file \\(remove it\\), in ds/maps/000002.pcd\n$"
+                      ABSENT "@W@/ds/maps/00000[0134].pcd" "@W@/ds/maps/.*" "@W@/ds/maps.config.yaml"
+                      COMMAND sh -c "cp -r ${EX4} ds && mkdir -p ds/maps/000002.pcd && @BIN@/${S2R} -q --dataset ds")
+roverkit_add_cli_test(s2r_dataset_map_is_fifo EXIT 2
+                      STDERR "^stereo2range: error: where the map of step 0 goes is a FIFO, not a regular file \\(remove it\\), in ds/maps/000000.pcd\n$"
+                      ABSENT "@W@/ds/maps/00000[1-4].pcd" "@W@/ds/maps.config.yaml"
+                      COMMAND sh -c "cp -r ${EX4} ds && mkdir ds/maps && mkfifo ds/maps/000000.pcd && @BIN@/${S2R} -q --dataset ds --force")
+# A run with other options that fails part-way removes the old record before its first map:
+# no record claims maps that were made otherwise (the next run remakes them all).
+roverkit_add_cli_test(s2r_dataset_stale_record_removed EXIT 2 STDERR "cannot decode image.*, in ds/frames/000002_left.png"
+                      ABSENT "@W@/ds/maps.config.yaml" "@W@/ds/maps/.*" PRESENT "@W@/ds/maps/000001.pcd"
+                      COMMAND sh -c "cp -r ${EX4} ds && @BIN@/${S2R} -q --dataset ds --voxel 0.05 && echo garbage > ds/frames/000002_left.png && @BIN@/${S2R} -q --dataset ds --voxel 0.1 --jobs 1")
+# 12. With no --format, -o's extension chooses (.ply: PLY, anything else binary PCD); the resolved
+#     config (format auto) replays the same bytes. A --format that contradicts the extension, or
+#     PLY for --dataset's .pcd maps, is refused before any work.
+roverkit_add_cli_test(s2r_ply_by_extension EXIT 0 STDOUT "^ply\nformat: \"auto\"\nsame bytes\n$"
+                      COMMAND sh -c "@BIN@/${S2R} -q ${S2R_PAIR_SH} -o m.ply && cp m.ply first.ply && @BIN@/${S2R} -q --config m.ply.config.yaml && cmp m.ply first.ply && head -n 1 m.ply && grep '^format' m.ply.config.yaml && echo same bytes")
+roverkit_add_cli_test(s2r_pcd_by_other_extension EXIT 0 STDOUT "^# .PCD v0.7"
+                      COMMAND sh -c "@BIN@/${S2R} -q ${S2R_PAIR_SH} -o m.xyz && head -n 1 m.xyz")
+roverkit_add_cli_test(s2r_format_contradicts_pcd EXIT 2
+                      STDERR "^stereo2range: error: --format ply contradicts -o .*/map.pcd \\(a .pcd name\\): leave --format out, the extension chooses \\(see --help\\)\n$"
+                      ABSENT "@W@/map.pcd*"
+                      COMMAND ${S2R} -q --rig ${EXRIG} ${PAIR} -o @W@/map.pcd --format ply)
+roverkit_add_cli_test(s2r_format_contradicts_ply EXIT 2
+                      STDERR "^stereo2range: error: --format pcd-ascii contradicts -o .*/map.ply \\(a .ply name\\): leave --format out, the extension chooses \\(see --help\\)\n$"
+                      ABSENT "@W@/map.ply*"
+                      COMMAND ${S2R} -q --rig ${EXRIG} ${PAIR} -o @W@/map.ply --format pcd-ascii)
+roverkit_add_cli_test(s2r_format_contradicts_key EXIT 2
+                      STDERR "^stereo2range: error: format pcd contradicts -o .*/map.ply \\(a .ply name\\): leave format out, the extension chooses, in c.yaml:2\n$"
+                      ABSENT "@W@/map.ply*"
+                      SETUP "printf '# binary\\nformat: pcd\\n' > c.yaml"
+                      COMMAND ${S2R} -q --config c.yaml --rig ${EXRIG} ${PAIR} -o @W@/map.ply)
+roverkit_add_cli_test(s2r_dataset_format_ply EXIT 2
+                      STDERR "^stereo2range: error: --format ply contradicts --dataset, whose maps are maps/NNNNNN.pcd: give pcd or pcd-ascii \\(see --help\\)\n$"
+                      ABSENT "@W@/ds/maps"
+                      COMMAND sh -c "cp -r ${EX4} ds && @BIN@/${S2R} -q --dataset ds --format ply")
+roverkit_add_cli_test(s2r_help_format EXIT 0 STDOUT "--format TEXT +range map format \\(auto: by -o's extension, .ply PLY, else binary PCD.*\\(default: auto\\)"
+                      COMMAND ${S2R} --help)
+# 13. --doffs (the principal points' difference) must be less than the image width in magnitude
+#     (1e308 put every point at the origin with sigma 0), named as the flag or the config key;
+#     a depth no float holds is no point: a focal of 1e-300 px leaves none (exit 1, no map).
+set(S2R_TEDDY --rectified --left ${SHARED}/middlebury/teddy/im2.ppm --right ${SHARED}/middlebury/teddy/im6.ppm)
+roverkit_add_cli_test(s2r_doffs_range EXIT 2
+                      STDERR "^stereo2range: error: --doffs must be finite and in \\(-450, 450\\) px \\(less than the image width\\) \\(see --help\\)\n$"
+                      ABSENT "@W@/x.pcd*"
+                      COMMAND ${S2R} ${S2R_TEDDY} --focal 500 --baseline 0.1 --doffs 1e308 -o @W@/x.pcd)
+roverkit_add_cli_test(s2r_doffs_range_key EXIT 2
+                      STDERR "^stereo2range: error: doffs must be finite and in \\(-450, 450\\) px \\(less than the image width\\), in c.yaml:2\n$"
+                      ABSENT "@W@/x.pcd*"
+                      SETUP "printf '# the width itself\\ndoffs: -450\\n' > c.yaml"
+                      COMMAND ${S2R} ${S2R_TEDDY} --config c.yaml --focal 500 --baseline 0.1 -o @W@/x.pcd)
+roverkit_add_cli_test(s2r_focal_underflow_no_points EXIT 1
+                      STDERR "^stereo2range: error: no valid points after matching and filtering, in .*teddy/im2.ppm\n$"
+                      ABSENT "@W@/x.pcd*"
+                      COMMAND ${S2R} ${S2R_TEDDY} --focal 1e-300 --baseline 0.1 -o @W@/x.pcd)
+# 14. The pair must be of one bit depth (a 16-bit left was scaled to 8 bits, an 8-bit right not),
+#     and of a depth and channel count the matcher takes: exit 2 naming the image, no map.
+set(S2R_SMALL --rectified --focal 500 --baseline 0.1 --num-disparities 16)
+set(S2R_PGMS "(printf 'P5\\n64 32\\n65535\\n' && head -c 4096 /dev/zero) > l16.pgm && (printf 'P5\\n64 32\\n255\\n' && head -c 2048 /dev/zero) > r8.pgm")
+roverkit_add_cli_test(s2r_depth_mismatch EXIT 2
+                      STDERR "^stereo2range: error: left and right images differ in bit depth \\(16-bit and 8-bit\\), in r8.pgm\n$"
+                      ABSENT "@W@/m.pcd*" SETUP "${S2R_PGMS}"
+                      COMMAND ${S2R} ${S2R_SMALL} --left l16.pgm --right r8.pgm -o @W@/m.pcd)
+roverkit_add_cli_test(s2r_depth_float EXIT 2
+                      STDERR "^stereo2range: error: stereo images must be 8- or 16-bit, not 32-bit float, in l.pfm\n$"
+                      ABSENT "@W@/m.pcd*"
+                      SETUP "(printf 'Pf\\n64 32\\n-1\\n' && head -c 8192 /dev/zero) > l.pfm"
+                      COMMAND ${S2R} ${S2R_SMALL} --left l.pfm --right l.pfm -o @W@/m.pcd)
+roverkit_add_cli_test(s2r_four_channels EXIT 2
+                      STDERR "^stereo2range: error: stereo images must be grey or colour \\(1 or 3 channels\\), not 4 channels, in a.pam\n$"
+                      ABSENT "@W@/m.pcd*"
+                      SETUP "(printf 'P7\\nWIDTH 64\\nHEIGHT 32\\nDEPTH 4\\nMAXVAL 255\\nTUPLTYPE RGB_ALPHA\\nENDHDR\\n' && head -c 8192 /dev/zero) > a.pam"
+                      COMMAND ${S2R} ${S2R_SMALL} --left a.pam --right a.pam -o @W@/m.pcd)
+roverkit_add_cli_test(s2r_dataset_force_stale_record_removed EXIT 2 STDERR "cannot decode image.*, in ds/frames/000002_left.png"
+                      ABSENT "@W@/ds/maps.config.yaml" PRESENT "@W@/ds/maps/000001.pcd"
+                      COMMAND sh -c "cp -r ${EX4} ds && @BIN@/${S2R} -q --dataset ds --voxel 0.05 && echo garbage > ds/frames/000002_left.png && @BIN@/${S2R} -q --dataset ds --voxel 0.1 --jobs 1 --force")

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -15,6 +16,8 @@
 #include "roverkit/core/error.hpp"
 #include "roverkit/io/yaml.hpp"
 #include "roverkit/stereo/matcher.hpp"
+#include "roverkit/stereo/rectification.hpp"
+#include "roverkit/stereo/stereo_pipeline.hpp"
 
 namespace roverkit::stereo {
 namespace {
@@ -203,6 +206,40 @@ TEST(Matcher, TypeMismatchAndNon8BitImagesAreInputErrors) {
                 .message()
                 .find("empty"),
             std::string::npos);
+}
+
+// The pipeline takes a pair of one bit depth (a 16-bit image is scaled to 8 bits, an 8-bit one is
+// not: a 16-bit left with an 8-bit right was matched as it came), 8 or 16 bits, grey or colour;
+// the error names the image at fault (the right one for a mismatch).
+TEST(StereoPipeline, PairOfOneMatchableDepthAndChannelCount) {
+  const cv::Size size(64, 32);
+  const cv::Mat g8(size, CV_8UC1, cv::Scalar(7)), g16(size, CV_16UC1, cv::Scalar(700));
+  EXPECT_NO_THROW(check_pair(g8, g8, "l.png", "r.png"));
+  EXPECT_NO_THROW(check_pair(g16, g16, "l.png", "r.png"));
+  const auto expect = [](const std::function<void()>& f, const std::string& file,
+                         const std::string& message) {
+    const InputError e = roverkit::testing::expect_input_error(f);
+    EXPECT_EQ(e.file(), file);
+    EXPECT_EQ(e.message(), message);
+  };
+  expect([&] { check_pair(g16, g8, "l.png", "r.png"); }, "r.png",
+         "left and right images differ in bit depth (16-bit and 8-bit)");
+  expect([&] { check_pair(g8, g16, "l.png", "r.png"); }, "r.png",
+         "left and right images differ in bit depth (8-bit and 16-bit)");
+  const cv::Mat f32(size, CV_32FC1, cv::Scalar(0.5f)), c4(size, CV_8UC4, cv::Scalar::all(9));
+  expect([&] { check_pair(f32, f32, "l.pfm", "r.pfm"); }, "l.pfm",
+         "stereo images must be 8- or 16-bit, not 32-bit float");
+  expect([&] { check_pair(g8, f32, "l.png", "r.pfm"); }, "r.pfm",
+         "stereo images must be 8- or 16-bit, not 32-bit float");
+  expect([&] { check_pair(c4, c4, "l.png", "r.png"); }, "l.png",
+         "stereo images must be grey or colour (1 or 3 channels), not 4 channels");
+  const cv::Mat c3(size, CV_8UC3, cv::Scalar::all(9));
+  expect([&] { check_pair(g8, c3, "l.png", "r.png"); }, "r.png",
+         "left and right images differ in channels (1 and 3)");
+  // process() checks the pair before any work.
+  const StereoPipeline pipeline(from_rectified(size, 100.0, 0.1), StereoOptions{});
+  expect([&] { pipeline.process(g16, g8, "l.png", "r.png"); }, "r.png",
+         "left and right images differ in bit depth (16-bit and 8-bit)");
 }
 
 TEST(Matcher, DisparityRangeWiderThanTheImageIsAnInputError) {

@@ -3,7 +3,9 @@
 // camera where its own model projects the point, and exact disparities triangulate back.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
@@ -200,12 +202,48 @@ TEST(Rectification, FromRectifiedNamesItsParameters) {
     const char* message;
   } cases[] = {{0.0, 0.2, 0.0, "f_px must be finite and > 0 px"},
                {100.0, -1.0, 0.0, "baseline_m must be finite and > 0 m"},
-               {100.0, 0.2, std::nan(""), "doffs_px must be finite"}};
+               {100.0, 0.2, std::nan(""),
+                "doffs_px must be finite and in (-100, 100) px (less than the image width)"},
+               {100.0, 0.2, 1e308,
+                "doffs_px must be finite and in (-100, 100) px (less than the image width)"},
+               {100.0, 0.2, -100.0,
+                "doffs_px must be finite and in (-100, 100) px (less than the image width)"}};
   for (const auto& c : cases) {
     const InputError e = roverkit::testing::expect_input_error(
         [&] { from_rectified(cv::Size(100, 80), c.f, c.b, c.doffs); });
     EXPECT_EQ(e.message(), c.message);
   }
+}
+
+// The disparity offset is the principal points' difference, less than the image width: the audit's
+// --doffs 1e308 put every point of teddy at the origin with sigma 0. Inside the width it is taken.
+TEST(Rectification, FromRectifiedTakesOffsetsInsideTheImageWidth) {
+  EXPECT_NO_THROW(from_rectified(cv::Size(100, 80), 100.0, 0.2, 99.5));
+  EXPECT_NO_THROW(from_rectified(cv::Size(100, 80), 100.0, 0.2, -99.5));
+  EXPECT_THROW(
+      from_rectified(cv::Size(100, 80), 100.0, 0.2, std::numeric_limits<double>::infinity()),
+      InputError);
+}
+
+// A depth a float cannot hold is no point: with f b = 1e-301 every z underflowed to 0 and the map
+// was every point at the camera centre with sigma 0. Now none is kept (stereo2range: exit 1, "no
+// valid points"); an ordinary f b keeps them.
+TEST(Triangulation, DropsPointsAFloatCannotHold) {
+  cv::Mat disp(cv::Size(100, 80), CV_32FC1, cv::Scalar(10.0f));
+  const cv::Mat grey(disp.size(), CV_8UC1, cv::Scalar(3));
+  RangeOptions o;
+  o.frame = "camera";
+  EXPECT_TRUE(
+      triangulate_disparity(disp, grey, from_rectified(disp.size(), 1e-300, 0.1), o).empty());
+  const RangeMap m = triangulate_disparity(disp, grey, from_rectified(disp.size(), 100.0, 0.2), o);
+  ASSERT_EQ(m.size(), 90u * 80u);  // u >= 10: the matched right pixel is inside
+  EXPECT_GT(m.points.row(2).minCoeff(), 0.0f);
+  EXPECT_GT(*std::min_element(m.sigma.begin(), m.sigma.end()), 0.0f);
+  // Far beyond any float: overflow, also dropped (max range off).
+  o.max_range_m = std::numeric_limits<double>::infinity();
+  o.max_sigma_m = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(
+      triangulate_disparity(disp, grey, from_rectified(disp.size(), 1e200, 1e200), o).empty());
 }
 
 // The image size is checked against the rig before any map of the rig's size is built (audit: a

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -29,6 +30,7 @@
 #include "roverkit/io/odometry_csv.hpp"
 #include "roverkit/io/range_map_io.hpp"
 #include "roverkit/io/text_format.hpp"
+#include "roverkit/io/yaml.hpp"
 #include "roverkit/stereo/matcher.hpp"
 #include "roverkit/stereo/triangulation.hpp"
 
@@ -261,14 +263,128 @@ RangeMap require_points(const stereo::StereoResult& r, const std::string& what) 
   return r.map;
 }
 
+/// A map that need not be remade (with maps.config.yaml recording this run's options): a regular,
+/// non-empty file not older than any of `inputs` (its frames and the rig). An empty file, or
+/// anything unreadable, is remade.
 bool up_to_date(const fs::path& map, const std::vector<fs::path>& inputs) {
   std::error_code ec;
-  if (!fs::exists(map, ec)) return false;
+  const fs::file_status st = fs::status(map, ec);
+  if (ec || !fs::is_regular_file(st)) return false;
+  const std::uintmax_t size = fs::file_size(map, ec);
+  if (ec || size == 0) return false;
   const auto t = fs::last_write_time(map, ec);
+  if (ec) return false;
   for (const fs::path& in : inputs) {
-    if (fs::last_write_time(in, ec) > t) return false;
+    const auto t_in = fs::last_write_time(in, ec);
+    if (ec || t_in > t) return false;
   }
   return true;
+}
+
+const char* file_type_text(fs::file_type type) {
+  switch (type) {
+    case fs::file_type::directory:
+      return "a directory";
+    case fs::file_type::fifo:
+      return "a FIFO";
+    case fs::file_type::socket:
+      return "a socket";
+    case fs::file_type::block:
+      return "a block device";
+    case fs::file_type::character:
+      return "a character device";
+    default:
+      return "not a regular file";
+  }
+}
+
+/// Where each step's map goes holds nothing or a regular file (a symlink to one counts): a
+/// directory or another kind of file there is bad input, refused before any work.
+void check_map_places(const io::Dataset& d, const std::vector<long long>& steps) {
+  for (const long long step : steps) {
+    const fs::path p = d.map_path(step);
+    std::error_code ec;
+    const fs::file_status st = fs::status(p, ec);
+    if (st.type() == fs::file_type::not_found) continue;
+    if (ec)
+      throw InputError("cannot inspect where the map of step " + std::to_string(step) + " goes (" +
+                           ec.message() + ")",
+                       p.string());
+    if (fs::is_regular_file(st)) continue;
+    throw InputError("where the map of step " + std::to_string(step) + " goes is " +
+                         file_type_text(st.type()) + ", not a regular file (remove it)",
+                     p.string());
+  }
+}
+
+/// The options of a resolved configuration that decide the maps, by key, as text: every key but
+/// `dataset` (where the dataset is) and `force`. `format` auto is the pcd the dataset's maps
+/// get. Empty for a text that is not a YAML map.
+std::map<std::string, std::string> map_options(const std::string& yaml) {
+  std::map<std::string, std::string> out;
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception&) {
+    return out;
+  }
+  if (!root.IsMap()) return out;
+  for (const auto& kv : root) {
+    std::string key, value;
+    try {
+      key = kv.first.as<std::string>();
+      value = kv.second.IsScalar() ? kv.second.Scalar() : YAML::Dump(kv.second);
+    } catch (const YAML::Exception&) {
+      return {};
+    }
+    out[key] = value;
+  }
+  out.erase("dataset");
+  out.erase("force");
+  const auto format = out.find("format");
+  if (format != out.end() && format->second == "auto") format->second = "pcd";
+  return out;
+}
+
+/// Why the maps on disk cannot be taken as this run's (maps.config.yaml, the record of the run
+/// that made them, is missing or records other options): "" when they can.
+std::string record_differs(const fs::path& record, const std::string& resolved) {
+  std::error_code ec;
+  if (!fs::exists(record, ec)) return io::display_name(record.string()) + " is missing";
+  std::ifstream in(record, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (!in && !in.eof()) return io::display_name(record.string()) + " cannot be read";
+  std::map<std::string, std::string> had = map_options(text.str());
+  if (had.empty()) return io::display_name(record.string()) + " is not a resolved configuration";
+  std::map<std::string, std::string> now = map_options(resolved);
+  // jobs changes no map while every pair is matched on one OpenCV thread (threads 1, the
+  // default); on several, SGBM's stripes follow the thread count, which jobs changes.
+  const auto single_threaded = [](const std::map<std::string, std::string>& m) {
+    const auto it = m.find("threads");
+    return it != m.end() && it->second == "1";
+  };
+  if (single_threaded(had) || single_threaded(now)) {
+    had.erase("jobs");
+    now.erase("jobs");
+  }
+  std::vector<std::string> diffs;
+  for (const auto& [key, value] : now) {
+    const auto it = had.find(key);
+    if (it == had.end()) {
+      diffs.push_back(key + " not recorded");
+    } else if (it->second != value) {
+      diffs.push_back(key + " " + it->second + ", not " + value);
+    }
+  }
+  for (const auto& [key, value] : had) {
+    if (now.count(key) == 0) diffs.push_back(key + " " + value + ", unknown to this run");
+  }
+  if (diffs.empty()) return "";
+  std::string list;
+  for (std::size_t i = 0; i < diffs.size() && i < 3; ++i) list += (i ? "; " : "") + diffs[i];
+  if (diffs.size() > 3) list += "; ...";
+  return io::display_name(record.string()) + " records other options (" + list + ")";
 }
 
 /// The steps of a dataset's pairs: every row of odometry.csv (design.md: every odometry step is
@@ -347,6 +463,7 @@ int run_dataset(Stereo2RangeOptions& o, const OptionSet& opts, io::CloudFormat f
   const std::string rig_path = o.rig.empty() ? d.rig_path().string() : o.rig;
   const camera::StereoRig rig = camera::read_stereo_rig(rig_path);
   const std::vector<long long> steps = dataset_steps(d);
+  check_map_places(d, steps);
   // The frames' size against the rig's before the maps, which grow with the rig's size.
   const fs::path first = d.frame_path(steps.front(), io::Camera::kLeft);
   const std::optional<cv::Size> header = png_header_size(first);
@@ -366,6 +483,24 @@ int run_dataset(Stereo2RangeOptions& o, const OptionSet& opts, io::CloudFormat f
            " m; ", so.matcher.num_disparities, " disparities");
   const stereo::StereoPipeline pipeline(std::move(rect), so);
   const fs::path maps_dir = d.dir() / "maps";
+  // A map counts as up to date only where maps.config.yaml, written after the maps of the run
+  // that made them, records this run's options: otherwise every map is remade. A record of
+  // other options is removed before the first new map goes in (also with --force): a run
+  // failing part-way then leaves no record that claims maps made otherwise.
+  const fs::path record = resolved_config_path(maps_dir.string());
+  const std::string why_remake = record_differs(record, opts.resolved_yaml());
+  std::error_code record_ec;
+  bool stale_record = !why_remake.empty() && fs::exists(record, record_ec);
+  bool remake_all = false;
+  if (!o.force && !why_remake.empty()) {
+    remake_all = true;
+    // Said only where some map would otherwise have been taken as up to date.
+    const bool any_map = std::any_of(steps.begin(), steps.end(), [&](long long step) {
+      std::error_code e;
+      return fs::is_regular_file(d.map_path(step), e);
+    });
+    if (any_map) log_info(why_remake, ": every map is remade");
+  }
   std::error_code ec;
   const bool made_maps_dir = !fs::exists(maps_dir, ec);
   fs::create_directories(maps_dir, ec);
@@ -405,7 +540,7 @@ int run_dataset(Stereo2RangeOptions& o, const OptionSet& opts, io::CloudFormat f
         const fs::path lp = d.frame_path(step, io::Camera::kLeft),
                        rp = d.frame_path(step, io::Camera::kRight);
         const fs::path out = d.map_path(step);
-        if (!o.force && up_to_date(out, {lp, rp, rig_path})) return PairResult{};
+        if (!o.force && !remake_all && up_to_date(out, {lp, rp, rig_path})) return PairResult{};
         const stereo::StereoResult r =
             process_pair(pipeline, opts, io::read_image(lp.string()), io::read_image(rp.string()),
                          lp.string(), rp.string());
@@ -415,6 +550,11 @@ int run_dataset(Stereo2RangeOptions& o, const OptionSet& opts, io::CloudFormat f
       [&](std::size_t k, PairResult result) {
         if (result.outcome == Outcome::kSkipped) ++skipped;
         if (result.outcome == Outcome::kMade) {
+          if (stale_record) {
+            std::error_code e;
+            fs::remove(record, e);
+            stale_record = false;
+          }
           result.map->commit();
           ++made;
         }
@@ -514,7 +654,9 @@ void declare_options(OptionSet& opts, Stereo2RangeOptions& o) {
   opts.add("disparity", &o.disparity,
            "also write the disparity map (PFM, +inf invalid; one pair; '-': standard output, "
            "then -o names a file)");
-  opts.add_choice("format", &o.format, {"pcd", "pcd-ascii", "ply"}, "range map format");
+  opts.add_choice("format", &o.format, {"auto", "pcd", "pcd-ascii", "ply"},
+                  "range map format (auto: by -o's extension, .ply PLY, else binary PCD; "
+                  "--dataset: PCD)");
   opts.add("rectified", &o.rectified, "the pair is already rectified: give --focal and --baseline");
   opts.add("focal", &o.focal, "--rectified: focal length [px]");
   opts.add("baseline", &o.baseline, "--rectified: baseline [m]");
@@ -526,6 +668,43 @@ void declare_options(OptionSet& opts, Stereo2RangeOptions& o) {
   opts.set_example(
       "stereo2range --rig rig.yaml --left frames/000000_left.png --right frames/000000_right.png "
       "-o map.pcd");
+}
+
+/// An output's extension in lower case ("" for standard output).
+std::string output_extension(const std::string& output) {
+  if (io::is_stdio(output)) return "";
+  std::string ext = fs::path(output).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+/// The format a range map is written in: --format, or for auto the extension of -o (.ply: PLY;
+/// anything else, standard output and --dataset's maps/NNNNNN.pcd: binary PCD).
+std::string effective_format(const Stereo2RangeOptions& o) {
+  if (o.format != "auto") return o.format;
+  return o.dataset.empty() && output_extension(o.output) == ".ply" ? "ply" : "pcd";
+}
+
+/// A --format that contradicts the name of the map it writes (-o's .pcd or .ply extension, or
+/// --dataset's .pcd maps) is refused before any work.
+void check_format_against_output(const Stereo2RangeOptions& o, const OptionSet& opts) {
+  if (o.format == "auto") return;
+  const bool ply = o.format == "ply";
+  if (!o.dataset.empty()) {
+    if (ply) {
+      opts.conflict(
+          "--format ply contradicts --dataset, whose maps are maps/NNNNNN.pcd: give "
+          "pcd or pcd-ascii",
+          {"format", "dataset"});
+    }
+    return;
+  }
+  const std::string ext = output_extension(o.output);
+  if ((ext == ".pcd" && ply) || (ext == ".ply" && !ply)) {
+    opts.conflict("--format " + o.format + " contradicts -o " + o.output + " (a " + ext +
+                      " name): leave --format out, the extension chooses",
+                  {"format", "output"});
+  }
 }
 
 /// One pair's output files: writable, and not one file twice.
@@ -568,6 +747,7 @@ void check_options(const Stereo2RangeOptions& o, const OptionSet& opts) {
           "--dataset writes maps/ itself: no --left, --right, -o, --disparity or --rectified",
           with);
     }
+    check_format_against_output(o, opts);
     return;
   }
   if (opts.from_command_line() && (o.left.empty() || o.right.empty() || o.output.empty())) {
@@ -577,6 +757,7 @@ void check_options(const Stereo2RangeOptions& o, const OptionSet& opts) {
     opts.conflict("-o - and --disparity - would both go to standard output: give one a file",
                   {"output", "disparity"});
   }
+  check_format_against_output(o, opts);
   if (opts.from_command_line()) check_pair_output_files(o, opts);
   if (!o.rectified) {
     if (opts.from_command_line() && o.rig.empty())
@@ -604,7 +785,7 @@ int run(int argc, char** argv) {
   declare_options(opts, o);
   if (!opts.parse(argc, argv)) return kExitOk;
   check_options(o, opts);
-  const io::CloudFormat format = io::parse_cloud_format(o.format);
+  const io::CloudFormat format = io::parse_cloud_format(effective_format(o));
   if (!o.dataset.empty()) return run_dataset(o, opts, format);
 
   const cv::Mat left = io::read_image(o.left);
@@ -612,11 +793,17 @@ int run(int argc, char** argv) {
   stereo::RectifiedRig rect;
   if (o.rectified) {
     o.stereo.range.frame = "camera";  // no rig, so the points stay in the left camera's frame
-    opts.validate([&] {  // the library's checks of the geometry, named as the user gave it
+    // The library's checks of the geometry, named as the user gave it: by the key their
+    // message starts with (validate would blame --focal for a bad --doffs, as focal's default,
+    // 0, fails too).
+    try {
       check_by_key(
           [&] { rect = stereo::from_rectified(left.size(), o.focal, o.baseline, o.doffs); },
           kRectifiedKeys);
-    });
+    } catch (const InputError& e) {
+      if (!e.file().empty()) throw;
+      opts.rethrow_from_config(e);
+    }
     check_matcher_for_images(o, opts, rect.size, left.channels(), std::nullopt, o.left);
   } else {
     const camera::StereoRig rig = camera::read_stereo_rig(o.rig);

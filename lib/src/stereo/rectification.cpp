@@ -179,7 +179,13 @@ RectifiedRig from_rectified(cv::Size size, double f_px, double baseline_m, doubl
   if (!(f_px > 0.0) || !std::isfinite(f_px)) throw InputError("f_px must be finite and > 0 px");
   if (!(baseline_m > 0.0) || !std::isfinite(baseline_m))
     throw InputError("baseline_m must be finite and > 0 m");
-  if (!std::isfinite(doffs_px)) throw InputError("doffs_px must be finite");
+  // The offset is the principal points' difference (cx_right - cx_left): both lie on the
+  // image, so |doffs| < width. Beyond, z = f b / (d + doffs) collapses every point onto the
+  // camera centre (1e308: all at the origin, sigma 0).
+  if (!(std::abs(doffs_px) < size.width)) {
+    throw InputError("doffs_px must be finite and in (-" + std::to_string(size.width) + ", " +
+                     std::to_string(size.width) + ") px (less than the image width)");
+  }
   RectifiedRig r;
   r.method = "rectified";
   r.size = size;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 #include <tuple>
 #include <vector>
@@ -11,6 +12,13 @@
 #include "roverkit/io/text_format.hpp"
 
 namespace roverkit::stereo {
+namespace {
+/// A positive length that a float (the map's storage) holds as a normal number.
+bool representable(double v) {
+  return v >= static_cast<double>(std::numeric_limits<float>::min()) &&
+         v <= static_cast<double>(std::numeric_limits<float>::max());
+}
+}  // namespace
 
 void RangeOptions::check() const {
   const auto need = [](bool ok, const char* what) {
@@ -66,11 +74,17 @@ RangeMap triangulate_disparity(const cv::Mat& disparity, const cv::Mat& intensit
       if (z > o.max_range_m) continue;
       const double sigma = z * z * sigma_k;
       if (sigma > o.max_sigma_m) continue;
+      // A depth or sigma that a float cannot hold (underflow to 0 or a subnormal, overflow) is
+      // no measurement: an absurd f b put every point on the camera centre with sigma 0.
+      if (!representable(z) || !representable(sigma)) continue;
       const double xc = (u - rig.cx_px) * inv_f * z, yc = yn * z;
       const double px = R(0, 0) * xc + R(0, 1) * yc + R(0, 2) * z + t.x();
       const double py = R(1, 0) * xc + R(1, 1) * yc + R(1, 2) * z + t.y();
       const double pz = R(2, 0) * xc + R(2, 1) * yc + R(2, 2) * z + t.z();
       if (rover && (pz < o.min_height_m || pz > o.max_height_m)) continue;
+      if (!std::isfinite(static_cast<float>(px)) || !std::isfinite(static_cast<float>(py)) ||
+          !std::isfinite(static_cast<float>(pz)))
+        continue;
       xyz[3 * n] = static_cast<float>(px);
       xyz[3 * n + 1] = static_cast<float>(py);
       xyz[3 * n + 2] = static_cast<float>(pz);

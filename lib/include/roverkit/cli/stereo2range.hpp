@@ -14,10 +14,12 @@ struct Stereo2RangeOptions {
   std::string rig;             ///< stereo rig YAML (a dataset's rig.yaml by default)
   std::string left;            ///< left image
   std::string right;           ///< right image
-  std::string output;          ///< range map (.pcd; '-' standard output)
+  std::string output;          ///< range map (.pcd or .ply; '-' standard output)
   std::string dataset;         ///< dataset directory: every pair to maps/NNNNNN.pcd
   std::string disparity;       ///< also write the disparity (PFM, rectified left image; one pair)
-  std::string format = "pcd";  ///< pcd (binary), pcd-ascii or ply
+  /// auto (by -o's extension: .ply PLY, anything else binary PCD), pcd (binary), pcd-ascii or
+  /// ply; one that contradicts -o's .pcd/.ply extension is refused
+  std::string format = "auto";
   bool rectified = false;      ///< the pair is already rectified: --focal and --baseline, no rig
   double focal = 0.0;          ///< --rectified: focal length [px]
   double baseline = 0.0;       ///< --rectified: baseline [m]

@@ -67,7 +67,8 @@ void check_image_size(const camera::StereoRig& rig, cv::Size size, const std::st
 /// For a pair that is already rectified (Middlebury, KITTI): identity maps, the given focal
 /// length, baseline and disparity offset, principal point at the image centre unless given.
 /// Throws InputError, its message starting with the parameter ("f_px must be finite and > 0
-/// px"), for a focal or baseline that is not finite and > 0, or an offset that is not finite.
+/// px"), for a focal or baseline that is not finite and > 0, or an offset that is not finite
+/// or not less than the image width in magnitude (the principal points' difference).
 RectifiedRig from_rectified(cv::Size size, double f_px, double baseline_m, double doffs_px = 0.0,
                             double cx_px = -1.0, double cy_px = -1.0);
 

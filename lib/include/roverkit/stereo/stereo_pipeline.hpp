@@ -30,13 +30,19 @@ struct StereoResult {
   RangeMap map;       ///< filtered points (may be empty)
 };
 
+/// The pair as the matcher takes it: InputError for images that differ in size, channels or bit
+/// depth (naming the right image), or an image that is not 8- or 16-bit unsigned grey or
+/// colour (1 or 3 channels; naming that image). StereoPipeline::process checks it first.
+void check_pair(const cv::Mat& left, const cv::Mat& right, const std::string& left_name,
+                const std::string& right_name);
+
 class StereoPipeline {
  public:
   StereoPipeline(RectifiedRig rig, StereoOptions options);
 
   /// Images as read (8- or 16-bit, grey or colour; 16-bit is scaled to 8 bits, colour kept for
   /// the matcher). Names are used in error messages: InputError naming an image for images of
-  /// the wrong size or depth, and naming the left image for options that do not suit the pair's
+  /// the wrong size, depth or channels (check_pair), and naming the left image for options that do not suit the pair's
   /// points (a voxel too small for the map's extent).
   StereoResult process(const cv::Mat& left, const cv::Mat& right, const std::string& left_name,
                        const std::string& right_name) const;

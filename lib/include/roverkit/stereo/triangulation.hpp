@@ -35,7 +35,10 @@ struct RangeOptions {
 
 /// Triangulates every finite disparity whose left pixel and matched right pixel are inside the
 /// valid masks. `intensity` (the rectified left image, 8-bit grey or colour) gives the points'
-/// intensity. The result may be empty; callers decide whether that is an error.
+/// intensity. A point whose depth or sigma a float cannot hold as a normal number (an absurd
+/// f b: underflow to 0, the camera centre with sigma 0; or overflow) is dropped, as is one with
+/// a coordinate that is not finite as a float. The result may be empty; callers decide whether
+/// that is an error.
 RangeMap triangulate_disparity(const cv::Mat& disparity, const cv::Mat& intensity,
                                const RectifiedRig& rig, const RangeOptions& options);
 

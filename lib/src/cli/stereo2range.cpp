@@ -453,7 +453,17 @@ std::unique_ptr<io::AtomicFile> staged_map(const RangeMap& map, const fs::path& 
                                            io::CloudFormat format) {
   auto file = std::make_unique<io::AtomicFile>(target, true);
   file->stream().flush();
-  io::write_range_map(map, file->temp_path().string(), format);
+  // The writer names the path it was given: errors name the map the user asked for instead.
+  const std::string temp = file->temp_path().string();
+  try {
+    io::write_range_map(map, temp, format);
+  } catch (const ComputationError& e) {
+    if (e.file() != temp) throw;
+    throw ComputationError(e.message(), target.string());
+  } catch (const OutputError& e) {
+    if (e.file() != temp) throw;
+    throw OutputError(e.message(), target.string());
+  }
   return file;
 }
 

@@ -160,3 +160,81 @@ roverkit_add_cli_test(dr_resume_force_conflict_flag_overrides_config EXIT 2
                       STDERR "^drive-rover: error: --resume and --force conflict \\(see --help\\)\n$"
                       SETUP "printf 'resume: true\\n' > c.yaml" ABSENT "@W@/ds"
                       COMMAND ${DR} -q --config c.yaml --rover ${SRR} --plan ${EX4} --out ds --resume --force)
+
+# --start x,y,yaw_deg is checked before any file is read (audit defect: a finite 1e308 deg heading
+# overflowed to NaN poses, exit 0): three finite numbers, the heading in [-360, 360] deg; named as
+# the flag, or as the --config key with its line. The missing rover proves nothing was read.
+roverkit_add_cli_test(dr_start_yaw_overflow EXIT 2
+                      STDERR "^drive-rover: error: --start: the heading yaw_deg 1e\\+308 must be in \\[-360, 360\\] deg \\(x,y,yaw_deg\\) \\(see --help\\)\n$"
+                      ABSENT "@W@/ds"
+                      COMMAND ${DR} -q --rover @W@/nosuch.yaml --plan ${EX4} --out ds --start 0,0,1e308)
+roverkit_add_cli_test(dr_start_yaw_config_key EXIT 2
+                      STDERR "^drive-rover: error: start: the heading yaw_deg 400 must be in \\[-360, 360\\] deg \\(x,y,yaw_deg\\), in c.yaml:2\n$"
+                      SETUP "printf 'seed: 3\\nstart: \"1,2,400\"\\n' > c.yaml" ABSENT "@W@/ds"
+                      COMMAND ${DR} -q --config c.yaml --rover ${SRR} --plan ${EX4} --out ds)
+roverkit_add_cli_test(dr_start_x_not_finite EXIT 2
+                      STDERR "^drive-rover: error: --start: 'inf' is not finite \\(see --help\\)\n$"
+                      ABSENT "@W@/ds"
+                      COMMAND ${DR} -q --rover @W@/nosuch.yaml --plan ${EX4} --out ds --start inf,0,0)
+roverkit_add_cli_test(dr_start_yaw_full_turn EXIT 0 ABSENT "@W@/ds"
+                      COMMAND ${DR} -q --rover ${SRR} --plan ${EX4} --out ds --start 0,0,-360 --preflight-only)
+# A named start of the world is held to the same range.
+roverkit_add_cli_test(dr_world_start_yaw EXIT 2
+                      STDERR "^drive-rover: error: 'starts.yaw_deg' must be a finite heading in \\[-360, 360\\] deg, in w.yaml\n$"
+                      SETUP "printf 'starts:\\n  far: {x_m: 1.0, y_m: 0.0, yaw_deg: 1e308}\\n' > w.yaml" ABSENT "@W@/ds"
+                      COMMAND ${DR} -q --rover ${SRR} --plan ${EX4} --out ds --world w.yaml --start far)
+
+# --resume checks every committed step's files before anything moves or is written (audit defect:
+# it went on without a committed image, and --check failed afterwards). hardware.md's resume redoes
+# only steps without step_done, so a committed step's missing or damaged file is bad input.
+roverkit_add_cli_test(dr_resume_missing_committed_frame EXIT 2
+                      STDERR "^drive-rover: error: cannot resume: step 2 is committed \\(step_done at events.log:[0-9]+\\) but its right image is missing \\(a resume redoes only uncommitted steps: restore the file, or record the dataset again\\), in ds/frames/000002_right.png\n$"
+                      COMMAND sh ${SCEN} resume_missing_frame @BIN@ ${SRR} ${EX4})
+roverkit_add_cli_test(dr_resume_torn_committed_frame EXIT 2
+                      STDERR "^drive-rover: error: cannot resume: step 1 is committed \\(step_done at events.log:[0-9]+\\) but its left image is unreadable: cannot decode image .*, in ds/frames/000001_left.png\n$"
+                      COMMAND sh ${SCEN} resume_torn_frame @BIN@ ${SRR} ${EX4})
+roverkit_add_cli_test(dr_resume_missing_rig EXIT 2
+                      STDERR "^drive-rover: error: cannot resume: the dataset's rig: .*, in ds/rig.yaml\n$"
+                      COMMAND sh ${SCEN} resume_missing_rig @BIN@ ${SRR} ${EX4})
+
+# The world ends at its map's edge (audit defect: 30 drives of 0.25 m left the 12 m map at
+# x = 6.88 m, exit 0). Before anything moves, the plan dead-reckoned from the start must stay in
+# the world's safe area (the start area: |x|, |y| below 5 m here).
+set(PLAN30 "printf 'steps:\\n' > p.yaml && yes '  - {drive_m: 0.25}' | head -n 30 >> p.yaml")
+roverkit_add_cli_test(dr_plan_leaves_world EXIT 2
+                      STDERR "^drive-rover: error: step 20: the plan's dead-reckoned path leaves the world's safe area at \\(5.00, 0.00\\) m \\(start 'origin' at \\(0.00, 0.00\\) m\\): the map of .*pit.yaml is 12 m square about the origin, and the rover must keep \\|x\\| and \\|y\\| below 5 m \\(1 m from its edge\\), in p.yaml:21\n$"
+                      SETUP "${PLAN30}" ABSENT "@W@/ds"
+                      COMMAND ${DR} -q --rover ${SRR} --plan p.yaml --out ds)
+# Turns count: from x = -4.8 m facing +x, nine 20 deg turns face -x, and the next drive leaves.
+roverkit_add_cli_test(dr_plan_turns_off_world EXIT 2
+                      STDERR "^drive-rover: error: step 10: the plan's dead-reckoned path leaves the world's safe area at \\(-5.05, 0.00\\) m \\(start 'custom' at \\(-4.80, 0.00\\) m\\): .*, in p.yaml:11\n$"
+                      SETUP "printf 'steps:\\n' > p.yaml && yes '  - {turn_deg: 20}' | head -n 9 >> p.yaml && echo '  - {drive_m: 0.25}' >> p.yaml"
+                      ABSENT "@W@/ds"
+                      COMMAND ${DR} -q --rover ${SRR} --plan p.yaml --out ds --start -4.8,0,0)
+# A rover whose true wheels are 3x its nominal ones passes that check and still reaches the edge:
+# the simulated drive stops there and faults (exit 1); the dataset stays consistent and resumable.
+roverkit_add_cli_test(dr_sim_edge_fault EXIT 0 STDOUT "ds: ok, 3 steps, 6 frames"
+                      SETUP "sed -e 's/^  true_wheel_radius: .*/  true_wheel_radius: 0.2/' -e 's#[.][.]/#${PROJECT_SOURCE_DIR}/data/#' ${SRR} > r.yaml && printf 'steps:\\n' > p.yaml && yes '  - {drive_m: 0.25}' | head -n 3 >> p.yaml"
+                      COMMAND sh ${SCEN} edge_fault @BIN@ r.yaml p.yaml)
+
+# --force replaces a previous dataset only (audit defect: it deleted notes.txt and analysis/):
+# anything else in --out is refused, naming the first such entry, and nothing is deleted.
+roverkit_add_cli_test(dr_force_keeps_user_files EXIT 2
+                      STDERR "^drive-rover: error: --force replaces a dataset only, and 'analysis' is not a dataset file: move it out of the dataset \\(nothing was deleted\\), in ds/analysis\n$"
+                      PRESENT "@W@/ds/notes.txt" "@W@/ds/analysis/fit.txt" "@W@/ds/frames/000004_left.png"
+                      COMMAND sh ${SCEN} force_user_files @BIN@ ${SRR} ${EX4})
+roverkit_add_cli_test(dr_force_user_file_in_frames EXIT 2
+                      STDERR "^drive-rover: error: --force replaces a dataset only, and 'frames/notes.txt' is not a dataset file: .*, in ds/frames/notes.txt\n$"
+                      SETUP "${RUN4} --out ds && echo keep > ds/frames/notes.txt"
+                      PRESENT "@W@/ds/frames/notes.txt" "@W@/ds/frames/000004_left.png" "@W@/ds/events.log"
+                      COMMAND ${DR} -q --rover ${SRR} --plan ${EX4} --out ds --force)
+# What the tools write into a dataset (scripts/demo's pipeline, a make recipe's log) is replaced.
+roverkit_add_cli_test(dr_force_replaces_tool_outputs EXIT 0 STDOUT "^ds: ok, 5 steps, 10 frames, 0 range maps\n$"
+                      ABSENT "@W@/ds/maps" "@W@/ds/maps.config.yaml" "@W@/ds/dr.*" "@W@/ds/registration.csv.log"
+                      SETUP "${RUN4} --out ds && @BIN@/stereo2range -q --dataset ds && @BIN@/fuse-odometry -q --dataset ds --mode dead-reckoning -o ds/dr.tum && @BIN@/evaluate-trajectory -q --estimate ds/dr.tum --reference ds/groundtruth.tum --align first -o ds/dr.yaml --plot ds/dr.png && echo log > ds/registration.csv.log"
+                      COMMAND sh -c "${RUN4} --out ds --force --seed 3 && @BIN@/${DR} --check ds")
+# A dataset another drive-rover is recording into (its lock held) is not replaced.
+roverkit_add_cli_test(dr_force_locked EXIT 2
+                      STDERR "^drive-rover: error: --force: the dataset is in use by another drive-rover \\(locked\\), nothing was deleted, in ds/.lock\n$"
+                      SETUP "${RUN4} --out ds" PRESENT "@W@/ds/frames/000004_left.png"
+                      COMMAND sh -c "flock ds/.lock @BIN@/${DR} -q --rover ${SRR} --plan ${EX4} --out ds --force")

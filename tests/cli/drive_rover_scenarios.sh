@@ -4,6 +4,19 @@
 set -u
 scenario=$1 bin=$2 rover=$3 plan=$4
 run() { "$bin/drive-rover" -q --rover "$rover" --plan "$plan" "$@"; }
+# unchanged DIR CMD...: runs CMD and exits with its code, or with 40 when DIR changed (a file
+# written, deleted or altered, or a record journalled: nothing may move or be written). The
+# differences go to stdout: an error's stderr stays one line.
+unchanged() {
+  dir=$1
+  shift
+  rm -rf "$dir.before"
+  cp -a "$dir" "$dir.before" || exit 39
+  "$@"
+  rc=$?
+  diff -r "$dir.before" "$dir" || { echo "$dir changed"; exit 40; }
+  exit "$rc"
+}
 case $scenario in
 resume)
   # Interrupted after 2 steps (--max-steps), then a crash mid-step 3: a torn journal line, a
@@ -42,6 +55,48 @@ sigint)
   [ "$rc" -eq 1 ] || { echo "exit $rc after SIGINT, expected 1"; exit 21; }
   grep -q ' fault reason=interrupted_by_SIGINT' ds/events.log || exit 22
   run --out ds --resume || exit 23
+  "$bin/drive-rover" --check ds
+  ;;
+resume_missing_frame | resume_torn_frame | resume_missing_rig)
+  # A committed step's file missing or damaged (audit defect: --resume went on, and --check failed
+  # afterwards): exit 2 naming it, before anything moves or is written. The torn journal line and
+  # the uncommitted image, which a resume would repair and delete, are left as they are.
+  run --out ds --max-steps 2 || exit 41
+  printf '99 1 x 3 step_start kind=drive' >> ds/events.log
+  cp ds/frames/000002_left.png ds/frames/000003_left.png
+  case $scenario in
+  resume_missing_frame) rm ds/frames/000002_right.png ;;
+  resume_torn_frame) head -c 3000 ds/frames/000001_left.png > t && mv t ds/frames/000001_left.png ;;
+  resume_missing_rig) rm ds/rig.yaml ;;
+  esac
+  unchanged ds run --out ds --resume
+  ;;
+force_user_files)
+  # --force replaces a previous dataset only: a user's file or directory in it is refused, and
+  # nothing is deleted (audit defect: notes.txt and analysis/ were removed).
+  run --out ds || exit 51
+  echo keep > ds/notes.txt
+  mkdir ds/analysis
+  echo keep > ds/analysis/fit.txt
+  unchanged ds run --out ds --force --seed 3
+  ;;
+edge_fault)
+  # ROVER's true wheels are larger than its nominal ones, so it goes much farther than the plan
+  # says: the plan passes the dead-reckoned pre-flight check, and the simulated rover reaches the
+  # map's edge in step 3. The drive stops there: a fault (exit 1), journalled; the committed
+  # steps pass --check; --resume redoes step 3 and faults the same way.
+  run --out ds --start 4,0,0 2> err
+  rc=$?
+  cat err
+  [ "$rc" -eq 1 ] || { echo "exit $rc at the edge, expected 1"; exit 61; }
+  grep -q '^drive-rover: error: fault at step 3: sim drive: the rover reached the edge of the world at (5.72, 0.00) m' err || exit 62
+  grep -q ' 3 fault reason=drive_fault detail=sim_drive:_the_rover_reached_the_edge' ds/events.log || exit 63
+  grep -q ' step_done ' ds/events.log || exit 64
+  ! grep -q ' 3 step_done ' ds/events.log || exit 65
+  "$bin/drive-rover" --check ds || exit 66
+  run --out ds --start 4,0,0 --resume 2> err
+  rc=$?
+  [ "$rc" -eq 1 ] || { cat err; echo "exit $rc on resume at the edge, expected 1"; exit 67; }
   "$bin/drive-rover" --check ds
   ;;
 swap_steps)

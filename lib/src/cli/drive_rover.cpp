@@ -4,6 +4,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <csignal>
@@ -11,6 +12,7 @@
 #include <cstring>
 #include <iostream>
 #include <optional>
+#include <set>
 #include <sstream>
 
 #include "roverkit/camera/stereo_rig.hpp"
@@ -28,9 +30,11 @@
 #include "roverkit/io/dataset.hpp"
 #include "roverkit/io/dataset_check.hpp"
 #include "roverkit/io/event_log.hpp"
+#include "roverkit/io/image_io.hpp"
 #include "roverkit/io/plan.hpp"
 #include "roverkit/io/sha256.hpp"
 #include "roverkit/io/text_format.hpp"
+#include "roverkit/io/yaml.hpp"
 #include "roverkit/sim/rover_config.hpp"
 #include "roverkit/sim/rover_motion.hpp"
 #include "roverkit/sim/world.hpp"
@@ -224,22 +228,194 @@ void check_out_dir(const std::string& out) {
   }
 }
 
-/// --start: a name from the world, or "x,y,yaw_deg" in the map.
-sim::StartPose parse_start(const std::string& text, const sim::World& world) {
-  if (text.find(',') == std::string::npos) return world.start(text);
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+/// A temporary file of an atomic or durable write (io::AtomicFile: ".NAME.tmpPID-N.EXT";
+/// write_file_durably: "NAME.tmp"), which an interrupted run leaves behind.
+bool is_temporary(const std::string& name) {
+  return ends_with(name, ".tmp") ||
+         (name.size() > 1 && name[0] == '.' && name.find(".tmp") != std::string::npos);
+}
+
+/// Whether a name in frames/ or maps/ is one the tools write there: a step's file
+/// ("000003_left.png", "000003.pcd", "000003.pcd.config.yaml"), or a temporary.
+bool is_step_file(const std::string& name) {
+  if (is_temporary(name)) return true;
+  if (name.size() < 8) return false;
+  for (std::size_t i = 0; i < 6; ++i) {
+    if (name[i] < '0' || name[i] > '9') return false;
+  }
+  return name[6] == '_' || name[6] == '.';
+}
+
+/// The files of `dir` that the tools named as their outputs in the resolved configurations they
+/// wrote there (`output:`, `plot:`, `disparity:` of every *.config.yaml; evaluate-trajectory's
+/// plot has no sidecar of its own), by file name.
+std::set<std::string> outputs_named_by_configs(const fs::path& dir) {
+  std::set<std::string> names;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (!ends_with(name, ".config.yaml") || !e.is_regular_file(ec)) continue;
+    try {
+      const YAML::Node node = io::load_yaml_file(e.path().string());
+      if (!node.IsMap()) continue;
+      for (const char* key : {"output", "plot", "disparity"}) {
+        const YAML::Node v = node[key];
+        if (v && v.IsScalar() && !v.Scalar().empty())
+          names.insert(fs::path(v.Scalar()).filename().string());
+      }
+    } catch (const std::exception&) {
+      // An unreadable configuration names nothing; the file itself is still a dataset file.
+    }
+  }
+  return names;
+}
+
+/// The first entry (in name order) of a dataset directory that is not a dataset file, as
+/// dataset-relative path, or nullopt: what drive-rover writes (dataset.yaml, rig.yaml, rover.yaml,
+/// odometry.csv, events.log, groundtruth.tum, frames/, .lock), what the other tools write into a
+/// dataset (maps/, registration.csv, trajectory files *.tum and their *.cov.csv, goal.yaml, every
+/// <output> beside its <output>.config.yaml or named in one, and the *.config.yaml themselves),
+/// a batch recipe's `<output>.log`, and temporaries of interrupted writes. frames/ and maps/ must
+/// hold step files only.
+std::optional<fs::path> first_foreign_entry(const fs::path& dir) {
+  static const std::set<std::string> kFixed = {
+      "dataset.yaml",     "rig.yaml",       io::kRoverFile,
+      "odometry.csv",     "events.log",     "groundtruth.tum",
+      "registration.csv", "trajectory.tum", "trajectory.cov.csv",
+      "goal.yaml",        ".lock"};
+  std::set<std::string> present;
+  for (const auto& e : fs::directory_iterator(dir)) present.insert(e.path().filename().string());
+  const std::set<std::string> named = outputs_named_by_configs(dir);
+  const auto is_output = [&](const std::string& name) {
+    if (kFixed.count(name) || named.count(name) || ends_with(name, ".config.yaml") ||
+        ends_with(name, ".tum") || present.count(name + ".config.yaml") || is_temporary(name)) {
+      return true;
+    }
+    // "ekf.cov.csv", the covariance sidecar of "ekf.tum" (io::write_trajectory_covariance).
+    return ends_with(name, ".cov.csv") &&
+           present.count(name.substr(0, name.size() - 8) + ".tum") > 0;
+  };
+  std::error_code ec;
+  for (const std::string& name : present) {
+    const fs::path path = dir / name;
+    if (name == "frames" || name == "maps") {
+      if (fs::is_symlink(fs::symlink_status(path, ec)) || !fs::is_directory(fs::status(path, ec)))
+        return fs::path(name);
+      std::set<std::string> inside;
+      for (const auto& e : fs::directory_iterator(path))
+        inside.insert(e.path().filename().string());
+      for (const std::string& f : inside) {
+        if (!is_step_file(f) || fs::is_directory(fs::symlink_status(path / f, ec)))
+          return fs::path(name) / f;
+      }
+      continue;
+    }
+    if (fs::is_directory(fs::symlink_status(path, ec))) return fs::path(name);  // analysis/
+    if (is_output(name)) continue;
+    // make's `%/registration.csv: ... 2> $@.log` (hardware.md §6): the log of an output.
+    if (ends_with(name, ".log") && is_output(name.substr(0, name.size() - 4))) continue;
+    return fs::path(name);
+  }
+  return std::nullopt;
+}
+
+/// --force replaces a previous dataset, never what else the directory holds (hardware.md §5,
+/// design.md "Files"): before anything is read, moved or written, an --out that is a dataset
+/// (has dataset.yaml; anything else is Dataset::create's to refuse) must hold dataset files
+/// only, and no other drive-rover may be recording into it (its lock). Exit 2 naming the first
+/// other entry; nothing is deleted.
+void check_force_replaces_dataset(const std::string& out) {
+  const fs::path dir(out);
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec) || !fs::exists(dir / "dataset.yaml", ec)) return;
+  try {
+    if (const std::optional<fs::path> foreign = first_foreign_entry(dir)) {
+      throw InputError(
+          "--force replaces a dataset only, and '" + foreign->generic_string() +
+              "' is not a dataset file: move it out of the dataset (nothing was deleted)",
+          (dir / *foreign).string());
+    }
+  } catch (const fs::filesystem_error& e) {
+    throw InputError(std::string("--force: cannot list the dataset (") + e.code().message() +
+                         "), nothing was deleted",
+                     e.path1().string());
+  }
+  const fs::path lock = dir / ".lock";
+  const int fd = ::open(lock.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return;
+  const bool held = ::flock(fd, LOCK_EX | LOCK_NB) != 0;
+  ::close(fd);
+  if (held) {
+    throw InputError(
+        "--force: the dataset is in use by another drive-rover (locked), nothing was deleted",
+        lock.string());
+  }
+}
+
+/// --start as "x,y,yaw_deg" in the map, checked before any file is read: three finite numbers,
+/// the heading in [-360, 360] deg (a larger one is a typo, and 1e308 deg overflows to NaN poses);
+/// nullopt for a name, which the world resolves. The InputErrors start with the option's key, so
+/// OptionSet::validate names the flag or the --config key with its line.
+std::optional<sim::StartPose> parse_start_numbers(const std::string& text) {
+  if (text.find(',') == std::string::npos) return std::nullopt;
   std::vector<double> v;
   std::stringstream ss(text);
   std::string item;
-  while (std::getline(ss, item, ',')) {
-    try {
-      v.push_back(io::parse_double(item, "--start", "", 0));
-    } catch (const InputError& e) {
-      throw UsageError(e.message());
-    }
-  }
+  while (std::getline(ss, item, ',')) v.push_back(io::parse_double(item, "start", "", 0));
   // getline drops an empty last item: "0,0,0," would pass for three numbers.
-  if (v.size() != 3 || text.back() == ',') throw UsageError("--start takes a name or x,y,yaw_deg");
+  if (v.size() != 3 || text.back() == ',') throw InputError("start takes a name or x,y,yaw_deg");
+  if (!(std::abs(v[2]) <= sim::WorldConfig::kMaxYawDeg)) {
+    throw InputError("start: the heading yaw_deg " + fmt(v[2]) +
+                     " must be in [-360, 360] deg (x,y,yaw_deg)");
+  }
   return sim::StartPose{"custom", v[0], v[1], v[2]};
+}
+
+/// --start: a name from the world, or "x,y,yaw_deg" in the map.
+sim::StartPose parse_start(const std::string& text, const sim::World& world) {
+  if (std::optional<sim::StartPose> p = parse_start_numbers(text)) return *p;
+  return world.start(text);
+}
+
+std::string fmt_m(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", v);
+  return buf;
+}
+
+/// The plan dead-reckoned from the start with the nominal geometry (a drive moves the rover along
+/// its heading, a turn turns it in place) against the world's safe area (the start area: the map
+/// less 1 m at each edge), before anything moves: a plan that drives the rover off the terrain is
+/// refused (exit 2 naming the plan line of the first step that leaves it). Drives are straight
+/// and the area convex, so the poses after each step decide. The true rover slips and turns
+/// short of the plan; the sim drive faults if it still reaches the map's edge.
+void check_plan_path(const io::Plan& plan, const sim::StartPose& start,
+                     const sim::WorldConfig& world, const std::string& world_file) {
+  double x = start.x_m;
+  double y = start.y_m;
+  double phi = start.yaw_deg * kPi / 180.0;
+  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+    const io::PlanStep& s = plan.steps[i];
+    if (s.kind == io::PlanStep::Kind::kDrive) {
+      x += s.drive_m * std::cos(phi);
+      y += s.drive_m * std::sin(phi);
+    } else if (s.kind == io::PlanStep::Kind::kTurn) {
+      phi += s.turn_rad;
+    }
+    if (world.inside_safe_area(x, y)) continue;
+    throw InputError("step " + std::to_string(i + 1) +
+                         ": the plan's dead-reckoned path leaves the world's safe area at (" +
+                         fmt_m(x) + ", " + fmt_m(y) + ") m (start '" + start.name + "' at (" +
+                         fmt_m(start.x_m) + ", " + fmt_m(start.y_m) + ") m): the map of " +
+                         world_file + " is " + fmt(world.terrain.size_m) +
+                         " m square about the origin, and the rover must keep |x| and |y| below " +
+                         fmt(world.safe_half_extent_m()) + " m (1 m from its edge)",
+                     plan.source_file, s.line);
+  }
 }
 
 std::string kind_name(const io::PlanStep& s) {
@@ -321,17 +497,49 @@ class PlanRun {
   }
 
   /// Stops everything, journals the fault and throws (exit 1). Faults latch: the run ends.
-  [[noreturn]] void fault(long long step, const std::string& reason) {
+  /// `reason` is the journal's token; `detail`, when given, what a device said (its words go to
+  /// stderr, and into the record as a token).
+  [[noreturn]] void fault(long long step, const std::string& reason,
+                          const std::string& detail = {}) {
     dev_.stop_all();
+    io::EventFields fields = {{"reason", reason}};
+    if (!detail.empty()) fields.emplace_back("detail", journal_token(detail));
     try {
-      log_event(step, "fault", {{"reason", reason}});
+      log_event(step, "fault", fields);
     } catch (const std::exception&) {
     }
-    throw ComputationError("fault at step " + std::to_string(step) + ": " + reason +
+    throw ComputationError("fault at step " + std::to_string(step) + ": " +
+                           (detail.empty() ? reason : detail) +
                            " (the motors are stopped; continue with --resume)");
   }
 
  private:
+  /// Free text as one events.log token: no spaces, tabs, newlines or '='.
+  static std::string journal_token(const std::string& text) {
+    std::string t;
+    for (const char c : text) {
+      const bool plain = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' ||
+                         c == ',' || c == '(' || c == ')' || c == ':' || c == '|';
+      if (plain) {
+        t += c;
+      } else if (t.empty() || t.back() != '_') {
+        t += '_';
+      }
+    }
+    return t.empty() ? "-" : t.substr(0, 200);
+  }
+
+  /// A call into the drive whose failure (a device fault: ComputationError) is journalled as a
+  /// fault of `step`, with everything stopped (hardware.md §5: faults latch, exit 1).
+  template <typename F>
+  auto drive_call(long long step, F&& call) -> decltype(call()) {
+    try {
+      return call();
+    } catch (const ComputationError& e) {
+      fault(step, "drive_fault", e.message());
+    }
+  }
+
   void check_signal(long long step) {
     if (g_stop_signal != 0) {
       fault(step, g_stop_signal == SIGINT ? "interrupted_by_SIGINT"
@@ -363,12 +571,12 @@ class PlanRun {
     // at the slowest speeds and ramps the plan allows, a count can take longer than stall_s.
     devices::StallDetector stall(m, devices::drive_limits(rover_), rover_.safety.stall_s, before);
     MotionGuard guard(*dev_.drive);
-    dev_.drive->start_move(m);
-    while (dev_.drive->poll() == devices::MoveState::kRunning) {
+    drive_call(step, [&] { dev_.drive->start_move(m); });
+    while (drive_call(step, [&] { return dev_.drive->poll(); }) == devices::MoveState::kRunning) {
       check_signal(step);
       clock_.sleep_for_s(kPollPeriodS);
       const std::int64_t t = clock_.now_mono_ns();
-      const devices::WheelRad w = dev_.drive->read();
+      const devices::WheelRad w = drive_call(step, [&] { return dev_.drive->read(); });
       if (stall.update(static_cast<double>(t - t0) * 1e-9, w)) {
         char still[32];
         std::snprintf(still, sizeof still, "%.3g", stall.still_s());
@@ -403,11 +611,13 @@ class PlanRun {
   DatasetRecorder* recorder_ = nullptr;
 };
 
-/// The committed steps of an interrupted run (hardware.md §5, resume steps 1-3): repairs the
-/// journal's torn tail, checks the run is the same, and returns the step_done records.
+/// The committed steps of an interrupted run (hardware.md §5, resume steps 1-3), read without
+/// writing anything: the journal's records (a torn last line is reported, and repaired only once
+/// every check has passed), the run's identity, and the step_done records with their odometry.
 struct ResumeState {
-  std::vector<io::EventRecord> done;   // step_done records, steps 0..k
-  std::string repaired;                // what repair removed, for the resume record
+  std::vector<io::EventRecord> done;      // step_done records, steps 0..k
+  std::vector<io::OdometryRow> rows;      // their odometry, as journalled
+  std::optional<io::PartialRecord> torn;  // the torn last line, to repair
 };
 
 std::string required_field(const io::EventRecord& r, const char* key, const fs::path& journal) {
@@ -418,16 +628,13 @@ std::string required_field(const io::EventRecord& r, const char* key, const fs::
   return *v;
 }
 
-ResumeState prepare_resume(const fs::path& dir, const std::map<std::string, std::string>& identity) {
+ResumeState read_resume_state(const fs::path& dir,
+                              const std::map<std::string, std::string>& identity) {
   ResumeState st;
   const fs::path journal = dir / "events.log";
   if (!fs::exists(journal)) throw InputError("nothing to resume: no events.log", dir.string());
-  if (const std::optional<io::PartialRecord> p = io::repair_event_log(journal)) {
-    st.repaired = "line" + std::to_string(p->line);
-    log_warning("resume: removed a torn last record of events.log (line ", p->line, ": ",
-                p->reason, ")");
-  }
-  const io::EventLogContents log = io::read_event_log(journal);
+  io::EventLogContents log = io::read_event_log(journal);
+  st.torn = std::move(log.partial);
   bool seen_start = false;
   for (const io::EventRecord& r : log.records) {
     if (r.event == "run_start" && !seen_start) {
@@ -443,13 +650,80 @@ ResumeState prepare_resume(const fs::path& dir, const std::map<std::string, std:
     }
     if (r.event != "step_done") continue;
     if (!r.step || *r.step != static_cast<long long>(st.done.size())) {
-      throw InputError("step_done records are not the steps 0, 1, 2, ... in order", journal.string(),
-                       r.line);
+      throw InputError("step_done records are not the steps 0, 1, 2, ... in order",
+                       journal.string(), r.line);
     }
+    io::OdometryRow row;
+    row.step = *r.step;
+    row.time_s =
+        io::parse_double(required_field(r, "time_s", journal), "time_s", journal.string(), r.line);
+    row.left_rad = io::parse_double(required_field(r, "left_rad", journal), "left_rad",
+                                    journal.string(), r.line);
+    row.right_rad = io::parse_double(required_field(r, "right_rad", journal), "right_rad",
+                                     journal.string(), r.line);
     st.done.push_back(r);
+    st.rows.push_back(row);
   }
-  if (!seen_start) throw InputError("cannot resume: the journal has no run_start record", journal.string());
+  if (!seen_start)
+    throw InputError("cannot resume: the journal has no run_start record", journal.string());
   return st;
+}
+
+/// What the journal says was committed must be there before a resume moves or writes anything
+/// (hardware.md §5: a step with step_done happened, and its images were durably written before
+/// it, so a missing one is damage, not an interruption; the resume procedure redoes only steps
+/// without step_done, and odometry.csv and groundtruth.tum it rebuilds from the journal): the
+/// dataset's rig.yaml and rover copy, and both images of every committed step, present, decodable
+/// and of the rig's size. Exit 2 naming the file.
+void check_committed_files(const io::Dataset& dataset, const ResumeState& st) {
+  camera::StereoRig rig;
+  try {
+    rig = camera::read_stereo_rig(dataset.rig_path().string());
+  } catch (const InputError& e) {
+    throw InputError("cannot resume: the dataset's rig: " + e.message(), e.file(), e.line());
+  }
+  if (dataset.info().rover == io::kRoverFile) {
+    try {
+      io::read_input_text((dataset.dir() / io::kRoverFile).string());
+    } catch (const InputError& e) {
+      throw InputError("cannot resume: the dataset's copy of the rover config: " + e.message(),
+                       e.file(), e.line());
+    }
+  }
+  for (std::size_t i = 0; i < st.done.size(); ++i) {
+    const long long step = *st.done[i].step;
+    const std::string committed =
+        "step " + std::to_string(step) +
+        " is committed (step_done at events.log:" + std::to_string(st.done[i].line) + ")";
+    for (const io::Camera camera : {io::Camera::kLeft, io::Camera::kRight}) {
+      const bool left = camera == io::Camera::kLeft;
+      const char* side = left ? "left" : "right";
+      const fs::path path = dataset.frame_path(step, camera);
+      std::error_code ec;
+      if (!fs::is_regular_file(path, ec)) {
+        throw InputError("cannot resume: " + committed + " but its " + side +
+                             " image is missing (a resume redoes only uncommitted steps: restore "
+                             "the file, or record the dataset again)",
+                         path.string());
+      }
+      cv::Mat image;
+      try {
+        image = io::read_image(path.string());
+      } catch (const InputError& e) {
+        throw InputError("cannot resume: " + committed + " but its " + side +
+                             " image is unreadable: " + e.message(),
+                         path.string());
+      }
+      const camera::CameraModel& model = left ? *rig.left.model : *rig.right.model;
+      if (image.cols != model.width() || image.rows != model.height()) {
+        throw InputError("cannot resume: " + committed + " but its " + side + " image is " +
+                             std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                             ", not the " + std::to_string(model.width()) + "x" +
+                             std::to_string(model.height()) + " of rig.yaml's " + side + " camera",
+                         path.string());
+      }
+    }
+  }
 }
 
 /// Deletes what an interrupted step left: temporary files and frames of uncommitted steps.
@@ -506,10 +780,13 @@ void declare_options(OptionSet& opts, DriveRoverOptions& o) {
   opts.add("out", &o.out, "dataset directory to write");
   opts.alias("o", "out");
   opts.add("seed", &o.seed, "simulation seed: slip, dig-in and camera noise");
-  opts.add("start", &o.start, "simulation: start pose, a name from the world's starts or x,y,yaw_deg");
+  opts.add("start", &o.start,
+           "simulation: start pose, a name from the world's starts or x,y,yaw_deg (yaw in "
+           "[-360, 360])");
   opts.add("world", &o.world, "simulation: world YAML (default: the rover's sim.world)");
   opts.add("resume", &o.resume, "continue an interrupted run of the same plan in --out");
-  opts.add("force", &o.force, "replace an existing dataset in --out");
+  opts.add("force", &o.force,
+           "replace a previous dataset in --out (refused if it holds anything but dataset files)");
   opts.add("arm", &o.arm, "allow motion on hardware (sim backends need none)");
   opts.add("preflight-only", &o.preflight_only, "check the devices and the plan; move and write nothing");
   opts.add("max-steps", &o.max_steps, "run at most this many plan steps now (-1: all); --resume continues");
@@ -536,8 +813,12 @@ void check_options(const DriveRoverOptions& o, const OptionSet& opts) {
   if (o.resume && o.force) opts.conflict("--resume and --force conflict", {"resume", "force"});
   opts.validate([&] {  // named as the flag, or as the config key with its line
     if (o.max_steps < -1) throw InputError("max_steps must be -1 (all) or >= 0");
+    parse_start_numbers(o.start);
   });
-  if (opts.from_command_line()) check_out_dir(o.out);
+  if (opts.from_command_line()) {
+    check_out_dir(o.out);
+    if (o.force) check_force_replaces_dataset(o.out);
+  }
 }
 
 int drive(int argc, char** argv) {
@@ -578,6 +859,7 @@ int drive(int argc, char** argv) {
     } catch (const InputError& e) {
       throw InputError("--start: " + e.message(), world_path);  // the world it is looked up in
     }
+    check_plan_path(plan, start, world->config(), world_path);
     const std::uint64_t seed = o.seed + (rover.sim ? rover.sim->seed_offset : 0);
     session.emplace(rover, *world, rig, start, seed);
   } else if (opts.given("start") || opts.given("world")) {
@@ -590,6 +872,25 @@ int drive(int argc, char** argv) {
   devices::SimClock* sim_clock = session ? &session->clock() : nullptr;
   devices::SystemClock system_clock;
   devices::Clock& clock = sim_clock ? static_cast<devices::Clock&>(*sim_clock) : system_clock;
+
+  // What identifies the run: a resume must match it (hardware.md §5, resume step 2).
+  const std::string rover_sha = io::sha256_file_hex(o.rover);
+  const std::map<std::string, std::string> identity = {
+      {"plan_sha256", plan.sha256}, {"rover_sha256", rover_sha}, {"seed", std::to_string(o.seed)},
+      {"start", o.start}, {"world_sha256", simulated ? io::sha256_file_hex(world_path) : "-"}};
+
+  // A resume checks the dataset before any device is opened: the lock, the journal (read only),
+  // the run's identity and every committed step's files. Nothing is written or moved until they
+  // pass.
+  const fs::path dir = o.out;
+  std::optional<DatasetLock> lock;
+  ResumeState resumed;
+  if (o.resume) {
+    const io::Dataset dataset = io::Dataset::open(dir);  // checks dataset.yaml
+    lock.emplace(dir);
+    resumed = read_resume_state(dir, identity);
+    check_committed_files(dataset, resumed);
+  }
 
   devices::RoverDeviceSet dev = devices::make_devices(rover, session ? &*session : nullptr);
   SignalScope signals;
@@ -615,61 +916,53 @@ int drive(int argc, char** argv) {
     if (dev.arm) dev.arm->arm();
   }
 
-  // What identifies the run: a resume must match it (hardware.md §5, resume step 2).
-  const std::string rover_sha = io::sha256_file_hex(o.rover);
-  const std::map<std::string, std::string> identity = {
-      {"plan_sha256", plan.sha256}, {"rover_sha256", rover_sha}, {"seed", std::to_string(o.seed)},
-      {"start", o.start}, {"world_sha256", simulated ? io::sha256_file_hex(world_path) : "-"}};
-
-  const fs::path dir = o.out;
   PlanRun run(rover, plan, dev, clock, session ? &*session : nullptr);
-  long long first_step = 0;
-  std::optional<DatasetLock> lock;
-  std::vector<std::string> truth_lines;
-  ResumeState resumed;
   if (o.resume) {
-    io::Dataset::open(dir);  // checks dataset.yaml
-    lock.emplace(dir);
-    resumed = prepare_resume(dir, identity);
     const long long last = static_cast<long long>(resumed.done.size()) - 1;
-    const int removed = remove_uncommitted(dir, last);
-    // Restore the true state by re-running the committed steps (the simulation is deterministic),
-    // checking that they reproduce the journal's odometry.
-    std::vector<io::OdometryRow> rows;
-    if (session) session->skip_rendering = true;
-    for (long long k = 0; k <= last; ++k) {
-      std::optional<Eigen::Isometry3d> truth;
-      const io::OdometryRow row = run.execute(k, truth);
-      const io::EventRecord& r = resumed.done[static_cast<std::size_t>(k)];
-      const fs::path journal = dir / "events.log";
-      io::OdometryRow logged;
-      logged.step = k;
-      logged.time_s = io::parse_double(required_field(r, "time_s", journal), "time_s", journal.string(), r.line);
-      logged.left_rad = io::parse_double(required_field(r, "left_rad", journal), "left_rad", journal.string(), r.line);
-      logged.right_rad = io::parse_double(required_field(r, "right_rad", journal), "right_rad", journal.string(), r.line);
-      if (session && format_odometry_row(row) != format_odometry_row(logged)) {
-        throw ComputationError("resume: re-running step " + std::to_string(k) +
-                               " does not reproduce the journal (different build or world?)");
+    // Restore the true state of the simulation by re-running the committed steps (it is
+    // deterministic), checking that they reproduce the journal's odometry; nothing is written
+    // yet. Hardware does not redo committed steps (hardware.md §5, resume step 6): its odometry is
+    // the journal's.
+    std::vector<std::string> truth_lines;
+    if (session) {
+      session->skip_rendering = true;
+      for (long long k = 0; k <= last; ++k) {
+        std::optional<Eigen::Isometry3d> truth;
+        const io::OdometryRow row = run.execute(k, truth);
+        if (format_odometry_row(row) !=
+            format_odometry_row(resumed.rows[static_cast<std::size_t>(k)])) {
+          throw ComputationError("resume: re-running step " + std::to_string(k) +
+                                 " does not reproduce the journal (different build or world?)");
+        }
+        if (truth) truth_lines.push_back(format_tum_line(row.time_s, *truth));
       }
-      rows.push_back(logged);
-      if (truth) truth_lines.push_back(format_tum_line(row.time_s, *truth));
+      session->skip_rendering = false;
     }
-    if (session) session->skip_rendering = false;
-    // Rebuild odometry.csv (and the ground truth) from the committed steps, atomically.
-    io::write_odometry_csv(rows, (dir / "odometry.csv").string());
+    // Resume steps 1 and 3: truncate the torn last record, delete what uncommitted steps left,
+    // and rebuild odometry.csv (and the ground truth) from the committed steps, atomically.
+    std::string torn = "none";
+    if (resumed.torn) {
+      if (const std::optional<io::PartialRecord> p = io::repair_event_log(dir / "events.log")) {
+        torn = "line" + std::to_string(p->line);
+        log_warning("resume: removed a torn last record of events.log (line ", p->line, ": ",
+                    p->reason, ")");
+      }
+    }
+    const int removed = remove_uncommitted(dir, last);
+    io::write_odometry_csv(resumed.rows, (dir / "odometry.csv").string());
     if (session) {
       io::write_text_atomically(dir / "groundtruth.tum", [&](std::ostream& out) {
         out << "# timestamp tx ty tz qx qy qz qw\n";
         for (const std::string& l : truth_lines) out << l << '\n';
       });
     }
-    first_step = last + 1;
+    const long long first_step = last + 1;
     DatasetRecorder recorder(dir, session.has_value());
     run.set_recorder(&recorder);
     run.log_event(std::nullopt, "resume",
                   {{"from_step", std::to_string(first_step)},
                    {"removed_files", std::to_string(removed)},
-                   {"torn_record", resumed.repaired.empty() ? "none" : resumed.repaired}});
+                   {"torn_record", torn}});
     log_info("resuming at step ", first_step, " (", removed, " uncommitted file(s) removed)");
     run.run_steps(first_step, o.max_steps);
     return kExitOk;

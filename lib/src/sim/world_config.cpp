@@ -185,23 +185,31 @@ void WorldConfig::check() const {
     require(o.sink_m >= 0.0 && o.sink_m <= 0.1, "objects[].sink_m", "must be in [0, 0.1] m");
   }
   for (const StartPose& p : starts) {
+    require(std::abs(p.yaw_deg) <= kMaxYawDeg, "starts.yaw_deg",
+            "must be a finite heading in [-360, 360] deg");
     require(inside_start_area(p), "starts.x_m/y_m", "must lie inside the map, 1 m from its edge");
-    require(std::isfinite(p.yaw_deg), "starts.yaw_deg", "must be finite");
   }
   require(sun.elevation_deg > 0.0 && sun.elevation_deg <= 90.0, "sun.elevation_deg",
           "must be in (0, 90] deg");
 }
 
+bool WorldConfig::inside_safe_area(double x_m, double y_m) const {
+  const double limit = safe_half_extent_m();
+  return std::abs(x_m) < limit && std::abs(y_m) < limit;
+}
+
 bool WorldConfig::inside_start_area(const StartPose& p) const {
-  const double limit = 0.5 * terrain.size_m - 1.0;
-  return std::abs(p.x_m) < limit && std::abs(p.y_m) < limit && std::isfinite(p.yaw_deg);
+  return inside_safe_area(p.x_m, p.y_m) && std::abs(p.yaw_deg) <= kMaxYawDeg;
 }
 
 void WorldConfig::check_start(const StartPose& p) const {
   if (inside_start_area(p)) return;
-  const double limit = 0.5 * terrain.size_m - 1.0;
-  if (!std::isfinite(p.yaw_deg))
-    throw InputError("start '" + p.name + "': the heading must be finite");
+  const double limit = safe_half_extent_m();
+  // NaN fails the comparison: a heading that is not finite, or beyond a full turn either way.
+  if (!(std::abs(p.yaw_deg) <= kMaxYawDeg)) {
+    throw InputError("start '" + p.name + "': the heading " + io::format_double(p.yaw_deg) +
+                     " deg must be finite and in [-360, 360] deg");
+  }
   throw InputError("start '" + p.name + "' at (" + io::format_double(p.x_m) + ", " +
                    io::format_double(p.y_m) + ") m lies outside the world's extent: its map is " +
                    io::format_double(terrain.size_m) +

@@ -106,11 +106,23 @@ struct WorldConfig {
   /// listing the known names when there is none.
   StartPose start(const std::string& name) const;
 
-  /// Whether a start pose lies within the map, 1 m from its edge (so the rover and what its
-  /// cameras see are on the terrain), with a finite heading. Named starts must (check());
-  /// drive-rover --start x,y,yaw must too (check_start).
+  /// The largest start or planned heading magnitude accepted (deg): a finite yaw beyond it is a
+  /// typo, and yaw_deg * pi overflows to inf (then NaN poses) near 1e308.
+  static constexpr double kMaxYawDeg = 360.0;
+
+  /// Half the side of the safe area (m): the map less 1 m at each edge, so the rover and what
+  /// its cameras see are on the terrain. Starts must lie inside it, and drive-rover refuses a
+  /// plan whose dead-reckoned path leaves it.
+  double safe_half_extent_m() const { return 0.5 * terrain.size_m - 1.0; }
+  /// Whether (x, y) of the map lies strictly inside the safe area (NaN does not).
+  bool inside_safe_area(double x_m, double y_m) const;
+
+  /// Whether a start pose lies within the safe area, with a finite heading in
+  /// [-kMaxYawDeg, kMaxYawDeg]. Named starts must (check()); drive-rover --start x,y,yaw must
+  /// too (check_start).
   bool inside_start_area(const StartPose& start) const;
-  /// InputError (no file: the caller adds it) saying where the map is, when !inside_start_area.
+  /// InputError (no file: the caller adds it) saying where the map is, or what is wrong with the
+  /// heading, when !inside_start_area.
   void check_start(const StartPose& start) const;
 
   /// Throws InputError naming the key ("rocks.max_diameter_m ...") for a bad or non-finite value.

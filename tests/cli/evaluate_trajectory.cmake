@@ -118,3 +118,52 @@ roverkit_add_cli_test(et_plot_is_output EXIT 2 STDERR "--plot names the same fil
 roverkit_add_cli_test(et_bom_tum EXIT 0 STDOUT "matched: 10"
                       SETUP "printf '\\357\\273\\277' > bom.tum && cat ${GOOD} >> bom.tum"
                       COMMAND ${ET} --estimate bom.tum --reference ${GOOD})
+
+# The plot's path is checked before any work (review: p.txt and - computed everything, then
+# failed with exit 1 and OpenCV's message): a .png file in any case, never standard output.
+roverkit_add_cli_test(et_plot_not_png EXIT 2
+                      STDERR "^evaluate-trajectory: error: --plot must name a .png file, not '.*p.txt' \\(see --help\\)\n$"
+                      ABSENT "@W@/r.yaml*" "@W@/p.txt*"
+                      COMMAND ${ET} --estimate ${GOOD} --reference ${GOOD} -o @W@/r.yaml --plot @W@/p.txt)
+roverkit_add_cli_test(et_plot_stdout EXIT 2 STDOUT "^$"
+                      STDERR "^evaluate-trajectory: error: --plot: a PNG on standard output is not supported \\(give a .png file\\) \\(see --help\\)\n$"
+                      COMMAND ${ET} --estimate ${GOOD} --reference ${GOOD} --plot -)
+roverkit_add_cli_test(et_plot_config_not_png EXIT 2
+                      STDERR "^evaluate-trajectory: error: plot must name a .png file, not 'p.jpg', in c.yaml:2\n$"
+                      SETUP "printf 'align: first\\nplot: p.jpg\\n' > c.yaml" ABSENT "@W@/r.yaml*" "@W@/p.jpg*"
+                      COMMAND ${ET} --config c.yaml --estimate ${GOOD} --reference ${GOOD} -o r.yaml)
+roverkit_add_cli_test(et_plot_upper_case_png EXIT 0 PRESENT "@W@/P.PNG" "@W@/r.yaml" ABSENT "@W@/.P*"
+                      COMMAND ${ET} --estimate ${GOOD} --reference ${GOOD} -o @W@/r.yaml --plot @W@/P.PNG)
+
+# An empty -o names no file: bad usage, as for register and stereo2range (review: exit 1).
+roverkit_add_cli_test(et_empty_output EXIT 2 STDOUT "^$"
+                      STDERR "^evaluate-trajectory: error: -o is empty: give a file, or - for standard output \\(see --help\\)\n$"
+                      COMMAND sh -c "@BIN@/${ET} --estimate ${GOOD} --reference ${GOOD} -o ''")
+roverkit_add_cli_test(et_empty_output_config EXIT 2 STDOUT "^$"
+                      STDERR "^evaluate-trajectory: error: output is empty: give a file, or - for standard output, in c.yaml:1\n$"
+                      SETUP "printf 'output: \\047\\047\\n' > c.yaml"
+                      COMMAND ${ET} --config c.yaml --estimate ${GOOD} --reference ${GOOD})
+
+# RPE with no pair (review: exit 0, all .nan, no word): a warning, as for the KITTI metric; the
+# report keeps its fields with pair_count 0. A delta in frames that can pair nothing on any
+# trajectory (<= 0.5 with all pairs: the nearest pose is the pose itself; not a whole number with
+# consecutive pairs) is refused before any work.
+roverkit_add_cli_test(et_rpe_no_pairs_warns EXIT 0 STDOUT "  pair_count: 0\n  trans_rmse: .nan\n"
+                      STDERR "^evaluate-trajectory: warning: --delta 9 frames \\(--rpe-pairs all\\) forms no RPE pair among the 10 matched poses: its figures are .nan in the report \\(pair_count: 0\\)\n$"
+                      COMMAND ${ET} --estimate ${GOOD} --reference ${GOOD} --delta 9)
+roverkit_add_cli_test(et_rpe_no_pairs_metres_warns EXIT 0 STDOUT "  pair_count: 0\n"
+                      STDERR "warning: --delta 1e-300 m \\(--rpe-pairs all\\) forms no RPE pair"
+                      COMMAND ${ET} --estimate ${GOOD} --reference ${GOOD} --delta 1e-300 --delta-unit m)
+roverkit_add_cli_test(et_rpe_pairs_no_warning EXIT 0 STDERR "^$" STDOUT "  pair_count: 8\n"
+                      COMMAND ${ET} --estimate ${GOOD} --reference ${GOOD} --delta 1)
+roverkit_add_cli_test(et_delta_frames_too_small EXIT 2
+                      STDERR "^evaluate-trajectory: error: --delta must be > 0.5 in frames \\(the pose nearest to i \\+ delta is then i itself: no pair\\) \\(see --help\\)\n$"
+                      ABSENT "@W@/r.yaml*"
+                      COMMAND ${ET} --estimate ${GOOD} --reference ${GOOD} --delta 1e-320 -o @W@/r.yaml)
+roverkit_add_cli_test(et_delta_frames_too_small_config EXIT 2
+                      STDERR "^evaluate-trajectory: error: delta must be > 0.5 in frames .*, in c.yaml:1\n$"
+                      SETUP "printf 'delta: 0.5\\n' > c.yaml"
+                      COMMAND ${ET} --config c.yaml --estimate ${GOOD} --reference ${GOOD})
+roverkit_add_cli_test(et_delta_consecutive_not_whole EXIT 2
+                      STDERR "^evaluate-trajectory: error: --delta must be a whole number >= 1 in frames for consecutive pairs \\(see --help\\)\n$"
+                      COMMAND ${ET} --estimate ${GOOD} --reference ${GOOD} --delta 1.5 --rpe-pairs consecutive)

@@ -111,3 +111,72 @@ roverkit_add_cli_test(fo_output_is_odometry EXIT 2 STDERR "the output is an inpu
 roverkit_add_cli_test(fo_output_is_registration EXIT 2 STDERR "the output is an input \\(--registration\\): nothing was written, in r.csv"
                       SETUP "cp ${FOD}/example4_registration.csv r.csv"
                       COMMAND sh -c "@BIN@/${FO} --odometry ${EX4DS}/odometry.csv --rover ${PROJECT_SOURCE_DIR}/data/rovers/srr-sim.yaml --registration r.csv --mode ekf -o r.csv; rc=$?; cmp -s r.csv ${FOD}/example4_registration.csv && exit $rc")
+
+# The covariance sidecar never describes another trajectory (review: an ekf run's t.cov.csv
+# stayed beside a later dead-reckoning t.tum, and evaluate-trajectory took its covariance for
+# that trajectory's: ANEES in the hundreds). A mode without covariance removes it once its
+# trajectory is written; a directory there is left alone; a sidecar path that is an input is
+# refused before any work; ekf to standard output warns that its covariance has nowhere to go.
+string(REPLACE ";" " " FO_IN_SH "${FO_IN}")
+roverkit_add_cli_test(fo_dead_reckoning_removes_stale_sidecar EXIT 0
+                      STDERR "info: removed .*t.cov.csv, the covariance sidecar of an earlier trajectory \\(this one has none\\)"
+                      SETUP "@BIN@/${FO} -q ${FO_EKF_SH} -o t.tum && test -f t.cov.csv"
+                      PRESENT "@W@/t.tum" "@W@/t.tum.config.yaml" ABSENT "@W@/t.cov.csv" "@W@/.t.*"
+                      COMMAND ${FO} -v ${FO_IN} --mode dead-reckoning -o @W@/t.tum)
+roverkit_add_cli_test(fo_registration_removes_stale_sidecar EXIT 0
+                      SETUP "@BIN@/${FO} -q ${FO_EKF_SH} -o t.tum && test -f t.cov.csv"
+                      PRESENT "@W@/t.tum" ABSENT "@W@/t.cov.csv" "@W@/.t.*"
+                      COMMAND ${FO} -q ${FO_EKF} --mode registration -o @W@/t.tum)
+# The pipeline of the review: ekf, then dead reckoning to the same file, then the evaluation,
+# which finds no sidecar and so reports no consistency block.
+roverkit_add_cli_test(fo_stale_sidecar_not_evaluated EXIT 0 STDOUT "max_horizontal_error: [^\n]*\n$"
+                      ABSENT "@W@/t.cov.csv"
+                      COMMAND sh -c "@BIN@/${FO} -q ${FO_EKF_SH} -o t.tum && @BIN@/${FO} -q ${FO_IN_SH} --mode dead-reckoning -o t.tum && @BIN@/evaluate-trajectory -q --estimate t.tum --reference ${EX4DS}/groundtruth.tum --align first")
+roverkit_add_cli_test(fo_ekf_replaces_sidecar EXIT 0 STDOUT "^step,alpha,cov00,cov01,cov02,cov11,cov12,cov22\n0,"
+                      SETUP "printf 'step,alpha,cov00,cov01,cov02,cov11,cov12,cov22\\n7,0,1,0,0,1,0,1\\n' > t.cov.csv"
+                      COMMAND sh -c "@BIN@/${FO} -q ${FO_EKF_SH} -o t.tum && head -2 t.cov.csv")
+roverkit_add_cli_test(fo_stale_sidecar_directory_left EXIT 0 SETUP "mkdir t.cov.csv"
+                      PRESENT "@W@/t.tum" "@W@/t.cov.csv"
+                      COMMAND ${FO} -q ${FO_IN} --mode dead-reckoning -o @W@/t.tum)
+roverkit_add_cli_test(fo_sidecar_path_is_input EXIT 2
+                      STDERR "^fuse-odometry: error: the output is an input \\(--odometry\\): nothing was written, in t.cov.csv \\(see --help\\)\n$"
+                      SETUP "cp ${EX4DS}/odometry.csv t.cov.csv"
+                      ABSENT "@W@/t.tum*"
+                      COMMAND sh -c "@BIN@/${FO} --odometry t.cov.csv --rover ${PROJECT_SOURCE_DIR}/data/rovers/srr-sim.yaml --mode dead-reckoning -o t.tum; rc=$?; cmp -s t.cov.csv ${EX4DS}/odometry.csv && exit $rc")
+roverkit_add_cli_test(fo_ekf_stdout_warns_no_sidecar EXIT 0 STDOUT "^# timestamp tx ty tz qx qy qz qw\n0 0 0 0 0 0 0 1\n"
+                      STDERR "^fuse-odometry: warning: the ekf covariance is not written: standard output \\(-o -\\) carries no covariance sidecar\n$"
+                      ABSENT "@W@/*.cov.csv" "@W@/-*"
+                      COMMAND ${FO} ${FO_EKF} -o -)
+roverkit_add_cli_test(fo_ekf_stdout_quiet EXIT 0 STDERR "^$" COMMAND ${FO} -q ${FO_EKF} -o -)
+
+# A registration row whose motion no rover step can be (review: dx = 1e308 chained into poses
+# at 1e308 m, exit 0) is bad input at its line: translation beyond 10 m + 10 times the wheels'
+# travel between its steps, or an angle beyond 2 pi. Rows the mode does not use (not
+# converged) are not held to it; a large but possible motion still passes.
+roverkit_add_cli_test(fo_registration_absurd_dx EXIT 2
+                      STDERR "^fuse-odometry: error: registration row 0 -> 1: its translation, 100 m, is far beyond the wheels' travel between the steps, 0.149911 m \\(limit 11.4991 m: 10 m \\+ 10 times the travel\\), in r.csv:3\n$"
+                      SETUP "sed 's/^0,1,0.138,/0,1,100,/' ${FOD}/example4_registration.csv > r.csv"
+                      ABSENT "@W@/t.tum*"
+                      COMMAND ${FO} ${FO_IN} --mode registration --registration r.csv -o t.tum)
+roverkit_add_cli_test(fo_ekf_absurd_dx EXIT 2
+                      STDERR "registration row 0 -> 1: its translation, 100 m, is far beyond .*, in r.csv:3\n$"
+                      SETUP "sed 's/^0,1,0.138,/0,1,100,/' ${FOD}/example4_registration.csv > r.csv"
+                      ABSENT "@W@/t.tum*" "@W@/t.cov.csv"
+                      COMMAND ${FO} ${FO_IN} --mode ekf --registration r.csv -o t.tum)
+roverkit_add_cli_test(fo_ekf_absurd_dyaw EXIT 2
+                      STDERR "^fuse-odometry: error: column 'dyaw': 1e\\+300 rad is not the angle of one step \\(\\|angle\\| <= 2 pi\\), in r.csv:4\n$"
+                      SETUP "sed 's/^1,2,0,0,0,0,0,0.16,/1,2,0,0,0,0,0,1e300,/' ${FOD}/example4_registration.csv > r.csv"
+                      ABSENT "@W@/t.tum*" "@W@/t.cov.csv"
+                      COMMAND ${FO} ${FO_IN} --mode ekf --registration r.csv -o t.tum)
+roverkit_add_cli_test(fo_registration_absurd_row_not_used EXIT 0 PRESENT "@W@/t.tum"
+                      SETUP "sed 's/^2,3,0.5,/2,3,100,/' ${FOD}/example4_registration.csv > r.csv"
+                      COMMAND ${FO} -q ${FO_IN} --mode registration --registration r.csv -o t.tum)
+# Beyond any rover step (|d| > 1e4 m), whatever the odometry: the reader's own bound.
+roverkit_add_cli_test(fo_registration_dx_beyond_any_step EXIT 2
+                      STDERR "^fuse-odometry: error: column 'dx': 1e\\+308 m is beyond any rover step \\(\\|d\\| <= 1e4 m\\), in r.csv:3\n$"
+                      SETUP "sed 's/^0,1,0.138,/0,1,1e308,/' ${FOD}/example4_registration.csv > r.csv"
+                      ABSENT "@W@/t.tum*"
+                      COMMAND ${FO} ${FO_IN} --mode registration --registration r.csv -o t.tum)
+roverkit_add_cli_test(fo_registration_large_motion_passes EXIT 0 STDOUT "\n5.1166666670000005 11 0 0 0 0 0 1\n"
+                      SETUP "sed 's/^0,1,0.138,/0,1,11,/' ${FOD}/example4_registration.csv > r.csv"
+                      COMMAND ${FO} -q ${FO_IN} --mode registration --registration r.csv -o -)

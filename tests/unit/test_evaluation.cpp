@@ -282,6 +282,30 @@ TEST(Evaluate, FailsWhenTooFewPosesMatch) {
   EXPECT_THROW(evaluate_trajectory(est, ref, EvaluationOptions{}), ComputationError);
 }
 
+// No pair a delta apart (5 poses, 4 frames: the only candidate ends at the last pose, which TUM
+// drops): the report keeps every RPE field, pair_count 0 and the figures NaN (.nan in YAML),
+// which evaluate-trajectory warns about (review: it said nothing).
+TEST(Evaluate, NoRpePairKeepsTheFieldsAsNan) {
+  const Trajectory t = arc_track(5);
+  EvaluationOptions o;
+  o.align = AlignmentMode::kNone;
+  o.delta = 4;
+  const EvaluationReport r = evaluate_trajectory(t, t, o);
+  EXPECT_EQ(r.rpe_pair_count, 0u);
+  EXPECT_EQ(r.rpe.trans.count, 0u);
+  EXPECT_TRUE(std::isnan(r.rpe.trans.rmse));
+  EXPECT_TRUE(std::isnan(r.rpe.rot_deg.max));
+  EXPECT_EQ(r.ate.rmse, 0.0);  // the rest of the report as ever
+  const std::string yaml = report_yaml(r, o);
+  EXPECT_NE(yaml.find("  pair_count: 0\n  trans_rmse: .nan\n  trans_mean: .nan\n"), std::string::npos)
+      << yaml;
+  EXPECT_NE(yaml.find("  rot_max_deg: .nan\n"), std::string::npos) << yaml;
+  // A delta shorter than any step, in metres: no pair either.
+  o.delta = 1e-300;
+  o.delta_unit = DeltaUnit::kMetres;
+  EXPECT_EQ(evaluate_trajectory(t, t, o).rpe_pair_count, 0u);
+}
+
 TEST(RpePairs, TumFixedDeltaInFrames) {
   const Trajectory t = arc_track(10);
   const auto pairs = rpe_pairs(t, 3, DeltaUnit::kFrames, RpePairs::kAll);

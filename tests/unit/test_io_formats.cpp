@@ -638,6 +638,25 @@ TEST(RegistrationCsv, UnknownRmseIsAnEmptyCellAndReadsBackAsNaN) {
   EXPECT_FALSE(back[0].converged);
 }
 
+TEST(RegistrationCsv, MotionsBeyondAnyStepAreInputErrors) {
+  for (const auto& [column, value] : std::vector<std::pair<int, double>>{
+           {0, 1e308}, {1, -2e4}, {2, 1e5}, {3, 7.0}, {5, -1e300}}) {
+    auto rows = sample_registration();
+    rows[0].delta[column] = value;
+    std::stringstream s;
+    write_registration_csv(rows, s);
+    const InputError e = expect_error<InputError>([&] { read_registration_csv(s, "r.csv"); });
+    EXPECT_EQ(e.line(), 2) << column;
+    EXPECT_THAT(e.message(), HasSubstr("column '" + registration_columns()[2 + column] + "'"));
+  }
+  auto rows = sample_registration();
+  rows[0].delta[0] = 1e4;   // the bounds themselves pass
+  rows[0].delta[5] = -6.28;
+  std::stringstream s;
+  write_registration_csv(rows, s);
+  EXPECT_NO_THROW(read_registration_csv(s, "r.csv"));
+}
+
 TEST(TransformYaml, DiagnosticsWithYamlSyntaxAreQuotedAndReadBack) {
   TransformRecord rec;
   rec.to_frame = "fixed";

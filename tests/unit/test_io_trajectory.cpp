@@ -30,6 +30,7 @@ using roverkit::testing::FileSizeLimit;
 
 using roverkit::testing::PoseNear;
 using roverkit::testing::PoseTolerance;
+using roverkit::testing::read_file;
 using roverkit::testing::TempDir;
 using roverkit::testing::test_poses;
 using ::testing::HasSubstr;
@@ -406,6 +407,122 @@ TEST(CovarianceSidecar, BadInput) {
   }
   EXPECT_TRUE(read(header).empty());
   EXPECT_THROW(read(""), InputError);
+}
+
+// ---------------------------------------------------------------------------------------------
+// A trajectory with its sidecar (write_tum_with_sidecar): the sidecar never describes another
+// trajectory (review: an ekf run's t.cov.csv stayed beside a later dead-reckoning t.tum, and
+// evaluate-trajectory took it for that trajectory's covariance).
+
+// `n` poses one metre apart along x (short TUM lines), and `n` covariance rows of 17-digit
+// numbers (long lines), for the full-disk test below.
+Trajectory line_trajectory(int n) {
+  Trajectory t;
+  for (int k = 0; k < n; ++k) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation().x() = k;
+    t.push_back(k, T);
+  }
+  return t;
+}
+std::vector<PlanarCovarianceRow> rows_for(const Trajectory& t) {
+  std::vector<PlanarCovarianceRow> rows;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    PlanarCovarianceRow r;
+    r.step = static_cast<long long>(k);
+    r.alpha_rad = 0.1234567890123 * static_cast<double>(k);
+    r.covariance = Eigen::Matrix3d::Identity() * (1.0 / 3.0 + static_cast<double>(k));
+    r.covariance(0, 1) = r.covariance(1, 0) = 1.0 / 7.0;
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+TEST(TumWithSidecar, WritesBothFiles) {
+  const TempDir dir;
+  const Trajectory t = random_trajectory(3, 12);
+  const auto rows = rows_for(t);
+  const std::string out = (dir / "t.tum").string();
+  EXPECT_EQ(write_tum_with_sidecar(t, &rows, out), SidecarOutcome::kWritten);
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"t.cov.csv", "t.tum"}));  // no temporaries
+  EXPECT_EQ(read_tum(out).size(), t.size());
+  const auto back = read_planar_covariance((dir / "t.cov.csv").string());
+  ASSERT_EQ(back.size(), rows.size());
+  EXPECT_EQ(back.back().covariance, rows.back().covariance);
+}
+
+TEST(TumWithSidecar, ATrajectoryWithoutCovarianceRemovesAnEarlierSidecar) {
+  const TempDir dir;
+  const Trajectory t = random_trajectory(4, 6);
+  const auto rows = rows_for(t);
+  const std::string out = (dir / "t.tum").string();
+  ASSERT_EQ(write_tum_with_sidecar(t, &rows, out), SidecarOutcome::kWritten);
+  EXPECT_EQ(write_tum_with_sidecar(t, nullptr, out), SidecarOutcome::kRemoved);
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"t.tum"}));
+  EXPECT_EQ(write_tum_with_sidecar(t, nullptr, out), SidecarOutcome::kNone);  // nothing to remove
+  // A symlink at the sidecar's path is removed itself (its target is left alone).
+  const auto target = dir.write("elsewhere.csv", "x\n");
+  std::filesystem::create_symlink(target, dir / "t.cov.csv");
+  EXPECT_EQ(write_tum_with_sidecar(t, nullptr, out), SidecarOutcome::kRemoved);
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"elsewhere.csv", "t.tum"}));
+}
+
+TEST(TumWithSidecar, ADirectoryAtTheSidecarPathIsLeft) {
+  const TempDir dir;
+  std::filesystem::create_directory(dir / "t.cov.csv");
+  EXPECT_EQ(write_tum_with_sidecar(random_trajectory(5, 3), nullptr, (dir / "t.tum").string()),
+            SidecarOutcome::kNone);
+  EXPECT_TRUE(std::filesystem::is_directory(dir / "t.cov.csv"));
+}
+
+TEST(TumWithSidecar, AFailureBeforeRenamingReplacesNothing) {
+  const TempDir dir;
+  const Trajectory t = random_trajectory(6, 5);
+  auto rows = rows_for(t);
+  const std::string out = (dir / "t.tum").string();
+  ASSERT_EQ(write_tum_with_sidecar(t, &rows, out), SidecarOutcome::kWritten);
+  const std::string tum = read_file(dir / "t.tum"), cov = read_file(dir / "t.cov.csv");
+  rows[2].covariance(1, 1) = std::numeric_limits<double>::quiet_NaN();
+  const Trajectory other = line_trajectory(static_cast<int>(t.size()));
+  EXPECT_THROW(write_tum_with_sidecar(other, &rows, out), ComputationError);
+  EXPECT_EQ(read_file(dir / "t.tum"), tum);
+  EXPECT_EQ(read_file(dir / "t.cov.csv"), cov);
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"t.cov.csv", "t.tum"}));
+  // One covariance row per pose, or it is a bug of the caller.
+  rows.pop_back();
+  rows[2].covariance(1, 1) = 1.0;
+  EXPECT_THROW(write_tum_with_sidecar(t, &rows, out), InternalError);
+  EXPECT_EQ(read_file(dir / "t.tum"), tum);
+}
+
+TEST(TumWithSidecar, ASidecarThatCannotBeWrittenTakesTheEarlierOneAway) {
+  const TempDir dir;
+  const std::string out = (dir / "t.tum").string();
+  dir.write("t.cov.csv", "step,alpha,cov00,cov01,cov02,cov11,cov12,cov22\n");  // an earlier one
+  const Trajectory t = line_trajectory(200);
+  const auto rows = rows_for(t);
+  std::ostringstream tum, cov;
+  write_tum(t, tum);
+  write_planar_covariance(rows, cov);
+  ASSERT_LT(tum.str().size() + 100, cov.str().size());
+  {
+    // A full disk after the trajectory: it is in place, the sidecar is not, nor the old one.
+    const FileSizeLimit limit(tum.str().size() + 100);
+    expect_error<OutputError>([&] { write_tum_with_sidecar(t, &rows, out); });
+  }
+  EXPECT_EQ(read_file(dir / "t.tum"), tum.str());
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"t.tum"}));
+}
+
+TEST(TumWithSidecar, NothingBesideASpecialOutput) {
+  const TempDir dir;
+  std::filesystem::create_symlink("/dev/null", dir / "t.tum");
+  const Trajectory t = random_trajectory(7, 4);
+  const auto rows = rows_for(t);
+  EXPECT_EQ(write_tum_with_sidecar(t, &rows, (dir / "t.tum").string()), SidecarOutcome::kDropped);
+  EXPECT_EQ(write_tum_with_sidecar(t, nullptr, (dir / "t.tum").string()), SidecarOutcome::kNone);
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"t.tum"}));
+  EXPECT_TRUE(std::filesystem::is_symlink(dir / "t.tum"));
 }
 
 }  // namespace

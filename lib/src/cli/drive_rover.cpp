@@ -295,7 +295,7 @@ std::optional<fs::path> first_foreign_entry(const fs::path& dir) {
         ends_with(name, ".tum") || present.count(name + ".config.yaml") || is_temporary(name)) {
       return true;
     }
-    // "ekf.cov.csv", the covariance sidecar of "ekf.tum" (io::write_trajectory_covariance).
+    // "ekf.cov.csv", the covariance sidecar of "ekf.tum" (io::write_tum_with_sidecar).
     return ends_with(name, ".cov.csv") &&
            present.count(name.substr(0, name.size() - 8) + ".tum") > 0;
   };

@@ -1,5 +1,8 @@
 #include "roverkit/cli/evaluate_trajectory.hpp"
 
+#include <cctype>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <sstream>
 
@@ -43,6 +46,21 @@ Trajectory read_trajectory(const std::string& path, const std::string& times,
   return io::read_tum(path);  // no times file without kitti: check_options
 }
 
+// True for a path ending in ".png", in any case ("plot.PNG").
+bool has_png_extension(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext.size() != 4) return false;
+  std::string lower;
+  for (const char c : ext) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return lower == ".png";
+}
+
+std::string short_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
 constexpr const char* kSummary =
     "Absolute and relative trajectory error of an estimate against a reference "
     "(TUM text or KITTI poses),\nas the TUM benchmark tools, evo and the KITTI "
@@ -70,7 +88,7 @@ void declare_options(OptionSet& opts, EvaluateTrajectoryOptions& o) {
   opts.add("kitti", &o.kitti, "also compute the KITTI odometry metric");
   opts.add_number_list("kitti-lengths", &o.kitti_lengths,
                        "KITTI metric: segment lengths [m], comma-separated");
-  opts.add("plot", &o.plot, "write a PNG plot: paths from above, error over time");
+  opts.add("plot", &o.plot, "write a PNG plot (a .png file): paths from above, error over time");
   opts.inputs({"estimate", "reference", "estimate-times", "reference-times"});
   opts.add_choice("plot-plane", &o.plot_plane, {"xy", "xz", "yz"}, "plot: the top view's axes");
   opts.add(
@@ -92,7 +110,25 @@ void check_options(const EvaluateTrajectoryOptions& o, const OptionSet& opts) {
   opts.validate([&] {  // named as the flag, or as the config key with its line
     if (!(o.max_difference > 0)) throw InputError("max_difference must be > 0");
     if (!(o.delta > 0)) throw InputError("delta must be > 0");
+    // In frames the step is known before any file is read: a delta that can pair no pose on any
+    // trajectory is bad usage (in m and s it depends on the data: a warning once evaluated).
+    if (o.delta_unit == "frames" && o.rpe_pairs == "consecutive" &&
+        !(o.delta >= 1 && o.delta == std::floor(o.delta)))
+      throw InputError("delta must be a whole number >= 1 in frames for consecutive pairs");
+    if (o.delta_unit == "frames" && o.rpe_pairs == "all" && !(o.delta > 0.5))
+      throw InputError(
+          "delta must be > 0.5 in frames (the pose nearest to i + delta is then i itself: no pair)");
   });
+  // The plot is a PNG file (its encoder is chosen by the extension): said before any work.
+  opts.validate([&] {
+    if (io::is_stdio(o.plot))
+      throw InputError("plot: a PNG on standard output is not supported (give a .png file)");
+    if (!o.plot.empty() && !has_png_extension(o.plot))
+      throw InputError("plot must name a .png file, not '" + o.plot + "'");
+  });
+  // An empty -o names no file ('-' is standard output): bad usage, as for the other tools.
+  if (o.output.empty())
+    opts.conflict("-o is empty: give a file, or - for standard output", {"output"});
   // Lengths other than the default's: a replayed config holds the default ones whatever --kitti.
   if (opts.from_command_line() && !o.kitti &&
       o.kitti_lengths != EvaluateTrajectoryOptions{}.kitti_lengths)
@@ -173,6 +209,11 @@ int evaluate(int argc, char** argv) {
   if (report.kitti && report.kitti->segments == 0) {
     log_warning("--kitti: no segment of the lengths asked for fits in the reference path (",
                 report.reference_length_m, " m): its figures are .nan in the report");
+  }
+  if (report.rpe_pair_count == 0) {
+    log_warning("--delta ", short_number(o.delta), " ", o.delta_unit, " (--rpe-pairs ", o.rpe_pairs,
+                ") forms no RPE pair among the ", report.matched,
+                " matched poses: its figures are .nan in the report (pair_count: 0)");
   }
   const std::string yaml = evaluation::report_yaml(report, eo);
   if (!o.plot.empty()) {

@@ -1,6 +1,12 @@
 #include "roverkit/cli/fuse_odometry.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
 
 #include "roverkit/cli/options.hpp"
 #include "roverkit/cli/tool.hpp"
@@ -27,7 +33,8 @@ constexpr const char* kSummary =
     "wheel rotation alpha,\nfused with registration.csv by stochastic cloning, methods.md "
     "§3.4; also writes the covariance\nsidecar <output>.cov.csv); registration (the "
     "registration-only track: registration.csv chained,\nwheel odometry bridging steps "
-    "with no row, not converged or degenerate); dead-reckoning.";
+    "with no row, not converged or degenerate); dead-reckoning. These two remove an "
+    "<output>.cov.csv\nthat an earlier run left (it would describe another trajectory).";
 
 /// Every option of fuse-odometry, bound to the fields of `o` (their in-class values the
 /// defaults).
@@ -87,6 +94,79 @@ void check_options(const FuseOdometryOptions& o, const OptionSet& opts) {
   if (o.mode == "ekf") opts.validate([&] { o.ekf.check(); });  // the filter's, by its flags
 }
 
+/// Writes a trajectory that has no covariance (dead reckoning, the registration track): an
+/// `<output>.cov.csv` left beside it by an earlier ekf run is removed once it is written, since
+/// evaluate-trajectory would take it for this trajectory's.
+void write_without_covariance(const Trajectory& t, const std::string& output) {
+  if (io::write_tum_with_sidecar(t, nullptr, output) == io::SidecarOutcome::kRemoved) {
+    log_info("removed ", io::covariance_sidecar_path(output).string(),
+             ", the covariance sidecar of an earlier trajectory (this one has none)");
+  }
+}
+
+std::string short_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+/// A converged registration row measures one rover motion between two odometry steps: its
+/// translation cannot be far beyond what the wheels turned between them, nor its angles beyond
+/// a turn. Refuses (InputError at the row's line) a row the mode would use whose translation
+/// exceeds kMotionFloorM + kMotionFactor times the wheel travel between its steps (the larger of
+/// the two wheel sets' rotation times the wheel radius, summed over the odometry intervals), or
+/// one of whose angles exceeds 2 pi in magnitude: chained or fused, such a row makes the whole
+/// trajectory meaningless (dx = 1e308 put every later pose at 1e308 m). Rows whose steps are not
+/// odometry steps are left to the estimator's own error; rows it does not use (not converged;
+/// degenerate, unless ekf --use-degenerate-observable) are not checked.
+constexpr double kMotionFloorM = 10.0;
+constexpr double kMotionFactor = 10.0;
+void check_row_motions(const std::vector<io::RegistrationRow>& regs,
+                       const std::vector<io::OdometryRow>& odometry,
+                       const fusion::WheelGeometry& geometry, const FuseOdometryOptions& o,
+                       const std::string& registration_file) {
+  // Wheel travel from the first step to each step [m] (rows' steps strictly increase).
+  std::map<long long, double> travel;
+  double sum = 0.0;
+  for (std::size_t i = 0; i < odometry.size(); ++i) {
+    if (i > 0) {
+      const double dl = std::abs(odometry[i].left_rad - odometry[i - 1].left_rad);
+      const double dr = std::abs(odometry[i].right_rad - odometry[i - 1].right_rad);
+      sum += std::max(dl, dr) * std::abs(geometry.wheel_radius_m);
+    }
+    travel.emplace(odometry[i].step, sum);
+  }
+  const bool degenerate_used = o.mode == "ekf" && o.ekf.use_degenerate_observable;
+  constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
+  static const char* const kAngles[3] = {"droll", "dpitch", "dyaw"};
+  for (const io::RegistrationRow& r : regs) {
+    if (!r.converged || (r.degenerate && !degenerate_used)) continue;
+    const auto from = travel.find(r.from), to = travel.find(r.to);
+    if (from == travel.end() || to == travel.end()) continue;
+    const std::string row =
+        "registration row " + std::to_string(r.from) + " -> " + std::to_string(r.to);
+    for (int i = 0; i < 3; ++i) {
+      const double a = r.delta(3 + i);
+      if (!(std::abs(a) <= kTwoPi)) {
+        throw InputError(row + ": " + kAngles[i] + " " + short_number(a) +
+                             " rad is beyond a turn (|angle| <= 2 pi)",
+                         registration_file, r.line);
+      }
+    }
+    const double moved = r.delta.head<3>().stableNorm();  // no overflow for 1e308
+    const double wheels = std::abs(to->second - from->second);
+    const double limit = kMotionFloorM + kMotionFactor * wheels;
+    if (!(moved <= limit)) {
+      throw InputError(row + ": its translation, " + short_number(moved) +
+                           " m, is far beyond the wheels' travel between the steps, " +
+                           short_number(wheels) + " m (limit " + short_number(limit) + " m: " +
+                           short_number(kMotionFloorM) + " m + " + short_number(kMotionFactor) +
+                           " times the travel)",
+                       registration_file, r.line);
+    }
+  }
+}
+
 int fuse(int argc, char** argv) {
   FuseOdometryOptions o;
   OptionSet opts(kTool, kSummary);
@@ -124,9 +204,11 @@ int fuse(int argc, char** argv) {
     if (by_registration) read.push_back({registration_path, "the registration CSV"});
   }
   opts.check_output(output, read);
-  if (o.mode == "ekf" && !io::is_special_output(output)) {
+  if (!io::is_special_output(output)) {
+    // ekf writes the covariance sidecar; the other modes remove one left by an earlier run
+    // (io::write_tum_with_sidecar): in either case it may not be an input.
     const std::string cov = io::covariance_sidecar_path(output).string();
-    io::check_output_path(cov);
+    if (o.mode == "ekf") io::check_output_path(cov);
     opts.check_not_an_input(cov, read);
   }
 
@@ -136,13 +218,14 @@ int fuse(int argc, char** argv) {
   const fusion::WheelGeometry geometry = fusion::WheelGeometry::from_rover(rover);
   if (!by_registration) {
     const Trajectory t = fusion::dead_reckoning(rows, geometry);
-    io::write_tum(t, output);
+    write_without_covariance(t, output);
     opts.write_resolved_config(output);
     log_info("dead reckoning over ", rows.size(), " steps written to ", output);
     return kExitOk;
   }
 
   const std::vector<io::RegistrationRow> regs = io::read_registration_csv(registration_path);
+  check_row_motions(regs, rows, geometry, o, io::display_name(registration_path));
   if (o.mode == "ekf") {
     o.ekf.meas_mode = fusion::parse_measurement_mode(o.meas_mode);
     // Every odometry step is an image step (design.md): those after the first that no row
@@ -169,12 +252,13 @@ int fuse(int argc, char** argv) {
       log_info("step ", e.step, e.line ? " (registration line " + std::to_string(e.line) + ")" : std::string(), ": ",
                what, e.kind == fusion::EkfEvent::Kind::kGated ? " (chi2 " + std::to_string(e.chi2) + ")" : std::string());
     }
-    // The sidecar first (it goes only beside a file), then the trajectory: both or an error.
-    if (!io::is_special_output(output)) {
-      io::write_text_atomically(io::covariance_sidecar_path(output),
-                                [&](std::ostream& out) { io::write_planar_covariance(cov, out); });
+    // Both files, or an error; never a sidecar of another trajectory (io::write_tum_with_sidecar).
+    if (io::write_tum_with_sidecar(t, &cov, output) == io::SidecarOutcome::kDropped) {
+      log_warning("the ekf covariance is not written: ",
+                  io::is_stdio(output)
+                      ? std::string("standard output (-o -) carries no covariance sidecar")
+                      : "the output " + output + " is not a regular file, and nothing is written beside it");
     }
-    io::write_tum(t, output);
     opts.write_resolved_config(output);
     log_info("ekf (", o.meas_mode, ") over ", rows.size(), " steps: ", r.used, " registrations used (", r.partial,
              " in part), ", r.gated, " gated, ", r.degenerate, " degenerate, ", r.not_converged,
@@ -183,7 +267,7 @@ int fuse(int argc, char** argv) {
   }
   const fusion::RegistrationTrack track = fusion::registration_track(
       rows, regs, geometry, io::display_name(registration_path), o.track);
-  io::write_tum(track.trajectory, output);
+  write_without_covariance(track.trajectory, output);
   opts.write_resolved_config(output);
   log_info("registration track over ", rows.size(), " steps: ", track.registered,
            " intervals registered, ", track.bridged,

@@ -36,6 +36,18 @@ std::vector<RegistrationRow> read_registration_csv(std::istream& in, const std::
     if (row.from == row.to) throw InputError("'from' equals 'to'", file, t.line(r));
     if (row.from < 0 || row.to < 0) throw InputError("negative step", file, t.line(r));
     for (int i = 0; i < 6; ++i) row.delta[i] = t.number(r, static_cast<std::size_t>(2 + i));
+    // Bounds no rover step can pass, whatever the odometry (fuse-odometry checks against it):
+    // 1e308 is finite but chains into poses of 1e307.
+    for (int i = 0; i < 6; ++i) {
+      const bool angle = i >= 3;
+      if (!(std::abs(row.delta[i]) <= (angle ? kMaxStepAngleRad : kMaxStepTranslationM))) {
+        throw InputError("column '" + registration_columns()[static_cast<std::size_t>(2 + i)] + "': " +
+                             format_double(row.delta[i]) +
+                             (angle ? " rad is not the angle of one step (|angle| <= 2 pi)"
+                                    : " m is beyond any rover step (|d| <= 1e4 m)"),
+                         file, t.line(r));
+      }
+    }
     // An empty rmse means unknown (a registration that found no pairs writes it so).
     row.rmse_m = t.optional_number(r, 8).value_or(std::numeric_limits<double>::quiet_NaN());
     row.inliers = t.integer(r, 9);

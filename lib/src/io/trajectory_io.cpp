@@ -211,4 +211,54 @@ void write_planar_covariance(const std::vector<PlanarCovarianceRow>& rows, std::
   }
 }
 
+namespace {
+// Removes a sidecar file or symlink at `side` (not a directory or another special file).
+// Returns whether one was removed; throws OutputError when it is there and cannot be removed.
+bool remove_sidecar(const fs::path& side) {
+  std::error_code ec;
+  const fs::file_status st = fs::symlink_status(side, ec);
+  if (ec || !(fs::is_regular_file(st) || fs::is_symlink(st))) return false;
+  if (!fs::remove(side, ec) && ec) {
+    throw OutputError("cannot remove the covariance sidecar of an earlier trajectory (" +
+                          ec.message() + ")",
+                      side.string());
+  }
+  return true;
+}
+}  // namespace
+
+SidecarOutcome write_tum_with_sidecar(const Trajectory& t,
+                                      const std::vector<PlanarCovarianceRow>* covariance,
+                                      const std::string& path_or_dash) {
+  if (covariance != nullptr && covariance->size() != t.size()) {
+    throw InternalError("write_tum_with_sidecar: " + std::to_string(covariance->size()) +
+                        " covariance rows for " + std::to_string(t.size()) + " poses");
+  }
+  if (is_special_output(path_or_dash)) {
+    write_tum(t, path_or_dash);
+    return covariance != nullptr ? SidecarOutcome::kDropped : SidecarOutcome::kNone;
+  }
+  const fs::path side = covariance_sidecar_path(path_or_dash);
+  if (covariance == nullptr) {
+    write_tum(t, path_or_dash);  // atomically; then the sidecar that no longer belongs to it
+    return remove_sidecar(side) ? SidecarOutcome::kRemoved : SidecarOutcome::kNone;
+  }
+  // Both built in full (a non-finite value throws here, before anything is replaced).
+  AtomicFile trajectory_file(path_or_dash);
+  write_tum(t, trajectory_file.stream());
+  AtomicFile sidecar_file(side);
+  write_planar_covariance(*covariance, sidecar_file.stream());
+  trajectory_file.commit();
+  try {
+    sidecar_file.commit();
+  } catch (const OutputError&) {
+    try {
+      remove_sidecar(side);  // the earlier trajectory's: it must not describe this one
+    } catch (const OutputError&) {
+    }
+    throw;
+  }
+  return SidecarOutcome::kWritten;
+}
+
 }  // namespace roverkit::io

@@ -28,8 +28,13 @@ struct RegistrationRow {
   Eigen::Isometry3d T_from_to() const { return pose_from_xyzrpy(delta); }
 };
 
+/// Largest |dx|, |dy|, |dz| of a row [m] and |droll|, |dpitch|, |dyaw| [rad] the reader takes.
+constexpr double kMaxStepTranslationM = 1e4;
+constexpr double kMaxStepAngleRad = 2.0 * 3.14159265358979323846;
+
 /// Each row's covariance columns are either all empty or all set (symmetric positive definite);
-/// from != to; values finite. Throws InputError with file:line.
+/// from != to; values finite, translations within kMaxStepTranslationM and angles within
+/// kMaxStepAngleRad. Throws InputError with file:line.
 std::vector<RegistrationRow> read_registration_csv(std::istream& in, const std::string& file);
 std::vector<RegistrationRow> read_registration_csv(const std::string& path_or_dash);
 void write_registration_csv(const std::vector<RegistrationRow>& rows, std::ostream& out);

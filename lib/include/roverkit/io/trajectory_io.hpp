@@ -43,4 +43,25 @@ std::vector<PlanarCovarianceRow> read_planar_covariance(const std::string& path_
 std::vector<PlanarCovarianceRow> read_planar_covariance(std::istream& in, const std::string& file);
 void write_planar_covariance(const std::vector<PlanarCovarianceRow>& rows, std::ostream& out);
 
+/// What write_tum_with_sidecar() did about the sidecar `<trajectory>.cov.csv`.
+enum class SidecarOutcome {
+  kNone,     ///< no covariance given, and no sidecar file was there
+  kWritten,  ///< the covariance written to the sidecar beside the trajectory
+  kRemoved,  ///< no covariance given: the sidecar there (another trajectory's) was removed
+  kDropped,  ///< covariance given, but the trajectory went to `-` or a special output
+             ///< (io::is_special_output), which has no sidecar: the covariance is not written
+};
+
+/// Writes a trajectory as TUM (`-`: standard output) so that its covariance sidecar never
+/// describes another trajectory. With `covariance` (one row per pose, else InternalError) and a
+/// regular output, both files are built in full first, then the trajectory and then the sidecar
+/// are renamed into place; should the sidecar's rename fail, the sidecar left there (the earlier
+/// trajectory's) is removed before the error is thrown. Without `covariance`, a sidecar file (or
+/// symlink) already beside the output is removed once the trajectory is written (a directory or
+/// other special file there is left as it is: kNone). Throws OutputError when a file cannot be
+/// written or a stale sidecar cannot be removed; nothing is created beside a special output.
+SidecarOutcome write_tum_with_sidecar(const Trajectory& trajectory,
+                                      const std::vector<PlanarCovarianceRow>* covariance,
+                                      const std::string& path_or_dash);
+
 }  // namespace roverkit::io

@@ -33,10 +33,6 @@ const std::map<std::string, ConfigCheck>& config_tools() {
   return tools;
 }
 
-bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() > suffix.size() &&
-         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
 
 }  // namespace
 
@@ -79,7 +75,7 @@ io::DatasetCheckReport check_dataset_and_configs(const fs::path& dir) {
       if (it->is_directory(type_ec)) it.disable_recursion_pending();
       continue;
     }
-    if (ends_with(name, ".config.yaml") && it->is_regular_file(type_ec))
+    if (io::ends_with(name, ".config.yaml") && it->is_regular_file(type_ec))
       configs.push_back(it->path());
   }
   if (ec) {

@@ -228,21 +228,11 @@ void check_out_dir(const std::string& out) {
   }
 }
 
-bool ends_with(const std::string& s, const std::string& tail) {
-  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
-}
-
-/// A temporary file of an atomic or durable write (io::AtomicFile: ".NAME.tmpPID-N.EXT";
-/// write_file_durably: "NAME.tmp"), which an interrupted run leaves behind.
-bool is_temporary(const std::string& name) {
-  return ends_with(name, ".tmp") ||
-         (name.size() > 1 && name[0] == '.' && name.find(".tmp") != std::string::npos);
-}
 
 /// Whether a name in frames/ or maps/ is one the tools write there: a step's file
 /// ("000003_left.png", "000003.pcd", "000003.pcd.config.yaml"), or a temporary.
 bool is_step_file(const std::string& name) {
-  if (is_temporary(name)) return true;
+  if (io::is_temporary_name(name)) return true;
   if (name.size() < 8) return false;
   for (std::size_t i = 0; i < 6; ++i) {
     if (name[i] < '0' || name[i] > '9') return false;
@@ -258,7 +248,7 @@ std::set<std::string> outputs_named_by_configs(const fs::path& dir) {
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     const std::string name = e.path().filename().string();
-    if (!ends_with(name, ".config.yaml") || !e.is_regular_file(ec)) continue;
+    if (!io::ends_with(name, ".config.yaml") || !e.is_regular_file(ec)) continue;
     try {
       const YAML::Node node = io::load_yaml_file(e.path().string());
       if (!node.IsMap()) continue;
@@ -291,12 +281,12 @@ std::optional<fs::path> first_foreign_entry(const fs::path& dir) {
   for (const auto& e : fs::directory_iterator(dir)) present.insert(e.path().filename().string());
   const std::set<std::string> named = outputs_named_by_configs(dir);
   const auto is_output = [&](const std::string& name) {
-    if (kFixed.count(name) || named.count(name) || ends_with(name, ".config.yaml") ||
-        ends_with(name, ".tum") || present.count(name + ".config.yaml") || is_temporary(name)) {
+    if (kFixed.count(name) || named.count(name) || io::ends_with(name, ".config.yaml") ||
+        io::ends_with(name, ".tum") || present.count(name + ".config.yaml") || io::is_temporary_name(name)) {
       return true;
     }
     // "ekf.cov.csv", the covariance sidecar of "ekf.tum" (io::write_tum_with_sidecar).
-    return ends_with(name, ".cov.csv") &&
+    return io::ends_with(name, ".cov.csv") &&
            present.count(name.substr(0, name.size() - 8) + ".tum") > 0;
   };
   std::error_code ec;
@@ -317,7 +307,7 @@ std::optional<fs::path> first_foreign_entry(const fs::path& dir) {
     if (fs::is_directory(fs::symlink_status(path, ec))) return fs::path(name);  // analysis/
     if (is_output(name)) continue;
     // make's `%/registration.csv: ... 2> $@.log` (hardware.md §6): the log of an output.
-    if (ends_with(name, ".log") && is_output(name.substr(0, name.size() - 4))) continue;
+    if (io::ends_with(name, ".log") && is_output(name.substr(0, name.size() - 4))) continue;
     return fs::path(name);
   }
   return std::nullopt;

@@ -177,8 +177,11 @@ int fuse(int argc, char** argv) {
 
   std::string odometry_path = o.odometry, rover_path = o.rover, output = o.output;
   std::string registration_path = o.registration;
+  // What a dataset run reads besides the inputs() options: the output may replace none of it.
+  std::vector<io::NamedPath> read;
   if (!o.dataset.empty()) {
     const io::Dataset d = io::Dataset::open(o.dataset);
+    read = d.recorded_files();
     odometry_path = d.odometry_path().string();
     if (by_registration && registration_path.empty()) {
       registration_path = d.registration_path().string();
@@ -191,17 +194,12 @@ int fuse(int argc, char** argv) {
     }
     if (rover_path.empty()) rover_path = d.rover_path().string();
     if (output.empty()) output = d.trajectory_path().string();
+    if (by_registration) read.push_back({registration_path, "the registration CSV"});
   }
   if (rover_path.empty()) throw UsageError("--rover is required with --odometry");
   if (output.empty()) throw UsageError("--output is required with --odometry");
   if (by_registration && registration_path.empty()) {
     throw UsageError("--registration is required with --odometry and --mode " + o.mode);
-  }
-  // What a dataset run reads besides the inputs() options: the output may replace none of it.
-  std::vector<io::NamedPath> read;
-  if (!o.dataset.empty()) {
-    read = io::Dataset::open(o.dataset).recorded_files();
-    if (by_registration) read.push_back({registration_path, "the registration CSV"});
   }
   opts.check_output(output, read);
   if (!io::is_special_output(output)) {

@@ -98,6 +98,19 @@ void check_output_path(const std::string& path) {
   }
 }
 
+bool is_temporary_name(const std::string& name) {
+  const auto ends_with = [&](const std::string& tail) {
+    return name.size() >= tail.size() && name.compare(name.size() - tail.size(), tail.size(), tail) == 0;
+  };
+  if (ends_with(".tmp")) return true;
+  if (name.empty() || name[0] != '.') return false;
+  for (std::size_t pos = name.find(".tmp", 1); pos != std::string::npos;
+       pos = name.find(".tmp", pos + 1)) {
+    if (pos + 4 < name.size() && name[pos + 4] >= '0' && name[pos + 4] <= '9') return true;
+  }
+  return false;
+}
+
 bool same_file(const std::string& a, const std::string& b) {
   if (a.empty() || b.empty() || is_special_output(a) || is_special_output(b)) return false;
   std::error_code ec;

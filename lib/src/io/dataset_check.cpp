@@ -34,21 +34,7 @@ bool all_digits(std::string_view s) {
   return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
-bool ends_with(std::string_view s, std::string_view suffix) {
-  return s.size() >= suffix.size() && s.substr(s.size() - suffix.size()) == suffix;
-}
 
-// A temporary file of an interrupted write: "x.png.tmp" (hardware.md 5, images), or AtomicFile's
-// ".name.tmp<pid>-<n>[.ext]".
-bool is_temporary_name(const std::string& name) {
-  if (ends_with(name, ".tmp")) return true;
-  if (name.empty() || name[0] != '.') return false;
-  for (std::size_t pos = name.find(".tmp", 1); pos != std::string::npos;
-       pos = name.find(".tmp", pos + 1)) {
-    if (pos + 4 < name.size() && name[pos + 4] >= '0' && name[pos + 4] <= '9') return true;
-  }
-  return false;
-}
 
 // "000012_left.png" -> (12, left); nullopt for any other name.
 struct FrameName {

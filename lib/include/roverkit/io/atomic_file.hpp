@@ -75,6 +75,10 @@ bool is_special_output(const std::string& path);
 /// sits at the path itself. `-` and special outputs pass; a symlink is checked at its target.
 void check_output_path(const std::string& path);
 
+/// A file name of an interrupted write: "x.png.tmp" (durable image writes, hardware.md 5) or
+/// AtomicFile's ".name.tmp<pid>-<n>[.ext]".
+bool is_temporary_name(const std::string& name);
+
 /// An input of a tool as check_not_an_input sees it: its path and how the user named it
 /// ("--fixed", "the dataset's odometry.csv").
 struct NamedPath {

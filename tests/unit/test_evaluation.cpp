@@ -297,7 +297,8 @@ TEST(Evaluate, NoRpePairKeepsTheFieldsAsNan) {
   EXPECT_TRUE(std::isnan(r.rpe.rot_deg.max));
   EXPECT_EQ(r.ate.rmse, 0.0);  // the rest of the report as ever
   const std::string yaml = report_yaml(r, o);
-  EXPECT_NE(yaml.find("  pair_count: 0\n  trans_rmse: .nan\n  trans_mean: .nan\n"), std::string::npos)
+  EXPECT_NE(yaml.find("  pair_count: 0\n  trans_rmse: .nan\n  trans_mean: .nan\n"),
+            std::string::npos)
       << yaml;
   EXPECT_NE(yaml.find("  rot_max_deg: .nan\n"), std::string::npos) << yaml;
   // A delta shorter than any step, in metres: no pair either.

@@ -650,7 +650,7 @@ TEST(RegistrationCsv, MotionsBeyondAnyStepAreInputErrors) {
     EXPECT_THAT(e.message(), HasSubstr("column '" + registration_columns()[2 + column] + "'"));
   }
   auto rows = sample_registration();
-  rows[0].delta[0] = 1e4;   // the bounds themselves pass
+  rows[0].delta[0] = 1e4;  // the bounds themselves pass
   rows[0].delta[5] = -6.28;
   std::stringstream s;
   write_registration_csv(rows, s);

@@ -276,7 +276,8 @@ TEST(RegisterDefault, BestOfGuessesPassesOverAGuessWithoutOverlap) {
   const Eigen::Isometry3d T_true(Eigen::Translation3d(0.01, 0.0, 0.0));
   const RangeMap moving = transformed(fixed, T_true.inverse());
   const Eigen::Isometry3d away(Eigen::Translation3d(50.0, 0.0, 0.0));  // no point within any gate
-  std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> guesses = {away, T_true};
+  std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> guesses = {away,
+                                                                                         T_true};
   std::size_t chosen = 99;
   const RegistrationResult r = register_best_of(fixed, moving, guesses, {}, &chosen);
   EXPECT_EQ(chosen, 1u);
@@ -288,7 +289,8 @@ TEST(RegisterDefault, BestOfGuessesPassesOverAGuessWithoutOverlap) {
     ADD_FAILURE() << "no OverlapError";
   } catch (const OverlapError& e) {
     EXPECT_EQ(e.map(), MapInputError::Map::kMoving);
-    EXPECT_NE(std::string(e.what()).find("too few points in overlap"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("too few points in overlap"), std::string::npos)
+        << e.what();
   }
 }
 

@@ -33,7 +33,6 @@ const std::map<std::string, ConfigCheck>& config_tools() {
   return tools;
 }
 
-
 }  // namespace
 
 std::string check_resolved_config(const std::string& text, const std::string& file) {

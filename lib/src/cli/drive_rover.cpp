@@ -228,7 +228,6 @@ void check_out_dir(const std::string& out) {
   }
 }
 
-
 /// Whether a name in frames/ or maps/ is one the tools write there: a step's file
 /// ("000003_left.png", "000003.pcd", "000003.pcd.config.yaml"), or a temporary.
 bool is_step_file(const std::string& name) {
@@ -282,7 +281,8 @@ std::optional<fs::path> first_foreign_entry(const fs::path& dir) {
   const std::set<std::string> named = outputs_named_by_configs(dir);
   const auto is_output = [&](const std::string& name) {
     if (kFixed.count(name) || named.count(name) || io::ends_with(name, ".config.yaml") ||
-        io::ends_with(name, ".tum") || present.count(name + ".config.yaml") || io::is_temporary_name(name)) {
+        io::ends_with(name, ".tum") || present.count(name + ".config.yaml") ||
+        io::is_temporary_name(name)) {
       return true;
     }
     // "ekf.cov.csv", the covariance sidecar of "ekf.tum" (io::write_tum_with_sidecar).
@@ -866,8 +866,11 @@ int drive(int argc, char** argv) {
   // What identifies the run: a resume must match it (hardware.md §5, resume step 2).
   const std::string rover_sha = io::sha256_file_hex(o.rover);
   const std::map<std::string, std::string> identity = {
-      {"plan_sha256", plan.sha256}, {"rover_sha256", rover_sha}, {"seed", std::to_string(o.seed)},
-      {"start", o.start}, {"world_sha256", simulated ? io::sha256_file_hex(world_path) : "-"}};
+      {"plan_sha256", plan.sha256},
+      {"rover_sha256", rover_sha},
+      {"seed", std::to_string(o.seed)},
+      {"start", o.start},
+      {"world_sha256", simulated ? io::sha256_file_hex(world_path) : "-"}};
 
   // A resume checks the dataset before any device is opened: the lock, the journal (read only),
   // the run's identity and every committed step's files. Nothing is written or moved until they

@@ -117,7 +117,8 @@ void check_options(const EvaluateTrajectoryOptions& o, const OptionSet& opts) {
       throw InputError("delta must be a whole number >= 1 in frames for consecutive pairs");
     if (o.delta_unit == "frames" && o.rpe_pairs == "all" && !(o.delta > 0.5))
       throw InputError(
-          "delta must be > 0.5 in frames (the pose nearest to i + delta is then i itself: no pair)");
+          "delta must be > 0.5 in frames (the pose nearest to i + delta is then i itself: no "
+          "pair)");
   });
   // The plot is a PNG file (its encoder is chosen by the extension): said before any work.
   opts.validate([&] {

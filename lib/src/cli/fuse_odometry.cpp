@@ -159,9 +159,9 @@ void check_row_motions(const std::vector<io::RegistrationRow>& regs,
     if (!(moved <= limit)) {
       throw InputError(row + ": its translation, " + short_number(moved) +
                            " m, is far beyond the wheels' travel between the steps, " +
-                           short_number(wheels) + " m (limit " + short_number(limit) + " m: " +
-                           short_number(kMotionFloorM) + " m + " + short_number(kMotionFactor) +
-                           " times the travel)",
+                           short_number(wheels) + " m (limit " + short_number(limit) +
+                           " m: " + short_number(kMotionFloorM) + " m + " +
+                           short_number(kMotionFactor) + " times the travel)",
                        registration_file, r.line);
     }
   }
@@ -255,7 +255,8 @@ int fuse(int argc, char** argv) {
       log_warning("the ekf covariance is not written: ",
                   io::is_stdio(output)
                       ? std::string("standard output (-o -) carries no covariance sidecar")
-                      : "the output " + output + " is not a regular file, and nothing is written beside it");
+                      : "the output " + output +
+                            " is not a regular file, and nothing is written beside it");
     }
     opts.write_resolved_config(output);
     log_info("ekf (", o.meas_mode, ") over ", rows.size(), " steps: ", r.used, " registrations used (", r.partial,

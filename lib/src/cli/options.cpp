@@ -394,7 +394,8 @@ bool OptionSet::parse(int argc, char** argv) {
   // Standard input is read once: at most one input may be `-`.
   std::vector<std::string> from_stdin;
   for (const std::string& name : impl_->inputs)
-    if (io::is_stdio(*static_cast<const std::string*>(impl_->get(name).ptr))) from_stdin.push_back(name);
+    if (io::is_stdio(*static_cast<const std::string*>(impl_->get(name).ptr)))
+      from_stdin.push_back(name);
   if (from_stdin.size() > 1) {
     std::string list;
     for (std::size_t k = 0; k < from_stdin.size(); ++k)

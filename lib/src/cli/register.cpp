@@ -106,9 +106,10 @@ Eigen::Isometry3d initial_guess(const std::string& path) {
     log_info(path, ": T_moving_fixed, inverted to T_fixed_moving");
     return r.T.inverse();
   }
-  throw InputError("the initial guess must be T_fixed_moving (or T_moving_fixed, inverted), not T_" +
-                       r.to_frame + "_" + r.from_frame,
-                   path);
+  throw InputError(
+      "the initial guess must be T_fixed_moving (or T_moving_fixed, inverted), not T_" +
+          r.to_frame + "_" + r.from_frame,
+      path);
 }
 
 /// Each map onto the previous one, and with pairs_back > 1 onto the ones before it too (from = j
@@ -127,16 +128,18 @@ int run_dataset(const RegisterOptions& o, const registration::RegistrationOption
   // track: said and left out, as stereo2range leaves out frames of no step.
   steps.erase(std::remove_if(steps.begin(), steps.end(),
                              [&](long long step) {
-                               const bool known = std::any_of(odo.begin(), odo.end(), [&](const io::OdometryRow& r) {
-                                 return r.step == step;
-                               });
+                               const bool known = std::any_of(
+                                   odo.begin(), odo.end(),
+                                   [&](const io::OdometryRow& r) { return r.step == step; });
                                if (!known)
-                                 log_warning(d.map_path(step).string(), ": no odometry row for step ", step,
-                                             ": left out");
+                                 log_warning(d.map_path(step).string(),
+                                             ": no odometry row for step ", step, ": left out");
                                return !known;
                              }),
               steps.end());
-  if (steps.size() < 2) throw InputError("the dataset needs at least two range maps (run stereo2range --dataset)", o.dataset);
+  if (steps.size() < 2)
+    throw InputError("the dataset needs at least two range maps (run stereo2range --dataset)",
+                     o.dataset);
   // A step without a map of its own (stereo2range failed or was not run there) is said: between
   // the first and the last map its neighbours are registered to each other.
   for (const io::OdometryRow& r : odo) {
@@ -376,9 +379,9 @@ void check_options(const RegisterOptions& o, const OptionSet& opts) {
   });
   if (!o.dataset.empty()) {
     std::vector<std::string> with = {"dataset"};  // and the single-pair inputs given
-    for (const auto& [name, value] : {std::pair{"fixed", &o.fixed}, std::pair{"moving", &o.moving},
-                                      std::pair{"init", &o.init},
-                                      std::pair{"init-xyzrpy", &o.init_xyzrpy}}) {
+    for (const auto& [name, value] :
+         {std::pair{"fixed", &o.fixed}, std::pair{"moving", &o.moving}, std::pair{"init", &o.init},
+          std::pair{"init-xyzrpy", &o.init_xyzrpy}}) {
       if (!value->empty()) with.emplace_back(name);
     }
     if (with.size() > 1)

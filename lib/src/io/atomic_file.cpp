@@ -100,7 +100,8 @@ void check_output_path(const std::string& path) {
 
 bool is_temporary_name(const std::string& name) {
   const auto ends_with = [&](const std::string& tail) {
-    return name.size() >= tail.size() && name.compare(name.size() - tail.size(), tail.size(), tail) == 0;
+    return name.size() >= tail.size() &&
+           name.compare(name.size() - tail.size(), tail.size(), tail) == 0;
   };
   if (ends_with(".tmp")) return true;
   if (name.empty() || name[0] != '.') return false;
@@ -265,7 +266,8 @@ std::string without_bom(std::string s) {
 
 std::string read_input_text(const std::string& path_or_dash) {
   if (is_stdio(path_or_dash)) {
-    return without_bom({std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>()});
+    return without_bom(
+        {std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>()});
   }
   std::ifstream in = open_input(path_or_dash, true);
   std::string s{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};

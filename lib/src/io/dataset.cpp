@@ -203,9 +203,10 @@ std::vector<NamedPath> Dataset::recorded_files() const {
   std::vector<NamedPath> out;
   const auto add = [&](const fs::path& p) {
     const std::string inside = p.lexically_relative(dir_).generic_string();
-    out.push_back({p.string(), inside.empty() || inside.rfind("..", 0) == 0
-                                   ? "the dataset's " + p.filename().string() + " (" + p.string() + ")"
-                                   : "the dataset's " + inside});
+    out.push_back(
+        {p.string(), inside.empty() || inside.rfind("..", 0) == 0
+                         ? "the dataset's " + p.filename().string() + " (" + p.string() + ")"
+                         : "the dataset's " + inside});
   };
   add(info_path());
   add(rig_path());

@@ -34,8 +34,6 @@ bool all_digits(std::string_view s) {
   return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
-
-
 // "000012_left.png" -> (12, left); nullopt for any other name.
 struct FrameName {
   long long step;

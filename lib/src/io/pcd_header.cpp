@@ -126,7 +126,8 @@ PcdHeader parse_pcd_header(std::istream& in, const std::string& file) {
       for (std::size_t i = 1; i < 8; ++i) v[i] = parse_double(tok[i], "VIEWPOINT", file, line_no);
       const double qn = std::sqrt(v[4] * v[4] + v[5] * v[5] + v[6] * v[6] + v[7] * v[7]);
       if (!(std::abs(qn - 1.0) < 1e-3))
-        throw InputError("VIEWPOINT's quaternion (qw qx qy qz) is not of unit length", file, line_no);
+        throw InputError("VIEWPOINT's quaternion (qw qx qy qz) is not of unit length", file,
+                         line_no);
     } else if (key == "POINTS") {
       if (tok.size() != 2) throw InputError("POINTS needs one value", file, line_no);
       h.points = parse_count(tok[1], "POINTS", file, line_no);

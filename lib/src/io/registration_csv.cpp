@@ -41,8 +41,8 @@ std::vector<RegistrationRow> read_registration_csv(std::istream& in, const std::
     for (int i = 0; i < 6; ++i) {
       const bool angle = i >= 3;
       if (!(std::abs(row.delta[i]) <= (angle ? kMaxStepAngleRad : kMaxStepTranslationM))) {
-        throw InputError("column '" + registration_columns()[static_cast<std::size_t>(2 + i)] + "': " +
-                             format_double(row.delta[i]) +
+        throw InputError("column '" + registration_columns()[static_cast<std::size_t>(2 + i)] +
+                             "': " + format_double(row.delta[i]) +
                              (angle ? " rad is not the angle of one step (|angle| <= 2 pi)"
                                     : " m is beyond any rover step (|d| <= 1e4 m)"),
                          file, t.line(r));

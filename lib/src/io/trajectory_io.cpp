@@ -219,9 +219,9 @@ bool remove_sidecar(const fs::path& side) {
   const fs::file_status st = fs::symlink_status(side, ec);
   if (ec || !(fs::is_regular_file(st) || fs::is_symlink(st))) return false;
   if (!fs::remove(side, ec) && ec) {
-    throw OutputError("cannot remove the covariance sidecar of an earlier trajectory (" +
-                          ec.message() + ")",
-                      side.string());
+    throw OutputError(
+        "cannot remove the covariance sidecar of an earlier trajectory (" + ec.message() + ")",
+        side.string());
   }
   return true;
 }

@@ -3,9 +3,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <optional>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <thread>
 #include <vector>
@@ -398,12 +398,11 @@ RegistrationResult register_maps(const PreparedMap& fixed_map, const PreparedMap
             6, std::min<std::size_t>(static_cast<std::size_t>(options.min_inliers),
                                      static_cast<std::size_t>(level.moving->size()) / 10));
         if (pairs.size() < need) {
-          throw OverlapError(
-              detail::concat("too few points in overlap: ", pairs.size(), " of the ",
-                             level.moving->size(), " moving points of the coarsest level (",
-                             level.voxel_m, " m voxels) lie within ", level.gate_m,
-                             " m of the fixed surface at the initial guess (at least ", need,
-                             " needed)"));
+          throw OverlapError(detail::concat(
+              "too few points in overlap: ", pairs.size(), " of the ", level.moving->size(),
+              " moving points of the coarsest level (", level.voxel_m, " m voxels) lie within ",
+              level.gate_m, " m of the fixed surface at the initial guess (at least ", need,
+              " needed)"));
         }
         started = true;
       }

@@ -96,7 +96,8 @@ class OptionSet {
   /// write_resolved_config() will write can be written (io::check_output_path: a UsageError
   /// naming the path), and that neither is an input (check_not_an_input). Nothing for an empty
   /// path.
-  void check_output(const std::string& output_path, const std::vector<io::NamedPath>& extra_inputs = {}) const;
+  void check_output(const std::string& output_path,
+                    const std::vector<io::NamedPath>& extra_inputs = {}) const;
   /// UsageError when `output_path` names the file of an inputs() option or one of
   /// `extra_inputs` (those a dataset implies): the run would replace what it reads.
   void check_not_an_input(const std::string& output_path,

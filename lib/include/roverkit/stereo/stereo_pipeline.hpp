@@ -42,8 +42,8 @@ class StereoPipeline {
 
   /// Images as read (8- or 16-bit, grey or colour; 16-bit is scaled to 8 bits, colour kept for
   /// the matcher). Names are used in error messages: InputError naming an image for images of
-  /// the wrong size, depth or channels (check_pair), and naming the left image for options that do not suit the pair's
-  /// points (a voxel too small for the map's extent).
+  /// the wrong size, depth or channels (check_pair), and naming the left image for options that do
+  /// not suit the pair's points (a voxel too small for the map's extent).
   StereoResult process(const cv::Mat& left, const cv::Mat& right, const std::string& left_name,
                        const std::string& right_name) const;
 

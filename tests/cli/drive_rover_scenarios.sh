@@ -84,12 +84,13 @@ edge_fault)
   # ROVER's true wheels are larger than its nominal ones, so it goes much farther than the plan
   # says: the plan passes the dead-reckoned pre-flight check, and the simulated rover reaches the
   # map's edge in step 3. The drive stops there: a fault (exit 1), journalled; the committed
-  # steps pass --check; --resume redoes step 3 and faults the same way.
+  # steps pass --check, and the message says to shorten the plan; --resume redoes step 3 and
+  # faults the same way.
   run --out ds --start 4,0,0 2> err
   rc=$?
   cat err
   [ "$rc" -eq 1 ] || { echo "exit $rc at the edge, expected 1"; exit 61; }
-  grep -q '^drive-rover: error: fault at step 3: sim drive: the rover reached the edge of the world at (5.72, 0.00) m' err || exit 62
+  grep -q '^drive-rover: error: fault at step 3: sim drive: the rover reached the edge of the world at (5.72, 0.00) m.*(the motors are stopped; the plan leaves the world from here: shorten it before --resume)' err || exit 62
   grep -q ' 3 fault reason=drive_fault detail=sim_drive:_the_rover_reached_the_edge' ds/events.log || exit 63
   grep -q ' step_done ' ds/events.log || exit 64
   ! grep -q ' 3 step_done ' ds/events.log || exit 65

@@ -25,6 +25,7 @@
 #include "roverkit/core/progress.hpp"
 #include "roverkit/core/version.hpp"
 #include "roverkit/devices/backends.hpp"
+#include "roverkit/devices/sim_motor_controller.hpp"
 #include "roverkit/devices/sim_session.hpp"
 #include "roverkit/io/atomic_file.hpp"
 #include "roverkit/io/dataset.hpp"
@@ -490,7 +491,8 @@ class PlanRun {
   /// `reason` is the journal's token; `detail`, when given, what a device said (its words go to
   /// stderr, and into the record as a token).
   [[noreturn]] void fault(long long step, const std::string& reason,
-                          const std::string& detail = {}) {
+                          const std::string& detail = {},
+                          const std::string& next = "continue with --resume") {
     dev_.stop_all();
     io::EventFields fields = {{"reason", reason}};
     if (!detail.empty()) fields.emplace_back("detail", journal_token(detail));
@@ -500,7 +502,7 @@ class PlanRun {
     }
     throw ComputationError("fault at step " + std::to_string(step) + ": " +
                            (detail.empty() ? reason : detail) +
-                           " (the motors are stopped; continue with --resume)");
+                           " (the motors are stopped; " + next + ")");
   }
 
  private:
@@ -525,6 +527,11 @@ class PlanRun {
   auto drive_call(long long step, F&& call) -> decltype(call()) {
     try {
       return call();
+    } catch (const devices::WorldEdgeError& e) {
+      // The plan, as the rover really drives it, leaves the world: resuming would meet the edge
+      // again.
+      fault(step, "drive_fault", e.message(),
+            "the plan leaves the world from here: shorten it before --resume");
     } catch (const ComputationError& e) {
       fault(step, "drive_fault", e.message());
     }

@@ -126,7 +126,7 @@ MoveState SimMotorController::poll() {
                   p.x_m, p.y_m, session_.world().config().terrain.size_m,
                   0.5 * session_.world().config().terrain.size_m);
     fault_ = text;
-    throw ComputationError(fault_);
+    throw WorldEdgeError(fault_);
   }
   if (session_.clock().now_mono_ns() < end_ns_) return MoveState::kRunning;
   moving_ = false;

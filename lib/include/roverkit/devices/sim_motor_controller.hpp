@@ -11,10 +11,18 @@
 
 #include <string>
 
+#include "roverkit/core/error.hpp"
 #include "roverkit/devices/motor_controller.hpp"
 #include "roverkit/devices/sim_session.hpp"
 
 namespace roverkit::devices {
+
+/// The simulated rover reached the edge of its world and stopped there (a drive fault that
+/// resuming the same plan would meet again).
+class WorldEdgeError : public ComputationError {
+ public:
+  using ComputationError::ComputationError;
+};
 
 class SimMotorController : public MotorController {
  public:

@@ -490,8 +490,7 @@ class PlanRun {
   /// Stops everything, journals the fault and throws (exit 1). Faults latch: the run ends.
   /// `reason` is the journal's token; `detail`, when given, what a device said (its words go to
   /// stderr, and into the record as a token).
-  [[noreturn]] void fault(long long step, const std::string& reason,
-                          const std::string& detail = {},
+  [[noreturn]] void fault(long long step, const std::string& reason, const std::string& detail = {},
                           const std::string& next = "continue with --resume") {
     dev_.stop_all();
     io::EventFields fields = {{"reason", reason}};
@@ -501,8 +500,8 @@ class PlanRun {
     } catch (const std::exception&) {
     }
     throw ComputationError("fault at step " + std::to_string(step) + ": " +
-                           (detail.empty() ? reason : detail) +
-                           " (the motors are stopped; " + next + ")");
+                           (detail.empty() ? reason : detail) + " (the motors are stopped; " +
+                           next + ")");
   }
 
  private:

@@ -1,8 +1,6 @@
 #include "roverkit/cli/evaluate_trajectory.hpp"
 
-#include <cctype>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <sstream>
 
@@ -46,20 +44,6 @@ Trajectory read_trajectory(const std::string& path, const std::string& times,
   return io::read_tum(path);  // no times file without kitti: check_options
 }
 
-// True for a path ending in ".png", in any case ("plot.PNG").
-bool has_png_extension(const std::string& path) {
-  const std::string ext = std::filesystem::path(path).extension().string();
-  if (ext.size() != 4) return false;
-  std::string lower;
-  for (const char c : ext) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return lower == ".png";
-}
-
-std::string short_number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
 
 constexpr const char* kSummary =
     "Absolute and relative trajectory error of an estimate against a reference "
@@ -124,7 +108,7 @@ void check_options(const EvaluateTrajectoryOptions& o, const OptionSet& opts) {
   opts.validate([&] {
     if (io::is_stdio(o.plot))
       throw InputError("plot: a PNG on standard output is not supported (give a .png file)");
-    if (!o.plot.empty() && !has_png_extension(o.plot))
+    if (!o.plot.empty() && io::lower_extension(o.plot) != ".png")
       throw InputError("plot must name a .png file, not '" + o.plot + "'");
   });
   // An empty -o names no file ('-' is standard output): bad usage, as for the other tools.
@@ -212,7 +196,7 @@ int evaluate(int argc, char** argv) {
                 report.reference_length_m, " m): its figures are .nan in the report");
   }
   if (report.rpe_pair_count == 0) {
-    log_warning("--delta ", short_number(o.delta), " ", o.delta_unit, " (--rpe-pairs ", o.rpe_pairs,
+    log_warning("--delta ", o.delta, " ", o.delta_unit, " (--rpe-pairs ", o.rpe_pairs,
                 ") forms no RPE pair among the ", report.matched,
                 " matched poses: its figures are .nan in the report (pair_count: 0)");
   }

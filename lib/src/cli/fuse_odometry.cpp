@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -104,19 +103,12 @@ void write_without_covariance(const Trajectory& t, const std::string& output) {
   }
 }
 
-std::string short_number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-
 /// A converged registration row measures one rover motion between two odometry steps: its
-/// translation cannot be far beyond what the wheels turned between them, nor its angles beyond
-/// a turn. Refuses (InputError at the row's line) a row the mode would use whose translation
-/// exceeds kMotionFloorM + kMotionFactor times the wheel travel between its steps (the larger of
-/// the two wheel sets' rotation times the wheel radius, summed over the odometry intervals), or
-/// one of whose angles exceeds 2 pi in magnitude: chained or fused, such a row makes the whole
-/// trajectory meaningless (dx = 1e308 put every later pose at 1e308 m). Rows whose steps are not
+/// translation cannot be far beyond what the wheels turned between them (its angles the reader
+/// bounds, io::kMaxStepAngleRad). Refuses (InputError at the row's line) a row the mode would
+/// use whose translation exceeds kMotionFloorM + kMotionFactor times the wheel travel between its
+/// steps (the larger of the two wheel sets' rotation times the wheel radius, summed over the
+/// odometry intervals): chained or fused, such a row makes the whole trajectory meaningless. Rows whose steps are not
 /// odometry steps are left to the estimator's own error; rows it does not use (not converged;
 /// degenerate, unless ekf --use-degenerate-observable) are not checked.
 constexpr double kMotionFloorM = 10.0;
@@ -137,31 +129,21 @@ void check_row_motions(const std::vector<io::RegistrationRow>& regs,
     travel.emplace(odometry[i].step, sum);
   }
   const bool degenerate_used = o.mode == "ekf" && o.ekf.use_degenerate_observable;
-  constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
-  static const char* const kAngles[3] = {"droll", "dpitch", "dyaw"};
   for (const io::RegistrationRow& r : regs) {
     if (!r.converged || (r.degenerate && !degenerate_used)) continue;
     const auto from = travel.find(r.from), to = travel.find(r.to);
     if (from == travel.end() || to == travel.end()) continue;
     const std::string row =
         "registration row " + std::to_string(r.from) + " -> " + std::to_string(r.to);
-    for (int i = 0; i < 3; ++i) {
-      const double a = r.delta(3 + i);
-      if (!(std::abs(a) <= kTwoPi)) {
-        throw InputError(row + ": " + kAngles[i] + " " + short_number(a) +
-                             " rad is beyond a turn (|angle| <= 2 pi)",
-                         registration_file, r.line);
-      }
-    }
     const double moved = r.delta.head<3>().stableNorm();  // no overflow for 1e308
     const double wheels = std::abs(to->second - from->second);
     const double limit = kMotionFloorM + kMotionFactor * wheels;
     if (!(moved <= limit)) {
-      throw InputError(row + ": its translation, " + short_number(moved) +
+      throw InputError(row + ": its translation, " + detail::concat(moved) +
                            " m, is far beyond the wheels' travel between the steps, " +
-                           short_number(wheels) + " m (limit " + short_number(limit) +
-                           " m: " + short_number(kMotionFloorM) + " m + " +
-                           short_number(kMotionFactor) + " times the travel)",
+                           detail::concat(wheels) + " m (limit " + detail::concat(limit) +
+                           " m: " + detail::concat(kMotionFloorM) + " m + " +
+                           detail::concat(kMotionFactor) + " times the travel)",
                        registration_file, r.line);
     }
   }

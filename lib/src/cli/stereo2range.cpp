@@ -351,11 +351,13 @@ std::map<std::string, std::string> map_options(const std::string& yaml) {
 std::string record_differs(const fs::path& record, const std::string& resolved) {
   std::error_code ec;
   if (!fs::exists(record, ec)) return io::display_name(record.string()) + " is missing";
-  std::ifstream in(record, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in && !in.eof()) return io::display_name(record.string()) + " cannot be read";
-  std::map<std::string, std::string> had = map_options(text.str());
+  std::string text;
+  try {
+    text = io::read_input_text(record.string());
+  } catch (const InputError&) {
+    return io::display_name(record.string()) + " cannot be read";
+  }
+  std::map<std::string, std::string> had = map_options(text);
   if (had.empty()) return io::display_name(record.string()) + " is not a resolved configuration";
   std::map<std::string, std::string> now = map_options(resolved);
   // jobs changes no map while every pair is matched on one OpenCV thread (threads 1, the
@@ -682,10 +684,7 @@ void declare_options(OptionSet& opts, Stereo2RangeOptions& o) {
 
 /// An output's extension in lower case ("" for standard output).
 std::string output_extension(const std::string& output) {
-  if (io::is_stdio(output)) return "";
-  std::string ext = fs::path(output).extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
+  return io::is_stdio(output) ? std::string() : io::lower_extension(output);
 }
 
 /// The format a range map is written in: --format, or for auto the extension of -o (.ply: PLY;
@@ -725,13 +724,9 @@ void check_pair_output_files(const Stereo2RangeOptions& o, const OptionSet& opts
     opts.check_not_an_input(o.disparity);
   }
   if (!o.disparity.empty() && !io::is_special_output(o.output) &&
-      !io::is_special_output(o.disparity)) {
-    std::error_code e1, e2;
-    const fs::path a = fs::weakly_canonical(o.output, e1);
-    const fs::path b = fs::weakly_canonical(o.disparity, e2);
-    if (!e1 && !e2 && (a == b || b == fs::weakly_canonical(resolved_config_path(o.output), e2))) {
-      throw UsageError("--disparity names the same file as -o or its resolved config", o.disparity);
-    }
+      (io::same_file(o.disparity, o.output) ||
+       io::same_file(o.disparity, resolved_config_path(o.output).string()))) {
+    throw UsageError("--disparity names the same file as -o or its resolved config", o.disparity);
   }
 }
 

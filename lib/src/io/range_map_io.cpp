@@ -627,12 +627,7 @@ bool starts_with_ply(const fs::path& path) {
   return in.gcount() >= 3 && std::memcmp(magic, "ply", 3) == 0;
 }
 
-bool has_ply_extension(const std::string& name) {
-  std::string ext = fs::path(name).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
-  return ext == ".ply";
-}
+bool has_ply_extension(const std::string& name) { return lower_extension(name) == ".ply"; }
 
 RangeMap read_ply(const fs::path& path, const std::string& name) {
   // Our own header check first: PCL's PLYReader aborts the process on some malformed files.

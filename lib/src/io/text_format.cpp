@@ -1,8 +1,10 @@
 #include "roverkit/io/text_format.hpp"
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include "roverkit/core/error.hpp"
 
@@ -72,6 +74,12 @@ std::string format_double(double v) {
     return buf;
   }
   return std::string(buf, ptr);
+}
+
+std::string lower_extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
 }
 
 std::string_view trim(std::string_view s) {

@@ -29,6 +29,8 @@ std::string format_double(double v);
 void split_whitespace(std::string_view line, std::vector<std::string_view>& tokens);
 /// Trims spaces, tabs and CR from both ends.
 std::string_view trim(std::string_view s);
+/// A path's extension in lower case (".ply" for "scan.PLY"; "" for none).
+std::string lower_extension(const std::string& path);
 /// True when `s` ends with `suffix` (file-name tests: ".config.yaml", ".pcd").
 inline bool ends_with(std::string_view s, std::string_view suffix) {
   return s.size() >= suffix.size() && s.substr(s.size() - suffix.size()) == suffix;

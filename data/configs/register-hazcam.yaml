@@ -40,11 +40,14 @@ max_range: 2.0             # m, from the rover frame's origin
 # EKF's estimates do not move (final position rms 1.41 cm, heading 0.31 deg) and its ANEES falls
 # from 6.15 to 4.09 (seeds 21-40: 5.99 to 4.00; lsr-6m seeds 4-8: 5.3-13.4 to 3.5-8.9). Before the
 # subpixel-refined maps and the rows from two steps back the scale was 1 (NEES 2.7); with the far
-# returns it was 100-200x optimistic and needed 80.
+# returns it was 100-200x optimistic and needed 80. With the weights along the rays from the
+# cameras (18 Dec 2026) the scaled rows' NEES are 2.3 (one step back) and 2.9 (two).
 covariance_scale: 1.5
 # Degeneracy on the terrain at 8 cm (the normals of the 8 cm level), where stereo noise no
-# longer passes for relief. Eigen ratios with the 2 m limit: the flat patch (flat.yaml)
-# 0.5e-4..1.4e-4; paper-35 (5 of 20 seeds) 3.5e-4 and up, lsr-6m no pair flagged. The
-# threshold sits between them.
+# longer passes for relief. Eigen ratios with the 2 m limit and the weights along the rays from
+# the cameras (the maps' VIEWPOINT; 18 Dec 2026): the flat patch (tests/cli/register_flat.sh)
+# 3.2e-5..1.53e-4; paper-35 (20 seeds, 1380 pairs) 1.77e-4 and up. The threshold sits between
+# them; the gap is narrower than with the rays from the rover's origin (flat 1.4e-4, paper-35
+# 3.5e-4): the far ground, whose relief constrains yaw, weighs less with the true rays.
 degeneracy_scale: 0.08     # m
-degeneracy_ratio: 2.2e-4
+degeneracy_ratio: 1.65e-4

@@ -3,8 +3,8 @@
 // pixel) becomes a range map in the rover frame, filtered like stereo2range's hazcam config (5 m
 // depth, heights -0.5..1.5 m) and with stereo's sigma model (z^2 sigma_d / (f b), sigma_d 0.4 px
 // on the rectified rig). OUT becomes a dataset with those maps and DATASET's odometry, ground
-// truth, rig and dataset.yaml, so that `register --dataset OUT` registers perfect maps and the
-// difference to DATASET's own registration.csv is the stereo's share of the error
+// truth, rig, rover and dataset.yaml, so that `register --dataset OUT` registers perfect maps and
+// the difference to DATASET's own registration.csv is the stereo's share of the error
 // (scripts/experiments/registration_floor). Optional disparity noise (white, or blurred over a
 // window) shows what a given stereo error does to registration. A plain program; no timing.
 //   bench_truth_maps DATASET OUT [--world W.yaml] [--stride N] [--noise-px S] [--noise-blur W]
@@ -76,7 +76,8 @@ int main(int argc, char** argv) {
     const double fb = rect.f_px * rect.baseline_m;  // disparity d = f b / z [px]
     const Trajectory truth = io::read_tum((dataset / "groundtruth.tum").string());
     fs::create_directories(out / "maps");
-    for (const char* f : {"dataset.yaml", "odometry.csv", "groundtruth.tum", "rig.yaml"})
+    for (const char* f :
+         {"dataset.yaml", "odometry.csv", "groundtruth.tum", "rig.yaml", "rover.yaml"})
       fs::copy_file(dataset / f, out / f, fs::copy_options::overwrite_existing);
     std::size_t total = 0;
     for (std::size_t k = 0; k < truth.size(); ++k) {
@@ -117,6 +118,7 @@ int main(int argc, char** argv) {
       for (std::size_t i = 0; i < points.size(); ++i)
         map.points.col(static_cast<Eigen::Index>(i)) = points[i];
       map.sigma = std::move(sigma);
+      map.T_map_sensor = rig.left.T_rover_camera;  // the rays, and sigma along them, start there
       io::write_range_map(
           map, (out / "maps" / (io::step_stem(static_cast<long long>(k)) + ".pcd")).string());
       total += points.size();

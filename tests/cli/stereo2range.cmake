@@ -9,7 +9,7 @@ set(PAIR --left ${EXF}/000000_left.png --right ${EXF}/000000_right.png)
 roverkit_add_cli_test(s2r_help EXIT 0 STDOUT "usage: stereo2range.*--rectified.*Example:" COMMAND ${S2R} --help)
 roverkit_add_cli_test(s2r_pair EXIT 0 PRESENT "@W@/map.pcd" "@W@/d.pfm" "@W@/map.pcd.config.yaml"
                       COMMAND ${S2R} -q --rig ${EXRIG} ${PAIR} -o @W@/map.pcd --disparity @W@/d.pfm)
-roverkit_add_cli_test(s2r_pair_generic EXIT 0 STDOUT "kind: range_map\npoints: [0-9][0-9][0-9][0-9][0-9]"
+roverkit_add_cli_test(s2r_pair_generic EXIT 0 STDOUT "kind: range_map\npoints: [0-9][0-9][0-9][0-9][0-9].*\nsensor_origin: \\[0.22, 0.05, 0.2\\]\nsensor_orientation_wxyz: \\[-?0.[0-9]*, -?0.[0-9]*, -?0.[0-9]*, -?0.[0-9]*\\]\n$"
                       COMMAND sh -c "@BIN@/${S2R} -q --rig ${EXRIG} --left ${EXF}/000002_left.png --right ${EXF}/000002_right.png --rectification generic -o - | @BIN@/inspect-file -i - --kind pcd")
 roverkit_add_cli_test(s2r_middlebury EXIT 0 PRESENT "@W@/cones.pcd"
                       COMMAND ${S2R} -q --rectified --focal 3740 --baseline 0.16 --num-disparities 64
@@ -273,6 +273,13 @@ roverkit_add_cli_test(s2r_dataset_record_missing EXIT 0
                       COMMAND sh -c "cp -r ${EX4} ds && @BIN@/${S2R} -q --dataset ds && rm ds/maps.config.yaml && @BIN@/${S2R} -v --dataset ds")
 roverkit_add_cli_test(s2r_dataset_empty_map_remade EXIT 0 STDERR "info: 1 maps written, 4 up to date, 0 empty"
                       COMMAND sh -c "cp -r ${EX4} ds && @BIN@/${S2R} -q --dataset ds && : > ds/maps/000003.pcd && @BIN@/${S2R} -v --dataset ds && test -s ds/maps/000003.pcd")
+# The maps carry the sensor pose (VIEWPOINT: the rectified left camera in the rover frame); a map
+# without it (made before maps carried it) is remade, and gets it.
+roverkit_add_cli_test(s2r_dataset_map_without_sensor_pose_remade EXIT 0
+                      STDERR "info: 1 maps written, 4 up to date, 0 empty"
+                      STDOUT "^VIEWPOINT 0.2[0-9]* 0.0[0-9]* 0.[0-9]* -?0.[0-9]* -?0.[0-9]* -?0.[0-9]* -?0.[0-9]*
+VIEWPOINT 0.2"
+                      COMMAND sh -c "cp -r ${EX4} ds && @BIN@/${S2R} -q --dataset ds && grep -a -m 1 '^VIEWPOINT' ds/maps/000003.pcd && sed -i '0,/^VIEWPOINT/s/^VIEWPOINT.*/VIEWPOINT 0 0 0 1 0 0 0/' ds/maps/000003.pcd && @BIN@/${S2R} -v --dataset ds && grep -a -m 1 '^VIEWPOINT' ds/maps/000003.pcd")
 # A directory (or a FIFO) where a map goes is bad input, refused before any map is written.
 roverkit_add_cli_test(s2r_dataset_map_is_directory EXIT 2
                       STDERR "^stereo2range: error: where the map of step 2 goes is a directory, not a regular file \\(remove it\\), in ds/maps/000002.pcd\n$"

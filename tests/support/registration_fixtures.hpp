@@ -31,11 +31,20 @@ inline RangeMap wavy_grid(int n = 40, double step = 0.01) {
   return m;
 }
 
-/// in with every point mapped by T (in doubles, stored back as floats).
+/// in with every point mapped by T (in doubles, stored back as floats), and its sensor pose.
 inline RangeMap transformed(const RangeMap& in, const Eigen::Isometry3d& T) {
   RangeMap out = in;
   for (Eigen::Index i = 0; i < in.points.cols(); ++i)
     out.points.col(i) = (T * in.points.col(i).cast<double>()).cast<float>();
+  out.T_map_sensor = T * in.T_map_sensor;  // the same sensor, in the new frame
+  return out;
+}
+
+/// in with its points moved by `offset` and its sensor left where it was (off the sensor's
+/// origin, where the minimum-range filter drops a point at (0, 0, 0)).
+inline RangeMap shifted_points(const RangeMap& in, const Eigen::Vector3d& offset) {
+  RangeMap out = transformed(in, Eigen::Isometry3d(Eigen::Translation3d(offset)));
+  out.T_map_sensor = in.T_map_sensor;
   return out;
 }
 

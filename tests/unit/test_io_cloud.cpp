@@ -158,6 +158,61 @@ INSTANTIATE_TEST_SUITE_P(
       return std::string(f) + (p.param.intensity ? "_intensity" : "") + (p.param.sigma ? "_sigma" : "");
     });
 
+// The sensor's pose (PCD VIEWPOINT) comes back from PCD: exactly from binary PCD (shortest
+// round-trip digits), to float precision from PCL's ascii writer. PLY keeps none (PCL's reader
+// does not return its camera element): identity, with a warning on writing.
+class SensorPoseRoundTrip : public ::testing::TestWithParam<CloudFormat> {};
+
+TEST_P(SensorPoseRoundTrip, ComesBack) {
+  const TempDir dir;
+  RangeMap m = random_map(5, 50, false, true);
+  m.T_map_sensor = Eigen::Translation3d(0.22, -0.05, 0.2) *
+                   Eigen::AngleAxisd(2.1, Eigen::Vector3d(0.3, -0.8, 0.5).normalized());
+  const std::string name = GetParam() == CloudFormat::kPly ? "map.ply" : "map.pcd";
+  const std::string path = (dir / name).string();
+  write_range_map(m, path, GetParam());
+  const RangeMap back = read_range_map(path);
+  if (GetParam() == CloudFormat::kPly) {
+    EXPECT_TRUE(back.T_map_sensor.isApprox(Eigen::Isometry3d::Identity(), 0.0));
+    return;
+  }
+  const double tol = GetParam() == CloudFormat::kPcdBinary ? 1e-15 : 1e-6;
+  EXPECT_LT((back.T_map_sensor.matrix() - m.T_map_sensor.matrix()).cwiseAbs().maxCoeff(), tol);
+  if (GetParam() == CloudFormat::kPcdBinary) {
+    // Identity when written without one (the header PCL writes).
+    m.T_map_sensor.setIdentity();
+    write_range_map(m, path, GetParam());
+    EXPECT_THAT(pcd_header_text(path), HasSubstr("\nVIEWPOINT 0 0 0 1 0 0 0\n"));
+    EXPECT_TRUE(read_range_map(path).T_map_sensor.isApprox(Eigen::Isometry3d::Identity(), 0.0));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Formats, SensorPoseRoundTrip,
+                         ::testing::Values(CloudFormat::kPcdBinary, CloudFormat::kPcdAscii,
+                                           CloudFormat::kPly),
+                         [](const ::testing::TestParamInfo<CloudFormat>& p) {
+                           return std::string(p.param == CloudFormat::kPly        ? "ply"
+                                              : p.param == CloudFormat::kPcdAscii ? "pcd_ascii"
+                                                                                  : "pcd_binary");
+                         });
+
+// A hand-written VIEWPOINT is read as the sensor's pose, its quaternion (qw qx qy qz) normalised.
+TEST(RangeMapIo, ViewpointIsTheSensorPose) {
+  const TempDir dir;
+  const std::string path =
+      dir.write(
+             "v.pcd",
+             "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
+             "VIEWPOINT 1 2 3 0.7071 0 0 0.7071\nPOINTS 1\nDATA ascii\n4 5 6\n")
+          .string();
+  const RangeMap m = read_range_map(path);
+  EXPECT_LT((m.T_map_sensor.translation() - Eigen::Vector3d(1, 2, 3)).norm(), 1e-15);
+  const Eigen::Matrix3d Rz =
+      Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  EXPECT_LT((m.T_map_sensor.linear() - Rz).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(m.points.col(0), Eigen::Vector3f(4, 5, 6));  // the points as they are
+}
+
 TEST(RangeMapIo, DefaultFormatIsBinaryPcd) {
   const TempDir dir;
   write_range_map(random_map(1, 10, false, false), (dir / "m.pcd").string());

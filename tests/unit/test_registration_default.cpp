@@ -77,6 +77,7 @@ RangeMap bumpy_grid(int n = 60, double step = 0.01) {
 }
 
 using test::bun000;
+using test::shifted_points;
 using test::transformed;
 
 using test::bun045;
@@ -131,9 +132,10 @@ void expect_self_converges_at_once(
   EXPECT_EQ(r.moving_points, cloud.size());
 }
 
-// wavy_grid() off the sensor origin (its first point (0, 0, 0) is an invalid return).
+// wavy_grid() off the sensor origin (its first point (0, 0, 0) is an invalid return): the points
+// move, the sensor stays at the origin.
 RangeMap wavy_grid_off_origin() {
-  return transformed(wavy_grid(), Eigen::Isometry3d(Eigen::Translation3d(0.1, 0.2, 0.5)));
+  return shifted_points(wavy_grid(), Eigen::Vector3d(0.1, 0.2, 0.5));
 }
 
 TEST(RegisterDefault, CloudOntoItselfConvergesInOneIteration) {
@@ -373,6 +375,83 @@ TEST(RegisterDefault, ScaleTimes1000ScalesTheResult) {
   EXPECT_LT(dtrans, 1e-9);
   EXPECT_NEAR(k.rmse_m / 1000.0, r.rmse_m, 1e-9 * r.rmse_m);
   EXPECT_EQ(r.degenerate, k.degenerate);
+}
+
+// A noisy scene with per-point sigma, seen from a sensor above it (sigma grows with the range
+// from that sensor, and each point's error lies along its ray), the moving map in a frame moved
+// by T_true. Expressing either map in another frame, its sensor pose with it (RangeMap::
+// T_map_sensor), moves the result with the frames: the weights follow the rays from each
+// sensor, not from the maps' origins. Left at the old poses, the rays and the result change.
+RangeMap seen_from(const Eigen::Vector3d& sensor, const Eigen::Isometry3d& T_world_map, double dx,
+                   std::mt19937_64& rng) {
+  const int n = 50;
+  RangeMap m;
+  m.points.resize(3, n * n);
+  m.sigma.resize(static_cast<std::size_t>(n * n));
+  const Eigen::Isometry3d T_map_world = T_world_map.inverse();
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double x = dx + (i + 0.5 * uniform01(rng)) * 0.01;
+      const double y = (j + 0.5 * uniform01(rng)) * 0.01;
+      const Eigen::Vector3d s(x, y, bumpy(x, y));
+      const double range = (s - sensor).norm();
+      const double sigma = 0.0005 + 0.002 * range * range;
+      const Eigen::Vector3d noisy = s + sigma * gaussian(rng) * (s - sensor) / range;
+      m.points.col(i * n + j) = (T_map_world * noisy).cast<float>();
+      m.sigma[static_cast<std::size_t>(i * n + j)] = static_cast<float>(sigma);
+    }
+  m.T_map_sensor = T_map_world * Eigen::Translation3d(sensor);
+  return m;
+}
+
+TEST(RegisterDefault, SensorPoseMovesWithTheFrame) {
+  std::mt19937_64 rng(7);
+  const Eigen::Isometry3d T_true =
+      Eigen::Translation3d(0.03, -0.02, 0.01) *
+      Eigen::AngleAxisd(deg_to_rad(3.0), Eigen::Vector3d(0.1, 0.2, 1).normalized());
+  // The fixed sensor stands off to one side of the scene, the moving one 3 cm further on.
+  const RangeMap fixed = seen_from({-0.4, 0.25, 0.6}, Eigen::Isometry3d::Identity(), 0.0, rng);
+  const RangeMap moving = seen_from({-0.37, 0.25, 0.6}, T_true, 0.03, rng);
+  // One level (the voxel grids of a pyramid are the frames' own, so its coarse levels differ)
+  // from 2 mm and 0.1 deg off, and a stop far tighter than the default's (3e-5 m here), so that
+  // the runs in other frames, with other rounding, stop at the same optimum.
+  RegistrationOptions o;
+  o.max_levels = 0;
+  o.stop_factor = 1e-5;
+  const Eigen::Isometry3d start =
+      T_true * Eigen::Translation3d(0.002, 0.0, -0.001) *
+      Eigen::AngleAxisd(deg_to_rad(0.1), Eigen::Vector3d(1, 1, 0).normalized());
+  const RegistrationResult r = register_maps(fixed, moving, start, o);
+  ASSERT_TRUE(r.converged) << r.failure;
+  // Each map in a frame of its own: G for the fixed, H for the moving.
+  const Eigen::Isometry3d G =
+      Eigen::Translation3d(1.5, -0.7, 0.3) *
+      Eigen::AngleAxisd(deg_to_rad(40.0), Eigen::Vector3d(0.3, -0.5, 1).normalized());
+  const Eigen::Isometry3d H =
+      Eigen::Translation3d(-0.4, 2.0, -0.2) *
+      Eigen::AngleAxisd(deg_to_rad(-65.0), Eigen::Vector3d(-0.2, 0.4, 1).normalized());
+  const Eigen::Isometry3d expected = G * r.T_fixed_moving * H.inverse();
+  const Eigen::Isometry3d init = G * start * H.inverse();
+  const RangeMap fixed_g = transformed(fixed, G), moving_h = transformed(moving, H);
+  const RegistrationResult k = register_maps(fixed_g, moving_h, init, o);
+  // The same maps with the sensor poses of the old frames: rays from the wrong places.
+  RangeMap fixed_stale = fixed_g, moving_stale = moving_h;
+  fixed_stale.T_map_sensor = fixed.T_map_sensor;
+  moving_stale.T_map_sensor = moving.T_map_sensor;
+  const RegistrationResult s = register_maps(fixed_stale, moving_stale, init, o);
+  double kr = 0, kt = 0, sr = 0, st = 0, er = 0, et = 0;
+  pose_error(k.T_fixed_moving, expected, kr, kt);
+  pose_error(s.T_fixed_moving, expected, sr, st);
+  pose_error(r.T_fixed_moving, T_true, er, et);
+  std::printf(
+      "[ sensor pose ] error vs truth %.3g rad %.3g m; new frames with their sensor poses "
+      "%.3g rad %.3g m, with the old ones %.3g rad %.3g m\n",
+      er, et, kr, kt, sr, st);
+  EXPECT_TRUE(k.converged) << k.failure;
+  // Up to the points' float rounding in the new frames (about 1e-7 m a coordinate).
+  EXPECT_LT(kt, 1e-5);
+  EXPECT_LT(kr, 1e-5);
+  EXPECT_GT(std::max(st, sr), 20 * std::max(kt, kr));  // the test sees where the rays start
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -766,8 +845,7 @@ TEST(RegisterDefault, FlatPlaneIsDegenerateInXYYaw) {
   RangeMap plane = wavy_grid(40, 0.01);
   plane.points.row(2).setZero();
   plane.points.row(0).array() += 0.1f;  // off the sensor origin
-  const RangeMap moving =
-      transformed(plane, Eigen::Isometry3d(Eigen::Translation3d(0.004, -0.003, 0.005)));
+  const RangeMap moving = shifted_points(plane, Eigen::Vector3d(0.004, -0.003, 0.005));
   const RegistrationResult r = register_maps(plane, moving, Eigen::Isometry3d::Identity());
   std::printf("[ plane ] converged %d, degenerate %d, weak \"%s\", ratio %.3g\n", int(r.converged),
               int(r.degenerate), r.covariance.weak_directions.c_str(), r.covariance.eigen_ratio);
@@ -831,8 +909,7 @@ void expect_message(const InputError& e, const std::string& part) {
 
 TEST(RegisterDefault, BadCloudsAreInputErrors) {
   // Away from the sensor origin (wavy_grid's first point is (0, 0, 0), a dropped return).
-  const RangeMap grid =
-      transformed(wavy_grid(), Eigen::Isometry3d(Eigen::Translation3d(0.1, 0.2, 0.5)));
+  const RangeMap grid = shifted_points(wavy_grid(), Eigen::Vector3d(0.1, 0.2, 0.5));
   const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
   RangeMap empty;
   expect_message(testing::expect_input_error([&] { register_maps(empty, grid, I); }),
@@ -852,7 +929,7 @@ TEST(RegisterDefault, BadCloudsAreInputErrors) {
   few.points = grid.points.middleCols(400, 100);
   EXPECT_NO_THROW(register_maps(grid, few, Eigen::Isometry3d(Eigen::Translation3d(1e-6, 0, 0))));
   // 10 m apart: nothing within the top gate.
-  const RangeMap far = transformed(grid, Eigen::Isometry3d(Eigen::Translation3d(10.0, 0.0, 0.0)));
+  const RangeMap far = shifted_points(grid, Eigen::Vector3d(10.0, 0.0, 0.0));
   expect_message(testing::expect_input_error([&] { register_maps(grid, far, I); }),
                  "too few points in overlap");
   Eigen::Isometry3d bad = I;
@@ -893,7 +970,7 @@ TEST(RegisterDefault, MapsWhosePointsCoincideAreInputErrorsNamingTheMap) {
   EXPECT_EQ(map, MapInputError::Map::kMoving);
   EXPECT_NE(what.find("all lie at one place"), std::string::npos) << what;
   // Too few in overlap names the moving map.
-  const RangeMap far = transformed(grid, Eigen::Isometry3d(Eigen::Translation3d(10.0, 0.0, 0.0)));
+  const RangeMap far = shifted_points(grid, Eigen::Vector3d(10.0, 0.0, 0.0));
   std::tie(map, what) = which([&] { register_maps(grid, far, I); });
   EXPECT_EQ(map, MapInputError::Map::kMoving);
 }

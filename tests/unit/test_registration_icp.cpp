@@ -33,6 +33,7 @@ void pose_error(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double& 
 using test::wavy_grid;
 
 using test::bun000;
+using test::shifted_points;
 using test::transformed;
 
 
@@ -109,7 +110,7 @@ TEST(SurfaceFans, IsolatedPointsHaveNoFaces) {
 
 TEST(RegisterPaper, CloudOntoItselfConvergesAtOnce) {
   // Off the origin: a point at exactly (0, 0, 0) is an invalid return to the minimum-range filter.
-  const RangeMap grid = transformed(wavy_grid(), Eigen::Isometry3d(Eigen::Translation3d(0.5, 0.5, 0.0)));
+  const RangeMap grid = shifted_points(wavy_grid(), Eigen::Vector3d(0.5, 0.5, 0.0));
   const RegistrationResult r = register_paper(grid, grid, Eigen::Isometry3d::Identity());
   EXPECT_TRUE(r.converged);
   EXPECT_EQ(r.iterations, 1);
@@ -120,8 +121,7 @@ TEST(RegisterPaper, CloudOntoItselfConvergesAtOnce) {
 
 TEST(RegisterPaper, FarFromTheOriginWorksAboutTheFixedCentroid) {
   // 10 km away: uncentred sums would lose the digits; about the fixed centroid they do not.
-  const RangeMap grid =
-      transformed(wavy_grid(), Eigen::Isometry3d(Eigen::Translation3d(1e4, -2e4, 300.0)));
+  const RangeMap grid = shifted_points(wavy_grid(), Eigen::Vector3d(1e4, -2e4, 300.0));
   const RegistrationResult r = register_paper(grid, grid, Eigen::Isometry3d::Identity());
   EXPECT_TRUE(r.converged);
   EXPECT_EQ(r.iterations, 1);
@@ -169,6 +169,8 @@ TEST(RegisterPaper, RelativeStopIsScaleFree) {
   RangeMap fixed_k = fixed, moving_k = moving;
   fixed_k.points *= 1000.0f;
   moving_k.points *= 1000.0f;
+  fixed_k.T_map_sensor.translation() *= 1000.0;  // the sensors too
+  moving_k.T_map_sensor.translation() *= 1000.0;
   opt.gate_m *= 1000.0;
   const RegistrationResult k = register_paper(fixed_k, moving_k, Eigen::Isometry3d::Identity(), opt);
   EXPECT_TRUE(r.converged);
@@ -296,7 +298,7 @@ TEST(RegisterPaper, OptionsAreChecked) {
 
 TEST(RegisterPaper, TooFewPairsIsNotConverged) {
   const RangeMap g = wavy_grid();
-  const RangeMap far = transformed(g, Eigen::Isometry3d(Eigen::Translation3d(0, 0, 1.0)));
+  const RangeMap far = shifted_points(g, Eigen::Vector3d(0, 0, 1.0));
   const RegistrationResult r = register_paper(g, far, Eigen::Isometry3d::Identity());
   EXPECT_FALSE(r.converged);
   EXPECT_EQ(r.inliers, 0u);

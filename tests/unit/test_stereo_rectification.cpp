@@ -117,6 +117,13 @@ TEST_P(Rectification, ExactDisparitiesTriangulateBack) {
     EXPECT_NEAR(got.y(), (v - r.cy_px) * z / r.f_px, 1e-5);
     EXPECT_NEAR(m.sigma[0], z * z * ro.sigma_disparity_px / (r.f_px * r.baseline_m), 1e-6 * z);
     EXPECT_EQ(m.intensity[0], 7.0f);
+    // The sigma lies along the ray from the rectified left camera, the map's sensor pose; in
+    // the camera frame that is the frame's origin; a voxel filter keeps it.
+    EXPECT_TRUE(m.T_map_sensor.isApprox(r.T_rover_rect, 0.0));
+    EXPECT_TRUE(voxel_downsample(m, 0.01).T_map_sensor.isApprox(r.T_rover_rect, 0.0));
+    ro.frame = "camera";
+    EXPECT_TRUE(triangulate_disparity(disp, cv::Mat(r.size, CV_8UC1, cv::Scalar(7)), r, ro)
+                    .T_map_sensor.isApprox(Eigen::Isometry3d::Identity(), 0.0));
   }
 }
 

@@ -28,6 +28,7 @@
 #include "roverkit/io/dataset.hpp"
 #include "roverkit/io/image_io.hpp"
 #include "roverkit/io/odometry_csv.hpp"
+#include "roverkit/io/pcd_header.hpp"
 #include "roverkit/io/range_map_io.hpp"
 #include "roverkit/io/text_format.hpp"
 #include "roverkit/io/yaml.hpp"
@@ -263,10 +264,28 @@ RangeMap require_points(const stereo::StereoResult& r, const std::string& what) 
   return r.map;
 }
 
+/// Whether a PCD map's VIEWPOINT is `T_map_sensor` (to 1e-12): maps made before maps carried
+/// their sensor pose, or from another rig, are not this run's. False for an unreadable header.
+bool has_sensor_pose(const fs::path& map, const Eigen::Isometry3d& T_map_sensor) {
+  std::ifstream in(map, std::ios::binary);
+  try {
+    const io::PcdHeader h = io::parse_pcd_header(in, map.string());
+    const double* v = h.viewpoint;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::Quaterniond(v[3], v[4], v[5], v[6]).toRotationMatrix();
+    T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+    return (T.matrix() - T_map_sensor.matrix()).cwiseAbs().maxCoeff() < 1e-12;
+  } catch (const InputError&) {
+    return false;
+  }
+}
+
 /// A map that need not be remade (with maps.config.yaml recording this run's options): a regular,
-/// non-empty file not older than any of `inputs` (its frames and the rig). An empty file, or
-/// anything unreadable, is remade.
-bool up_to_date(const fs::path& map, const std::vector<fs::path>& inputs) {
+/// non-empty file not older than any of `inputs` (its frames and the rig) whose VIEWPOINT is this
+/// run's sensor pose (the dataset's maps are PCD). An empty file, or anything unreadable, is
+/// remade.
+bool up_to_date(const fs::path& map, const std::vector<fs::path>& inputs,
+                const Eigen::Isometry3d& T_map_sensor) {
   std::error_code ec;
   const fs::file_status st = fs::status(map, ec);
   if (ec || !fs::is_regular_file(st)) return false;
@@ -278,7 +297,7 @@ bool up_to_date(const fs::path& map, const std::vector<fs::path>& inputs) {
     const auto t_in = fs::last_write_time(in, ec);
     if (ec || t_in > t) return false;
   }
-  return true;
+  return has_sensor_pose(map, T_map_sensor);
 }
 
 const char* file_type_text(fs::file_type type) {
@@ -495,6 +514,8 @@ int run_dataset(Stereo2RangeOptions& o, const OptionSet& opts, io::CloudFormat f
            " m; ", so.matcher.num_disparities, " disparities");
   const stereo::StereoPipeline pipeline(std::move(rect), so);
   const fs::path maps_dir = d.dir() / "maps";
+  const Eigen::Isometry3d T_map_sensor =
+      stereo::map_sensor_pose(pipeline.rig(), pipeline.options().range);
   // A map counts as up to date only where maps.config.yaml, written after the maps of the run
   // that made them, records this run's options: otherwise every map is remade. A record of
   // other options is removed before the first new map goes in (also with --force): a run
@@ -552,7 +573,8 @@ int run_dataset(Stereo2RangeOptions& o, const OptionSet& opts, io::CloudFormat f
         const fs::path lp = d.frame_path(step, io::Camera::kLeft),
                        rp = d.frame_path(step, io::Camera::kRight);
         const fs::path out = d.map_path(step);
-        if (!o.force && !remake_all && up_to_date(out, {lp, rp, rig_path})) return PairResult{};
+        if (!o.force && !remake_all && up_to_date(out, {lp, rp, rig_path}, T_map_sensor))
+          return PairResult{};
         const stereo::StereoResult r =
             process_pair(pipeline, opts, io::read_image(lp.string()), io::read_image(rp.string()),
                          lp.string(), rp.string());

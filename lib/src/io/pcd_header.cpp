@@ -121,13 +121,16 @@ PcdHeader parse_pcd_header(std::istream& in, const std::string& file) {
     } else if (key == "VIEWPOINT") {
       if (tok.size() != 8) throw InputError("VIEWPOINT needs 7 values", file, line_no);
       // tx ty tz qw qx qy qz: the sensor's pose in the points' frame (PCL's meaning; the points
-      // are read as they are). A quaternion that is not a rotation is a corrupt header.
+      // are read as they are, the pose kept as RangeMap::T_map_sensor). A quaternion that is not
+      // a rotation is a corrupt header.
       double v[8] = {};
       for (std::size_t i = 1; i < 8; ++i) v[i] = parse_double(tok[i], "VIEWPOINT", file, line_no);
       const double qn = std::sqrt(v[4] * v[4] + v[5] * v[5] + v[6] * v[6] + v[7] * v[7]);
       if (!(std::abs(qn - 1.0) < 1e-3))
         throw InputError("VIEWPOINT's quaternion (qw qx qy qz) is not of unit length", file,
                          line_no);
+      for (std::size_t i = 0; i < 3; ++i) h.viewpoint[i] = v[i + 1];
+      for (std::size_t i = 3; i < 7; ++i) h.viewpoint[i] = v[i + 1] / qn;
     } else if (key == "POINTS") {
       if (tok.size() != 2) throw InputError("POINTS needs one value", file, line_no);
       h.points = parse_count(tok[1], "POINTS", file, line_no);

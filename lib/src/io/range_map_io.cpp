@@ -553,6 +553,22 @@ RangeMap from_cloud2(const pcl::PCLPointCloud2& c, const std::string& name) {
   return m;
 }
 
+// The sensor's pose (RangeMap::T_map_sensor) from PCD's VIEWPOINT or PCL's origin and
+// orientation, and back: a translation and a unit quaternion.
+Eigen::Isometry3d sensor_pose(const Eigen::Vector3d& origin, const Eigen::Quaterniond& q) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = q.normalized().toRotationMatrix();
+  T.translation() = origin;
+  return T;
+}
+Eigen::Vector4f pcl_origin(const RangeMap& m) {
+  const Eigen::Vector3f t = m.T_map_sensor.translation().cast<float>();
+  return {t.x(), t.y(), t.z(), 0.0f};
+}
+Eigen::Quaternionf pcl_orientation(const RangeMap& m) {
+  return Eigen::Quaternionf(Eigen::Quaterniond(m.T_map_sensor.linear()).cast<float>());
+}
+
 // Non-finite points are dropped on reading (decisions.md), with a line at --verbose.
 RangeMap finish(RangeMap m, const std::string& name) {
   const std::size_t dropped = m.remove_non_finite();
@@ -605,7 +621,8 @@ pcl::PCLPointCloud2 to_cloud2(const RangeMap& m) {
 // records, written here directly: going through PCL cost ~17 ms per hazcam map
 // (bench_stereo_sim), and PCL's writer (through a memory-mapped file) leaves zero padding after
 // the data, which went to standard output too. The caller checks the stream.
-void write_binary_pcd(const pcl::PCLPointCloud2& cloud, std::ostream& out) {
+void write_binary_pcd(const pcl::PCLPointCloud2& cloud, const Eigen::Isometry3d& T_map_sensor,
+                      std::ostream& out) {
   out << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS";
   for (const auto& f : cloud.fields) out << ' ' << f.name;
   out << "\nSIZE";
@@ -614,8 +631,13 @@ void write_binary_pcd(const pcl::PCLPointCloud2& cloud, std::ostream& out) {
   for (std::size_t i = 0; i < cloud.fields.size(); ++i) out << " F";
   out << "\nCOUNT";
   for (std::size_t i = 0; i < cloud.fields.size(); ++i) out << " 1";
-  out << "\nWIDTH " << cloud.width << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << cloud.width
-      << "\nDATA binary\n";
+  // VIEWPOINT: the sensor's pose, in the shortest digits that read back to the same doubles.
+  const Eigen::Vector3d t = T_map_sensor.translation();
+  const Eigen::Quaterniond q(T_map_sensor.linear());
+  out << "\nWIDTH " << cloud.width << "\nHEIGHT 1\nVIEWPOINT " << format_double(t.x()) << ' '
+      << format_double(t.y()) << ' ' << format_double(t.z()) << ' ' << format_double(q.w()) << ' '
+      << format_double(q.x()) << ' ' << format_double(q.y()) << ' ' << format_double(q.z())
+      << "\nPOINTS " << cloud.width << "\nDATA binary\n";
   out.write(reinterpret_cast<const char*>(cloud.data.data()),
             static_cast<std::streamsize>(cloud.data.size()));
 }
@@ -666,7 +688,14 @@ RangeMap read_pcd(const fs::path& path, const std::string& name) {
   in.clear();
   in.seekg(static_cast<std::streamoff>(header.header_bytes));
   check_pcd_data_start(in, name);
-  if (header.data == "ascii") return read_ascii_pcd(path, header, name);
+  const double* vp = header.viewpoint;
+  const Eigen::Isometry3d T_map_sensor =
+      sensor_pose({vp[0], vp[1], vp[2]}, Eigen::Quaterniond(vp[3], vp[4], vp[5], vp[6]));
+  if (header.data == "ascii") {
+    RangeMap m = read_ascii_pcd(path, header, name);
+    m.T_map_sensor = T_map_sensor;
+    return m;
+  }
   check_pcd_data_end(in, header, file_bytes, name, sizes[0]);
   pcl::PCLPointCloud2 cloud;
   int rc = -1;
@@ -677,7 +706,9 @@ RangeMap read_pcd(const fs::path& path, const std::string& name) {
     throw InputError("corrupt PCD file (" + printable_snippet(e.what(), 200) + ")", name);
   }
   if (rc < 0) throw InputError("corrupt PCD file (PCL could not read it)", name);
-  return from_cloud2(cloud, name);
+  RangeMap m = from_cloud2(cloud, name);
+  m.T_map_sensor = T_map_sensor;
+  return m;
 }
 
 // The format is PLY when the file starts with PLY's magic, or when it has none and is named
@@ -709,8 +740,17 @@ void write_range_map(const RangeMap& map, const std::string& path_or_dash, Cloud
   if (cloud.width == 0) throw ComputationError("range map has no finite point: nothing written", path_or_dash);
   if (format == CloudFormat::kPcdBinary) {
     // Standard output gets exactly what -o FILE writes: the header and the records, no padding.
-    write_binary_output(path_or_dash, [&](std::ostream& out) { write_binary_pcd(cloud, out); });
+    write_binary_output(path_or_dash,
+                        [&](std::ostream& out) { write_binary_pcd(cloud, map.T_map_sensor, out); });
     return;
+  }
+  // PCL's PLY reader does not return the camera element its writer writes (PLYReader::read
+  // copies its arguments into the element instead), so PLY keeps no sensor pose.
+  if (format == CloudFormat::kPly &&
+      !map.T_map_sensor.isApprox(Eigen::Isometry3d::Identity(), 0.0)) {
+    log_warning(path_or_dash,
+                ": PLY keeps no sensor pose (PCD's VIEWPOINT): its viewing rays will "
+                "start at the map's origin; write PCD to keep it");
   }
   // Ascii PCD and PLY through PCL, to a file (also for standard output).
   const auto write_to = [&](const fs::path& p) {
@@ -721,8 +761,7 @@ void write_range_map(const RangeMap& map, const std::string& path_or_dash, Cloud
                    false);
     } else {
       pcl::PCDWriter w;
-      rc = w.writeASCII(p.string(), cloud, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity(),
-                        9);
+      rc = w.writeASCII(p.string(), cloud, pcl_origin(map), pcl_orientation(map), 9);
     }
     if (rc < 0) throw OutputError("cannot write the range map", path_or_dash);
     // PCL's ascii PCD and PLY writers do not check their stream (a full disk reports success):

@@ -62,7 +62,7 @@ struct Level {
   std::shared_ptr<const SurfaceFans> fans;  // shared by levels that differ only in the gate
   bool sigma = false;                       // both maps carry per-point sigma
   std::shared_ptr<const SigmaCloud> fixed;  // the fixed cloud, uncentred: its sigma (sigma only)
-  Eigen::Matrix3Xd fixed_rays;             // unit viewing rays of the fixed points (sigma only)
+  Eigen::Matrix3Xd fixed_rays;              // unit rays from the fixed sensor (sigma only)
   std::shared_ptr<const SigmaCloud> moving;        // moving points (their own frame, uncentred)
   std::shared_ptr<const SurfaceFans> moving_fans;  // their own normals (normals "blended" only)
   std::vector<std::uint32_t> hint;         // per moving point: its last nearest fixed point
@@ -123,8 +123,8 @@ void match_all(Level& level, const Eigen::Isometry3d& T_c, int threads, bool rej
       }
       if (sigma) {
         // sigma_e^2 = n^T (Sigma_p + Sigma_c) n, each Sigma = sigma^2 d d^T along its viewing
-        // ray d (methods.md 2.4), the rays from the maps' origins.
-        const Eigen::Vector3d dp = T_c.linear() * m.normalized();
+        // ray d (methods.md 2.4), the rays from each map's sensor (RangeMap::T_map_sensor).
+        const Eigen::Vector3d dp = T_c.linear() * (m - moving.sensor_origin).normalized();
         const double sp = moving.sigma[ii];
         const double sc = level.fixed->sigma[c.nearest];
         const double a = t.n.dot(dp), b = t.n.dot(level.fixed_rays.col(static_cast<Eigen::Index>(c.nearest)));
@@ -268,7 +268,7 @@ RegistrationResult register_maps(const PreparedMap& fixed_map, const PreparedMap
   result.moving_far_points = M.far_points;
   result.fixed_duplicate_points = F.duplicate_points;
   result.moving_duplicate_points = M.duplicate_points;
-  // Viewing rays of the fixed points from their sensor origin, before centring.
+  // Both maps carry sigma: the pairs are weighted along each map's viewing rays (match_all).
   const bool sigma = !fixed_all.sigma.empty() && !moving_all.sigma.empty();
 
   // Work about the fixed centroid (pcl#2403): T_c = Tr(-centroid) * T.
@@ -285,7 +285,8 @@ RegistrationResult register_maps(const PreparedMap& fixed_map, const PreparedMap
     level.sigma = sigma;
     if (sigma) {
       level.fixed = F.cloud(chain);
-      level.fixed_rays = level.fixed->points.colwise().normalized();
+      level.fixed_rays =
+          (level.fixed->points.colwise() - level.fixed->sensor_origin).colwise().normalized();
     }
     level.fans = F.fans(chain, threads);
     if (options.normals == "blended") level.moving_fans = M.fans(chain, threads);

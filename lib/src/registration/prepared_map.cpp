@@ -76,12 +76,13 @@ std::size_t drop_duplicates(SigmaCloud& cloud) {
 SigmaCloud usable_points(const RangeMap& map, double min_range_m, double max_range_m,
                          std::size_t* far_points) {
   SigmaCloud out;
+  out.sensor_origin = map.T_map_sensor.translation();
   out.points.resize(3, map.points.cols());
   const bool has_sigma = map.has_sigma();
   Eigen::Index n = 0;
   for (Eigen::Index i = 0; i < map.points.cols(); ++i) {
     const Eigen::Vector3d p = map.points.col(i).cast<double>();
-    if (!p.allFinite() || !(p.norm() >= min_range_m)) continue;
+    if (!p.allFinite() || !((p - out.sensor_origin).norm() >= min_range_m)) continue;
     if (max_range_m > 0.0 && !(p.norm() <= max_range_m)) continue;
     out.points.col(n++) = p;
     if (has_sigma) out.sigma.push_back(static_cast<double>(map.sigma[static_cast<std::size_t>(i)]));

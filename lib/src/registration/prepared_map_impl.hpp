@@ -19,10 +19,11 @@ namespace roverkit::registration {
 /// lidar scan's median radius is 10-30 m).
 constexpr double kFarOutlierFactor = 1000.0;
 
-/// The usable points of a range map in doubles: finite, at least min_range_m from the sensor
-/// origin (the map's frame origin), where max_range_m > 0 at most max_range_m from it, and not
-/// far outliers (kFarOutlierFactor; their count goes to `far_points` when given). Sigma is kept
-/// when every kept point has a finite, positive one. The kept points keep their order.
+/// The usable points of a range map in doubles: finite, at least min_range_m from the sensor's
+/// origin (RangeMap::T_map_sensor, kept as the cloud's sensor_origin), where max_range_m > 0 at
+/// most max_range_m from the map's frame origin, and not far outliers (kFarOutlierFactor; their
+/// count goes to `far_points` when given). Sigma is kept when every kept point has a finite,
+/// positive one. The kept points keep their order.
 SigmaCloud usable_points(const RangeMap& map, double min_range_m, double max_range_m,
                          std::size_t* far_points = nullptr);
 

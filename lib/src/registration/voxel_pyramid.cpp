@@ -73,6 +73,7 @@ SigmaCloud spatially_ordered(const SigmaCloud& cloud) {
   auto keyed = morton_keys(cloud.points, cell);
   sort_by_key(keyed);
   SigmaCloud out;
+  out.sensor_origin = cloud.sensor_origin;
   out.points.resize(3, n);
   if (!cloud.sigma.empty()) out.sigma.resize(static_cast<std::size_t>(n));
   for (std::size_t k = 0; k < keyed.size(); ++k) {
@@ -86,6 +87,7 @@ SigmaCloud voxel_centroids(const SigmaCloud& cloud, double voxel_m) {
   ROVERKIT_ASSERT(voxel_m > 0.0 && std::isfinite(voxel_m), "voxel size must be > 0");
   const Eigen::Index n = cloud.points.cols();
   SigmaCloud out;
+  out.sensor_origin = cloud.sensor_origin;
   if (n == 0) return out;
   // 21 bits of voxel index per axis: a wider cloud would merge the voxels past the last index.
   const double extent =

@@ -34,6 +34,10 @@ void RangeOptions::check() const {
   need(frame == "rover" || frame == "camera", "frame must be rover or camera");
 }
 
+Eigen::Isometry3d map_sensor_pose(const RectifiedRig& rig, const RangeOptions& options) {
+  return options.frame == "rover" ? rig.T_rover_rect : Eigen::Isometry3d::Identity();
+}
+
 RangeMap triangulate_disparity(const cv::Mat& disparity, const cv::Mat& intensity,
                                const RectifiedRig& rig, const RangeOptions& o) {
   o.check();
@@ -52,6 +56,7 @@ RangeMap triangulate_disparity(const cv::Mat& disparity, const cv::Mat& intensit
   // One allocation each, sized for every candidate pixel, trimmed at the end.
   RangeMap m;
   m.frame = rover ? "rover" : "camera";
+  m.T_map_sensor = map_sensor_pose(rig, o);  // where the rays, and sigma along them, start
   m.points.resize(3, static_cast<Eigen::Index>(expect));
   m.intensity.resize(expect);
   m.sigma.resize(expect);
@@ -130,6 +135,7 @@ RangeMap voxel_downsample(const RangeMap& map, double voxel) {
   std::sort(keyed.begin(), keyed.end());
   RangeMap out;
   out.frame = map.frame;
+  out.T_map_sensor = map.T_map_sensor;
   std::vector<float> xyz;
   for (std::size_t a = 0; a < keyed.size();) {
     std::size_t b = a;

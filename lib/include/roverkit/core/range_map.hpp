@@ -3,6 +3,7 @@
 /// sigma. Eigen-backed so that no PCL header reaches roverkit's public headers.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,10 @@ struct RangeMap {
   std::vector<float> sigma;
   /// Frame the points are expressed in ("rover", "camera", ...); informative only.
   std::string frame = "rover";
+  /// The sensor's pose in the points' frame (PCD VIEWPOINT, PCL's meaning): where the viewing
+  /// rays start, along which `sigma` lies. Identity when the file has none; stereo2range's
+  /// rover-frame maps carry the rectified left camera's pose (T_rover_rect).
+  Eigen::Isometry3d T_map_sensor = Eigen::Isometry3d::Identity();
 
   std::size_t size() const { return static_cast<std::size_t>(points.cols()); }
   bool empty() const { return points.cols() == 0; }

@@ -23,6 +23,9 @@ struct PcdHeader {
   std::uint64_t height = 1;
   std::uint64_t points = 0;
   std::string data;                 ///< "ascii", "binary" or "binary_compressed"
+  /// VIEWPOINT tx ty tz qw qx qy qz: the sensor's pose in the points' frame (PCL's meaning);
+  /// the quaternion normalised. Identity when the header has none.
+  double viewpoint[7] = {0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0};
   std::uint64_t header_bytes = 0;   ///< offset of the first data byte
   std::uint64_t header_lines = 0;   ///< lines up to and including DATA (data starts on the next)
   std::uint64_t point_step() const;

@@ -81,11 +81,13 @@ struct RegistrationOptions {
   double stop_factor = 0.003;
   /// Voxel size of the finest level [m]; 0: the input points themselves.
   double voxel_m = 0.0;
-  /// Points closer than this to their sensor origin are invalid returns and dropped, the
-  /// (0, 0, 0) points of many real files in particular [m]. Raise it for a blind zone.
+  /// Points closer than this to their sensor's origin (RangeMap::T_map_sensor, PCD VIEWPOINT)
+  /// are invalid returns and dropped, the (0, 0, 0) points of many real files in particular [m].
+  /// Raise it for a blind zone.
   double min_range_m = 1e-6;
-  /// Points farther than this from their map's origin are dropped [m]; 0: no limit. For
-  /// stereo maps whose far returns, at grazing angles, are the least accurate.
+  /// Points farther than this from their map's frame origin (the rover's, for rover-frame maps)
+  /// are dropped [m]; 0: no limit. For stereo maps whose far returns, at grazing angles, are
+  /// the least accurate.
   double max_range_m = 0.0;
   /// Floor of the robust scale [m]; 0: the median pair sigma where the maps carry sigma, else
   /// 0.05 of the finest spacing.

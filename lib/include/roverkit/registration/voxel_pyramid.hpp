@@ -11,6 +11,9 @@ namespace roverkit::registration {
 struct SigmaCloud {
   Eigen::Matrix3Xd points;   ///< One point per column [m].
   std::vector<double> sigma; ///< Per-point range sigma [m]; empty when the input had none.
+  /// Where the viewing rays start, along which sigma lies: the sensor's origin in the points'
+  /// frame (RangeMap::T_map_sensor) [m].
+  Eigen::Vector3d sensor_origin = Eigen::Vector3d::Zero();
   Eigen::Index size() const { return points.cols(); }
 };
 

@@ -33,6 +33,11 @@ struct RangeOptions {
   void check() const;
 };
 
+/// The pose of the sensor the maps of `rig` are seen from, in their frame (RangeMap::
+/// T_map_sensor): the rectified left camera, T_rover_rect in the rover frame, the frame's own
+/// origin in the camera frame.
+Eigen::Isometry3d map_sensor_pose(const RectifiedRig& rig, const RangeOptions& options);
+
 /// Triangulates every finite disparity whose left pixel and matched right pixel are inside the
 /// valid masks. `intensity` (the rectified left image, 8-bit grey or colour) gives the points'
 /// intensity. A point whose depth or sigma a float cannot hold as a normal number (an absurd

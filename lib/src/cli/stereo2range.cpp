@@ -270,11 +270,7 @@ bool has_sensor_pose(const fs::path& map, const Eigen::Isometry3d& T_map_sensor)
   std::ifstream in(map, std::ios::binary);
   try {
     const io::PcdHeader h = io::parse_pcd_header(in, map.string());
-    const double* v = h.viewpoint;
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = Eigen::Quaterniond(v[3], v[4], v[5], v[6]).toRotationMatrix();
-    T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
-    return (T.matrix() - T_map_sensor.matrix()).cwiseAbs().maxCoeff() < 1e-12;
+    return (h.viewpoint.matrix() - T_map_sensor.matrix()).cwiseAbs().maxCoeff() < 1e-12;
   } catch (const InputError&) {
     return false;
   }

@@ -129,8 +129,9 @@ PcdHeader parse_pcd_header(std::istream& in, const std::string& file) {
       if (!(std::abs(qn - 1.0) < 1e-3))
         throw InputError("VIEWPOINT's quaternion (qw qx qy qz) is not of unit length", file,
                          line_no);
-      for (std::size_t i = 0; i < 3; ++i) h.viewpoint[i] = v[i + 1];
-      for (std::size_t i = 3; i < 7; ++i) h.viewpoint[i] = v[i + 1] / qn;
+      h.viewpoint.linear() =
+          Eigen::Quaterniond(v[4] / qn, v[5] / qn, v[6] / qn, v[7] / qn).toRotationMatrix();
+      h.viewpoint.translation() = Eigen::Vector3d(v[1], v[2], v[3]);
     } else if (key == "POINTS") {
       if (tok.size() != 2) throw InputError("POINTS needs one value", file, line_no);
       h.points = parse_count(tok[1], "POINTS", file, line_no);

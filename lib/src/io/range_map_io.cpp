@@ -553,14 +553,7 @@ RangeMap from_cloud2(const pcl::PCLPointCloud2& c, const std::string& name) {
   return m;
 }
 
-// The sensor's pose (RangeMap::T_map_sensor) from PCD's VIEWPOINT or PCL's origin and
-// orientation, and back: a translation and a unit quaternion.
-Eigen::Isometry3d sensor_pose(const Eigen::Vector3d& origin, const Eigen::Quaterniond& q) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = q.normalized().toRotationMatrix();
-  T.translation() = origin;
-  return T;
-}
+// The sensor's pose (RangeMap::T_map_sensor) as PCL's writers take it.
 Eigen::Vector4f pcl_origin(const RangeMap& m) {
   const Eigen::Vector3f t = m.T_map_sensor.translation().cast<float>();
   return {t.x(), t.y(), t.z(), 0.0f};
@@ -688,12 +681,9 @@ RangeMap read_pcd(const fs::path& path, const std::string& name) {
   in.clear();
   in.seekg(static_cast<std::streamoff>(header.header_bytes));
   check_pcd_data_start(in, name);
-  const double* vp = header.viewpoint;
-  const Eigen::Isometry3d T_map_sensor =
-      sensor_pose({vp[0], vp[1], vp[2]}, Eigen::Quaterniond(vp[3], vp[4], vp[5], vp[6]));
   if (header.data == "ascii") {
     RangeMap m = read_ascii_pcd(path, header, name);
-    m.T_map_sensor = T_map_sensor;
+    m.T_map_sensor = header.viewpoint;
     return m;
   }
   check_pcd_data_end(in, header, file_bytes, name, sizes[0]);
@@ -707,7 +697,7 @@ RangeMap read_pcd(const fs::path& path, const std::string& name) {
   }
   if (rc < 0) throw InputError("corrupt PCD file (PCL could not read it)", name);
   RangeMap m = from_cloud2(cloud, name);
-  m.T_map_sensor = T_map_sensor;
+  m.T_map_sensor = header.viewpoint;
   return m;
 }
 

@@ -3,6 +3,7 @@
 /// with it before PCL reads the data, so a corrupt header gets a precise message and never
 /// reaches PCL's reader.
 
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <istream>
 #include <string>
@@ -23,9 +24,9 @@ struct PcdHeader {
   std::uint64_t height = 1;
   std::uint64_t points = 0;
   std::string data;                 ///< "ascii", "binary" or "binary_compressed"
-  /// VIEWPOINT tx ty tz qw qx qy qz: the sensor's pose in the points' frame (PCL's meaning);
-  /// the quaternion normalised. Identity when the header has none.
-  double viewpoint[7] = {0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0};
+  /// VIEWPOINT tx ty tz qw qx qy qz as the sensor's pose in the points' frame (PCL's meaning,
+  /// RangeMap::T_map_sensor), the quaternion normalised. Identity when the header has none.
+  Eigen::Isometry3d viewpoint = Eigen::Isometry3d::Identity();
   std::uint64_t header_bytes = 0;   ///< offset of the first data byte
   std::uint64_t header_lines = 0;   ///< lines up to and including DATA (data starts on the next)
   std::uint64_t point_step() const;

@@ -11,11 +11,15 @@ mode: default
 # Paper-35, 20 seeds: registration alone 0.49 -> 0.35 deg rms (14 -> 17 of 20 within 0.5 deg),
 # the EKF 0.45 -> 0.32 deg; 3 back gives the same at 1.5x the time. Twice the registrations.
 pairs_back: 2
-# normals stays point (the tool's default). `--normals blended` takes out the rows' 0.28 % forward
-# bias (paper-35, 20 seeds: -0.02 %) and lowers the EKF's ANEES (6.2 -> 4.1 at covariance_scale 1;
-# final position rms 1.41 -> 1.16 cm; registration alone 1.21 -> 0.78 cm), at about the same
-# heading (EKF 0.31 -> 0.30 deg rms, registration alone 0.35 -> 0.38 deg), but it moves the world
-# issue's dataset, seed 1, from +0.28 to +0.71 deg (docs/registration.md, "blended normals").
+# Blended normals (the fixed and moving points' own normals, weighted by inverse range variance):
+# a normal fitted to one noisy map tilts with the noise that displaces its closest points, so
+# either map's normals alone bias the motion (the rows' forward error -0.2 % with the fixed
+# map's). With the weights along the rays from the cameras (18 Dec 2026, docs/registration.md),
+# paper-35 seeds 1-30 against point normals with the rover-origin rays before it: registration
+# alone 0.33 -> 0.32 deg rms (26 -> 27 of 30 within 0.5 deg), final position rms 1.18 -> 0.74 cm;
+# the EKF 0.32 -> 0.31 deg, 1.39 -> 1.12 cm, ANEES 4.0 -> 3.3 (covariance_scale below); the rows'
+# forward error -0.26 % -> +0.05 %. With the rover-origin rays blended had moved seed 1 to +0.71.
+normals: blended
 # The raw maps (about 190k points, dense near the rover, noisy far out) at 1 cm voxels: the raw
 # near-field spacing makes the stop rule chase stereo noise (5 s a pair), and their noise
 # fools the degeneracy test on a flat patch (eigen ratio 3.8e-4 raw, 4e-6..7e-6 at 1 cm).
@@ -34,20 +38,17 @@ max_iterations: 150
 # any limit from 2 to 3 m does about as well, 1.5 m worse. On maps rendered from the true depth
 # the registration itself errs by 0.006 deg a pair: the rest is the stereo's.
 max_range: 2.0             # m, from the rover frame's origin
-# Censi's covariance times 1.5, so that the rows' planar NEES (x, y, yaw against the truth)
-# averages 3 (methods.md 2.4 "Optimism"): paper-35 seeds 1-20, unscaled, 3.78 for the rows from
-# one step back and 4.66 for those from two (4.9 on seeds 21-40), 4.3 over all, 2.9 scaled. The
-# EKF's estimates do not move (final position rms 1.41 cm, heading 0.31 deg) and its ANEES falls
-# from 6.15 to 4.09 (seeds 21-40: 5.99 to 4.00; lsr-6m seeds 4-8: 5.3-13.4 to 3.5-8.9). Before the
-# subpixel-refined maps and the rows from two steps back the scale was 1 (NEES 2.7); with the far
-# returns it was 100-200x optimistic and needed 80. With the weights along the rays from the
-# cameras (18 Dec 2026) the scaled rows' NEES are 2.3 (one step back) and 2.9 (two).
-covariance_scale: 1.5
+# Censi's covariance as it is (methods.md 2.4 "Optimism"): the rows' planar NEES (x, y, yaw
+# against the truth) average 2.8 (one step back) and 3.6 (two) on paper-35 seeds 1-20, the EKF's
+# ANEES 3.3 (seeds 21-30 alike). With point normals and the rover-origin rays it had to be scaled
+# by 1.5 (unscaled NEES 3.8 and 4.7, ANEES 6.2); with the far returns it was 100-200x optimistic.
+covariance_scale: 1.0
 # Degeneracy on the terrain at 8 cm (the normals of the 8 cm level), where stereo noise no
-# longer passes for relief. Eigen ratios with the 2 m limit and the weights along the rays from
-# the cameras (the maps' VIEWPOINT; 18 Dec 2026): the flat patch (tests/cli/register_flat.sh)
-# 3.2e-5..1.53e-4; paper-35 (20 seeds, 1380 pairs) 1.77e-4 and up. The threshold sits between
-# them; the gap is narrower than with the rays from the rover's origin (flat 1.4e-4, paper-35
-# 3.5e-4): the far ground, whose relief constrains yaw, weighs less with the true rays.
+# longer passes for relief. Eigen ratios with the 2 m limit, blended normals and the weights along
+# the rays from the cameras (18 Dec 2026): the flat patch (tests/cli/register_flat.sh)
+# 3.2e-5..1.33e-4; paper-35 (30 seeds, 2070 pairs) none under 1.65e-4, the lowest found 1.74e-4.
+# The threshold sits between them; the gap is narrower than with point normals and the rays from
+# the rover's origin (flat 1.4e-4, paper-35 3.5e-4): the far ground, whose relief constrains yaw,
+# weighs less with the true rays.
 degeneracy_scale: 0.08     # m
-degeneracy_ratio: 1.65e-4
+degeneracy_ratio: 1.5e-4

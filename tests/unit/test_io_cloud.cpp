@@ -160,7 +160,7 @@ INSTANTIATE_TEST_SUITE_P(
 
 // The sensor's pose (PCD VIEWPOINT) comes back from PCD: exactly from binary PCD (shortest
 // round-trip digits), to float precision from PCL's ascii writer. PLY keeps none (PCL's reader
-// does not return its camera element): identity, with a warning on writing.
+// does not return its camera element): identity, and keeps_sensor_pose says so.
 class SensorPoseRoundTrip : public ::testing::TestWithParam<CloudFormat> {};
 
 TEST_P(SensorPoseRoundTrip, ComesBack) {
@@ -172,8 +172,10 @@ TEST_P(SensorPoseRoundTrip, ComesBack) {
   const std::string path = (dir / name).string();
   write_range_map(m, path, GetParam());
   const RangeMap back = read_range_map(path);
+  EXPECT_EQ(keeps_sensor_pose(m, GetParam()), GetParam() != CloudFormat::kPly);
   if (GetParam() == CloudFormat::kPly) {
     EXPECT_TRUE(back.T_map_sensor.isApprox(Eigen::Isometry3d::Identity(), 0.0));
+    EXPECT_TRUE(keeps_sensor_pose(back, CloudFormat::kPly));  // nothing left to lose
     return;
   }
   const double tol = GetParam() == CloudFormat::kPcdBinary ? 1e-15 : 1e-6;

@@ -734,14 +734,6 @@ void write_range_map(const RangeMap& map, const std::string& path_or_dash, Cloud
                         [&](std::ostream& out) { write_binary_pcd(cloud, map.T_map_sensor, out); });
     return;
   }
-  // PCL's PLY reader does not return the camera element its writer writes (PLYReader::read
-  // copies its arguments into the element instead), so PLY keeps no sensor pose.
-  if (format == CloudFormat::kPly &&
-      !map.T_map_sensor.isApprox(Eigen::Isometry3d::Identity(), 0.0)) {
-    log_warning(path_or_dash,
-                ": PLY keeps no sensor pose (PCD's VIEWPOINT): its viewing rays will "
-                "start at the map's origin; write PCD to keep it");
-  }
   // Ascii PCD and PLY through PCL, to a file (also for standard output).
   const auto write_to = [&](const fs::path& p) {
     int rc = -1;
@@ -776,6 +768,13 @@ void write_range_map(const RangeMap& map, const std::string& path_or_dash, Cloud
     return;
   }
   write_path_atomically(path_or_dash, write_to);
+}
+
+bool keeps_sensor_pose(const RangeMap& map, CloudFormat format) {
+  // PCL's PLY reader does not return the camera element its writer writes (PLYReader::read
+  // copies its arguments into the element instead), so PLY keeps no sensor pose.
+  return format != CloudFormat::kPly ||
+         map.T_map_sensor.isApprox(Eigen::Isometry3d::Identity(), 0.0);
 }
 
 CloudFormat parse_cloud_format(const std::string& name) {

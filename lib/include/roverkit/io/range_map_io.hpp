@@ -25,6 +25,9 @@ RangeMap read_range_map(const std::string& path_or_dash);
 /// PCL's own writer leaves), byte for byte what PCL's reader expects.
 void write_range_map(const RangeMap& map, const std::string& path_or_dash,
                      CloudFormat format = CloudFormat::kPcdBinary);
+/// Whether `format` keeps the map's sensor pose (RangeMap::T_map_sensor): PCD as VIEWPOINT; PLY
+/// keeps none, which matters where the pose is not the identity (a writer should say so).
+bool keeps_sensor_pose(const RangeMap& map, CloudFormat format);
 /// Parses "pcd", "pcd-ascii", "ply" (UsageError otherwise).
 CloudFormat parse_cloud_format(const std::string& name);
 

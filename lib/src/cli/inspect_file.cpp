@@ -135,7 +135,7 @@ std::string summarise_cloud(const std::string& path) {
   }
   if (!m.T_map_sensor.isApprox(Eigen::Isometry3d::Identity(), 0.0)) {
     // The sensor's pose in the map's frame (VIEWPOINT), where the viewing rays start.
-    const Eigen::Quaterniond q(m.T_map_sensor.linear());
+    const Eigen::Quaterniond q = canonical_quaternion(m.T_map_sensor);
     o << "sensor_origin: " << vec3(m.T_map_sensor.translation()) << "\nsensor_orientation_wxyz: ["
       << format_double(q.w()) << ", " << format_double(q.x()) << ", " << format_double(q.y())
       << ", " << format_double(q.z()) << "]\n";

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "roverkit/core/error.hpp"
+#include "roverkit/core/pose.hpp"
 #include "roverkit/io/text_format.hpp"
 
 namespace roverkit::io {
@@ -129,9 +130,7 @@ PcdHeader parse_pcd_header(std::istream& in, const std::string& file) {
       if (!(std::abs(qn - 1.0) < 1e-3))
         throw InputError("VIEWPOINT's quaternion (qw qx qy qz) is not of unit length", file,
                          line_no);
-      h.viewpoint.linear() =
-          Eigen::Quaterniond(v[4] / qn, v[5] / qn, v[6] / qn, v[7] / qn).toRotationMatrix();
-      h.viewpoint.translation() = Eigen::Vector3d(v[1], v[2], v[3]);
+      h.viewpoint = pose_from_tq({v[1], v[2], v[3]}, Eigen::Quaterniond(v[4], v[5], v[6], v[7]));
     } else if (key == "POINTS") {
       if (tok.size() != 2) throw InputError("POINTS needs one value", file, line_no);
       h.points = parse_count(tok[1], "POINTS", file, line_no);

@@ -20,6 +20,7 @@
 #include <limits>
 
 #include "roverkit/core/error.hpp"
+#include "roverkit/core/pose.hpp"
 #include "roverkit/core/log.hpp"
 #include "roverkit/io/atomic_file.hpp"
 #include "roverkit/io/pcd_header.hpp"
@@ -559,7 +560,7 @@ Eigen::Vector4f pcl_origin(const RangeMap& m) {
   return {t.x(), t.y(), t.z(), 0.0f};
 }
 Eigen::Quaternionf pcl_orientation(const RangeMap& m) {
-  return Eigen::Quaternionf(Eigen::Quaterniond(m.T_map_sensor.linear()).cast<float>());
+  return canonical_quaternion(m.T_map_sensor).cast<float>();
 }
 
 // Non-finite points are dropped on reading (decisions.md), with a line at --verbose.
@@ -626,7 +627,7 @@ void write_binary_pcd(const pcl::PCLPointCloud2& cloud, const Eigen::Isometry3d&
   for (std::size_t i = 0; i < cloud.fields.size(); ++i) out << " 1";
   // VIEWPOINT: the sensor's pose, in the shortest digits that read back to the same doubles.
   const Eigen::Vector3d t = T_map_sensor.translation();
-  const Eigen::Quaterniond q(T_map_sensor.linear());
+  const Eigen::Quaterniond q = canonical_quaternion(T_map_sensor);
   out << "\nWIDTH " << cloud.width << "\nHEIGHT 1\nVIEWPOINT " << format_double(t.x()) << ' '
       << format_double(t.y()) << ' ' << format_double(t.z()) << ' ' << format_double(q.w()) << ' '
       << format_double(q.x()) << ' ' << format_double(q.y()) << ' ' << format_double(q.z())

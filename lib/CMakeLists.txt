@@ -17,6 +17,7 @@ set(ROVERKIT_IO_SOURCES
   src/io/odometry_csv.cpp
   src/io/pcd_header.cpp
   src/io/plan.cpp
+  src/io/ply_camera.cpp
   src/io/ply_header.cpp
   src/io/range_map_io.cpp
   src/io/registration_csv.cpp

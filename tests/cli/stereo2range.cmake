@@ -299,11 +299,10 @@ roverkit_add_cli_test(s2r_dataset_stale_record_removed EXIT 2 STDERR "cannot dec
 #     PLY for --dataset's .pcd maps, is refused before any work.
 roverkit_add_cli_test(s2r_ply_by_extension EXIT 0 STDOUT "^ply\nformat: \"auto\"\nsame bytes\n$"
                       COMMAND sh -c "@BIN@/${S2R} -q ${S2R_PAIR_SH} -o m.ply && cp m.ply first.ply && @BIN@/${S2R} -q --config m.ply.config.yaml && cmp m.ply first.ply && head -n 1 m.ply && grep '^format' m.ply.config.yaml && echo same bytes")
-# PLY keeps no sensor pose (PCL's reader drops the camera element): writing a rover-frame map as
-# PLY says so, and the map reads back without one.
-roverkit_add_cli_test(s2r_ply_warns_no_sensor_pose EXIT 0
-                      STDERR "^stereo2range: warning: m.ply: PLY keeps no sensor pose \\(PCD's VIEWPOINT\\), so the viewing rays of a later registration start at the map's origin: write PCD to keep it\n$"
-                      STDOUT "\nkind: range_map\n(.*\n)*sigma_range_m: [^\n]*\n$"
+# PLY keeps the sensor pose in PCL's camera element (as PCD's VIEWPOINT): a rover-frame map
+# written as PLY reads back with its camera's origin (single precision).
+roverkit_add_cli_test(s2r_ply_keeps_sensor_pose EXIT 0 STDERR "^$"
+                      STDOUT "\nsensor_origin: \\[0.22, 0.05, 0.2\\]\n"
                       COMMAND sh -c "@BIN@/${S2R} ${S2R_PAIR_SH} -o m.ply && @BIN@/inspect-file -i m.ply")
 roverkit_add_cli_test(s2r_pcd_by_other_extension EXIT 0 STDOUT "^# .PCD v0.7"
                       COMMAND sh -c "@BIN@/${S2R} -q ${S2R_PAIR_SH} -o m.xyz && head -n 1 m.xyz")

@@ -21,6 +21,7 @@
 #include "roverkit/core/error.hpp"
 #include "roverkit/core/range_map.hpp"
 #include "roverkit/io/pcd_header.hpp"
+#include "roverkit/io/ply_camera.hpp"
 #include "roverkit/io/ply_header.hpp"
 #include "roverkit/io/range_map_io.hpp"
 #include "roverkit_test_config.hpp"
@@ -158,9 +159,8 @@ INSTANTIATE_TEST_SUITE_P(
       return std::string(f) + (p.param.intensity ? "_intensity" : "") + (p.param.sigma ? "_sigma" : "");
     });
 
-// The sensor's pose (PCD VIEWPOINT) comes back from PCD: exactly from binary PCD (shortest
-// round-trip digits), to float precision from PCL's ascii writer. PLY keeps none (PCL's reader
-// does not return its camera element): identity, and keeps_sensor_pose says so.
+// The sensor's pose (PCD VIEWPOINT, PLY's camera element) comes back: exactly from binary PCD
+// (shortest round-trip digits), to float precision from PCL's ascii PCD and PLY writers.
 class SensorPoseRoundTrip : public ::testing::TestWithParam<CloudFormat> {};
 
 TEST_P(SensorPoseRoundTrip, ComesBack) {
@@ -172,11 +172,8 @@ TEST_P(SensorPoseRoundTrip, ComesBack) {
   const std::string path = (dir / name).string();
   write_range_map(m, path, GetParam());
   const RangeMap back = read_range_map(path);
-  EXPECT_EQ(keeps_sensor_pose(m, GetParam()), GetParam() != CloudFormat::kPly);
   if (GetParam() == CloudFormat::kPly) {
-    EXPECT_TRUE(back.T_map_sensor.isApprox(Eigen::Isometry3d::Identity(), 0.0));
-    EXPECT_TRUE(keeps_sensor_pose(back, CloudFormat::kPly));  // nothing left to lose
-    return;
+    EXPECT_THAT(read_file(path), HasSubstr("\nelement camera 1\n"));
   }
   const double tol = GetParam() == CloudFormat::kPcdBinary ? 1e-15 : 1e-6;
   EXPECT_LT((back.T_map_sensor.matrix() - m.T_map_sensor.matrix()).cwiseAbs().maxCoeff(), tol);
@@ -818,6 +815,124 @@ TEST(RangeMapIo, AsciiPlyRangeGridOrdersThePoints) {
       "property float x\nproperty float y\nproperty float z\nend_header\n" +
       std::string(24, '\0');
   read_error(dir, "binary_small.ply", binary);
+}
+
+// PLY's camera element in PCL's layout: the origin, then the rows of R. The values are what
+// PCL 1.13's PLYWriter (use_camera) writes for origin (0.1, 0.2, 0.3) and R = Rz(0.3) Rx(0.2).
+const Eigen::Isometry3d kPclCameraPose = Eigen::Translation3d(0.1, 0.2, 0.3) *
+                                         Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) *
+                                         Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX());
+const char* const kPclCameraRow =
+    "0.1 0.2 0.30000001 0.95533645 -0.28962952 0.05871081 0.29552025 0.93629336 -0.18979606 0 "
+    "0.19866934 0.9800666 0 0 0 0 0 2 1 0 0\n";
+std::string ascii_ply_with_camera(const std::string& camera_count, const std::string& rows,
+                                  const std::string& grid = "") {
+  std::string h =
+      "ply\nformat ascii 1.0\ncomment PCL generated\nelement vertex 2\n"
+      "property float x\nproperty float y\nproperty float z\n" +
+      grid + "element face 0\nelement camera " + camera_count + "\n";
+  for (const char* p : {"view_px", "view_py", "view_pz", "x_axisx", "x_axisy", "x_axisz", "y_axisx",
+                        "y_axisy", "y_axisz", "z_axisx", "z_axisy", "z_axisz", "focal", "scalex",
+                        "scaley", "centerx", "centery"})
+    h += std::string("property float ") + p + "\n";
+  h += "property int viewportx\nproperty int viewporty\nproperty float k1\nproperty float k2\n";
+  return h + "end_header\n1 2 3\n4 5 6\n" + rows;
+}
+
+double pose_difference(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return (a.matrix() - b.matrix()).cwiseAbs().maxCoeff();
+}
+
+TEST(PlyCamera, PclsAsciiCameraIsTheSensorPose) {
+  const TempDir dir;
+  RangeMap m =
+      read_range_map(dir.write("cam.ply", ascii_ply_with_camera("1", kPclCameraRow)).string());
+  ASSERT_EQ(m.size(), 2u);
+  EXPECT_LT(pose_difference(m.T_map_sensor, kPclCameraPose), 1e-7);
+  EXPECT_LT(
+      (m.T_map_sensor.linear().transpose() * m.T_map_sensor.linear() - Eigen::Matrix3d::Identity())
+          .cwiseAbs()
+          .maxCoeff(),
+      4e-15);  // made orthonormal
+  // An organised file (a range_grid, one empty cell) keeps it too.
+  const std::string grid =
+      "obj_info num_cols 3\nobj_info num_rows 1\nelement range_grid 3\nproperty list uchar int "
+      "vertex_indices\n";
+  m = read_range_map(
+      dir.write("grid.ply",
+                ascii_ply_with_camera("1", "1 1\n0\n1 0\n" + std::string(kPclCameraRow), grid))
+          .string());
+  ASSERT_EQ(m.size(), 2u);
+  EXPECT_EQ(m.points.col(0), Eigen::Vector3f(4, 5, 6));
+  EXPECT_LT(pose_difference(m.T_map_sensor, kPclCameraPose), 1e-7);
+}
+
+TEST(PlyCamera, AxesThatAreNotARotationAreAnInputError) {
+  const TempDir dir;
+  const auto with_row = [&](const std::string& file, const std::string& row) {
+    return dir.write(file, ascii_ply_with_camera("1", row)).string();
+  };
+  const std::string rest = " 0 0 0 0 0 2 1 0 0\n";
+  const std::string axes = "PLY camera axes (x_axis*, y_axis*, z_axis*) are not a rotation";
+  EXPECT_EQ(
+      read_error(dir, "scaled.ply", ascii_ply_with_camera("1", "0 0 0 2 0 0 0 2 0 0 0 2" + rest))
+          .message(),
+      axes + " (max |R R^T - I| 3)");
+  EXPECT_EQ(
+      read_error(dir, "mirror.ply", ascii_ply_with_camera("1", "0 0 0 1 0 0 0 1 0 0 0 -1" + rest))
+          .message(),
+      axes + " (max |R R^T - I| 0, det < 0)");
+  EXPECT_EQ(
+      read_error(dir, "nan.ply", ascii_ply_with_camera("1", "nan 0 0 1 0 0 0 1 0 0 0 1" + rest))
+          .message(),
+      "PLY camera element has a non-finite value");
+  // All zero is an element left unset; two cameras, or one without every axis, hold no pose.
+  EXPECT_TRUE(read_range_map(with_row("zero.ply", "0 0 0 0 0 0 0 0 0 0 0 0" + rest))
+                  .T_map_sensor.isApprox(Eigen::Isometry3d::Identity(), 0.0));
+  const std::string two = ascii_ply_with_camera("2", std::string(kPclCameraRow) + kPclCameraRow);
+  EXPECT_TRUE(read_range_map(dir.write("two.ply", two).string())
+                  .T_map_sensor.isApprox(Eigen::Isometry3d::Identity(), 0.0));
+  std::string partial = ascii_ply_with_camera("1", kPclCameraRow);
+  partial.replace(partial.find("property float z_axisz"), 22, "property float w_axisz");
+  EXPECT_TRUE(read_range_map(dir.write("partial.ply", partial).string())
+                  .T_map_sensor.isApprox(Eigen::Isometry3d::Identity(), 0.0));
+}
+
+// A byte-swapped copy of a scalar (big-endian files on this little-endian machine).
+template <typename T>
+std::string big_endian_bytes(T v) {
+  std::string b(reinterpret_cast<const char*>(&v), sizeof v);
+  return std::string(b.rbegin(), b.rend());
+}
+
+// Binary, big-endian, double-precision axes after a face list (the camera's start is found by
+// reading the list's counts), and a camera property that is not a pose value in between.
+TEST(PlyCamera, BinaryBigEndianDoubleCameraAfterAListIsRead) {
+  const TempDir dir;
+  std::string h =
+      "ply\nformat binary_big_endian 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nelement camera 1\n"
+      "property double view_px\nproperty double view_py\nproperty double view_pz\n"
+      "property short viewportx\n";
+  for (const char* p : {"x_axisx", "x_axisy", "x_axisz", "y_axisx", "y_axisy", "y_axisz", "z_axisx",
+                        "z_axisy", "z_axisz"})
+    h += std::string("property double ") + p + "\n";
+  h += "end_header\n";
+  std::string body;
+  for (const float v : {1.f, 2.f, 3.f, 4.f, 5.f, 6.f}) body += big_endian_bytes(v);
+  body += '\3';
+  for (const std::int32_t v : {0, 1, 1}) body += big_endian_bytes(v);
+  const Eigen::Isometry3d T = kPclCameraPose;
+  for (int k = 0; k < 3; ++k) body += big_endian_bytes(T.translation()(k));
+  body += big_endian_bytes(std::int16_t{-640});
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) body += big_endian_bytes(T.linear()(r, c));  // rows of R
+  const RangeMap m = read_range_map(dir.write("be.ply", h + body).string());
+  ASSERT_EQ(m.size(), 2u);
+  EXPECT_EQ(m.points.col(1), Eigen::Vector3f(4, 5, 6));
+  EXPECT_LT(pose_difference(m.T_map_sensor, T), 1e-15);
+  EXPECT_THAT(read_error(dir, "be_short.ply", h + body.substr(0, body.size() - 1)).message(),
+              HasSubstr("truncated"));
 }
 
 TEST(RangeMapIo, AsciiGarbledTokensAreErrorsWithTheirLine) {

@@ -634,11 +634,6 @@ void write_pair_outputs(const Stereo2RangeOptions& o, const OptionSet& opts, io:
     io::write_pfm(disparity, file->stream());
     staged.push_back({std::move(file), o.disparity, io::is_special_output(o.disparity)});
   }
-  if (!io::keeps_sensor_pose(map, format)) {
-    log_warning(io::display_name(o.output),
-                ": PLY keeps no sensor pose (PCD's VIEWPOINT), so the viewing rays of a later "
-                "registration start at the map's origin: write PCD to keep it");
-  }
   if (!io::is_stdio(o.output)) {
     staged.push_back(
         {staged_map(map, o.output, format), o.output, io::is_special_output(o.output)});

@@ -15,8 +15,9 @@ constexpr std::uint64_t kMaxCount = 1000000000ULL;
 constexpr std::size_t kMaxLine = 4096;
 constexpr std::size_t kMaxLines = 10000;
 
-// Bytes of a PLY scalar type (0: unknown type).
-int type_size(const std::string& t) {
+}  // namespace
+
+int ply_type_size(const std::string& t) {
   static const std::map<std::string, int> sizes = {
       {"char", 1},   {"uchar", 1},   {"int8", 1},  {"uint8", 1},   {"short", 2},  {"ushort", 2},
       {"int16", 2},  {"uint16", 2},  {"int", 4},   {"uint", 4},    {"int32", 4},  {"uint32", 4},
@@ -24,7 +25,6 @@ int type_size(const std::string& t) {
   const auto it = sizes.find(t);
   return it == sizes.end() ? 0 : it->second;
 }
-}  // namespace
 
 PlyHeader parse_ply_header(std::istream& in, const std::string& file) {
   PlyHeader h;
@@ -104,8 +104,8 @@ PlyHeader parse_ply_header(std::istream& in, const std::string& file) {
         p.count_type = std::string(tok[2]);
         p.type = std::string(tok[3]);
         p.name = std::string(tok[4]);
-        if (type_size(p.count_type) == 0 || p.count_type == "float" || p.count_type == "double" ||
-            p.count_type == "float32" || p.count_type == "float64") {
+        if (ply_type_size(p.count_type) == 0 || p.count_type == "float" ||
+            p.count_type == "double" || p.count_type == "float32" || p.count_type == "float64") {
           throw InputError("bad PLY list count type", file, ln);
         }
       } else if (tok.size() == 3) {
@@ -114,7 +114,7 @@ PlyHeader parse_ply_header(std::istream& in, const std::string& file) {
       } else {
         throw InputError("bad PLY property line", file, ln);
       }
-      if (type_size(p.type) == 0)
+      if (ply_type_size(p.type) == 0)
         throw InputError("unknown PLY type '" + printable_snippet(p.type) + "'", file, ln);
       auto& props = h.elements.back().properties;
       if (std::any_of(props.begin(), props.end(), [&](const PlyProperty& o) { return o.name == p.name; })) {
@@ -197,13 +197,14 @@ class BodyReader {
   std::uint64_t start_ = 0, len_ = 0;
 };
 
-bool is_signed_type(const std::string& t) {
-  return t == "char" || t == "int8" || t == "short" || t == "int16" || t == "int" || t == "int32";
-}
 }  // namespace
 
-void check_ply_size(const PlyHeader& h, std::uint64_t file_bytes, const std::string& file,
-                    std::istream* body) {
+bool is_signed_ply_type(const std::string& t) {
+  return t == "char" || t == "int8" || t == "short" || t == "int16" || t == "int" || t == "int32";
+}
+
+std::vector<std::uint64_t> check_ply_size(const PlyHeader& h, std::uint64_t file_bytes,
+                                          const std::string& file, std::istream* body) {
   if (file_bytes < h.header_bytes) throw InputError("truncated PLY file", file);
   const std::uint64_t available = file_bytes - h.header_bytes;
   const bool ascii = h.format == "ascii";
@@ -211,12 +212,15 @@ void check_ply_size(const PlyHeader& h, std::uint64_t file_bytes, const std::str
   std::unique_ptr<BodyReader> reader;
   std::uint64_t need = 0;
   bool exact = !ascii;
-  for (const PlyElement& e : h.elements) {
+  std::vector<std::uint64_t> starts(h.elements.size(), kUnknownOffset);
+  for (std::size_t ei = 0; ei < h.elements.size(); ++ei) {
+    const PlyElement& e = h.elements[ei];
+    if (!ascii) starts[ei] = h.header_bytes + need;
     std::uint64_t step = 0;
     bool has_list = false;
     for (const PlyProperty& p : e.properties) {
       if (p.is_list) has_list = true;
-      step += static_cast<std::uint64_t>(type_size(p.is_list ? p.count_type : p.type));
+      step += static_cast<std::uint64_t>(ply_type_size(p.is_list ? p.count_type : p.type));
     }
     const auto truncated = [&] {
       return InputError("truncated PLY file: element '" + printable_snippet(e.name) + "'", file);
@@ -237,14 +241,15 @@ void check_ply_size(const PlyHeader& h, std::uint64_t file_bytes, const std::str
     if (!reader) reader = std::make_unique<BodyReader>(*body, file_bytes);
     for (std::uint64_t item = 0; item < e.count; ++item) {
       for (const PlyProperty& p : e.properties) {
-        const auto size = static_cast<std::uint64_t>(type_size(p.is_list ? p.count_type : p.type));
+        const auto size =
+            static_cast<std::uint64_t>(ply_type_size(p.is_list ? p.count_type : p.type));
         if (!p.is_list) {
           need += size;
           continue;
         }
         std::int64_t n = 0;
         if (!reader->read_count(h.header_bytes + need, static_cast<int>(size),
-                                is_signed_type(p.count_type), big_endian, n)) {
+                                is_signed_ply_type(p.count_type), big_endian, n)) {
           throw truncated();
         }
         if (n < 0) {
@@ -252,8 +257,8 @@ void check_ply_size(const PlyHeader& h, std::uint64_t file_bytes, const std::str
                                "' item " + std::to_string(item),
                            file);
         }
-        need +=
-            size + static_cast<std::uint64_t>(n) * static_cast<std::uint64_t>(type_size(p.type));
+        need += size +
+                static_cast<std::uint64_t>(n) * static_cast<std::uint64_t>(ply_type_size(p.type));
         if (need > available) throw truncated();
       }
       if (need > available) throw truncated();
@@ -266,6 +271,7 @@ void check_ply_size(const PlyHeader& h, std::uint64_t file_bytes, const std::str
             ")",
         file);
   }
+  return starts;
 }
 
 }  // namespace roverkit::io

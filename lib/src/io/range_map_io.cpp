@@ -20,10 +20,11 @@
 #include <limits>
 
 #include "roverkit/core/error.hpp"
-#include "roverkit/core/pose.hpp"
 #include "roverkit/core/log.hpp"
+#include "roverkit/core/pose.hpp"
 #include "roverkit/io/atomic_file.hpp"
 #include "roverkit/io/pcd_header.hpp"
+#include "roverkit/io/ply_camera.hpp"
 #include "roverkit/io/ply_header.hpp"
 #include "roverkit/io/text_format.hpp"
 
@@ -188,8 +189,19 @@ Parsed parse_number(const char* b, const char* e, Num t, double& out) {
 }
 
 // The values of one point that a RangeMap keeps.
-// kGrid: the first vertex index of a PLY range_grid row (NaN when the row's list is empty).
-enum Target : int { kNone = -1, kX = 0, kY = 1, kZ = 2, kIntensity = 3, kSigma = 4, kGrid = 5 };
+// kGrid: the first vertex index of a PLY range_grid row (NaN when the row's list is empty);
+// kCamera + slot: a value of PLY's camera element (ply_camera_slot).
+enum Target : int {
+  kNone = -1,
+  kX = 0,
+  kY = 1,
+  kZ = 2,
+  kIntensity = 3,
+  kSigma = 4,
+  kGrid = 5,
+  kCamera = 6,
+  kTargets = kCamera + kPlyCameraValues
+};
 
 Target target_of(const std::string& name) {
   if (name == "x") return kX;
@@ -432,11 +444,14 @@ RangeMap read_ascii_ply(const fs::path& path, const PlyHeader& h, const std::str
   }
   std::vector<std::int64_t> grid;  // first vertex of each range_grid row, -1 when empty
   bool have_grid = false;
+  const PlyElement* const camera = ply_pose_camera(h);
+  PlyCameraValues camera_values{};
   const char* b = nullptr;
   const char* e = nullptr;
-  double v[6] = {};
+  double v[kTargets] = {};
   for (const PlyElement& el : h.elements) {
     const bool vertex = el.name == "vertex";
+    const bool is_camera = &el == camera;
     const PlyProperty* grid_list = nullptr;
     if (el.name == "range_grid") {
       grid_list = range_grid_list(el);
@@ -451,7 +466,10 @@ RangeMap read_ascii_ply(const fs::path& path, const PlyHeader& h, const std::str
         slots.push_back(
             {ply_num(p.count_type), &p == grid_list ? kGrid : kNone, what, true, ply_num(p.type)});
       } else {
-        const Target t = vertex ? target_of(p.name) : kNone;
+        const int t = vertex ? target_of(p.name)
+                      : is_camera && ply_camera_slot(p.name) >= 0
+                          ? kCamera + ply_camera_slot(p.name)
+                          : kNone;
         if (t == kIntensity) sink.intensity = true;
         if (t == kSigma) sink.sigma = true;
         slots.push_back({ply_num(p.type), t, what, false, Num::kF32});
@@ -484,6 +502,7 @@ RangeMap read_ascii_ply(const fs::path& path, const PlyHeader& h, const std::str
                          name, lines.line());
       }
       if (vertex) sink.put(i, v, name, lines.line());
+      if (is_camera) std::copy(v + kCamera, v + kTargets, camera_values.begin());
       if (grid_list != nullptr) {
         const bool empty = std::isnan(v[kGrid]);
         if (!empty && !(v[kGrid] >= 0.0 && v[kGrid] < static_cast<double>(vertices))) {
@@ -500,10 +519,12 @@ RangeMap read_ascii_ply(const fs::path& path, const PlyHeader& h, const std::str
       throw InputError("PLY data goes on after the elements of its header", name, lines.line());
     }
   }
+  if (camera != nullptr) sink.map.T_map_sensor = pose_from_ply_camera(*camera, camera_values, name);
   // PCL applies a grid unless it has as many rows as there are vertices.
   if (!have_grid || use_pcl || grid.empty() || grid.size() == vertices) return std::move(sink.map);
   const RangeMap& all = sink.map;
   RangeMap m;
+  m.T_map_sensor = all.T_map_sensor;
   std::size_t kept = 0;
   for (const std::int64_t g : grid) kept += g >= 0 ? 1 : 0;
   m.points.resize(3, static_cast<Eigen::Index>(kept));
@@ -649,11 +670,22 @@ RangeMap read_ply(const fs::path& path, const std::string& name) {
   // Our own header check first: PCL's PLYReader aborts the process on some malformed files.
   std::ifstream in(path, std::ios::binary);
   const PlyHeader header = parse_ply_header(in, name);
-  check_ply_size(header, fs::file_size(path), name, &in);
+  const std::vector<std::uint64_t> starts = check_ply_size(header, fs::file_size(path), name, &in);
+  // The sensor's pose: PCL's reader does not return its camera element (ply_camera.hpp).
+  Eigen::Isometry3d T_map_sensor = Eigen::Isometry3d::Identity();
   if (header.format == "ascii") {
     bool use_pcl = false;
     RangeMap m = read_ascii_ply(path, header, name, use_pcl);
     if (!use_pcl) return m;
+    T_map_sensor = m.T_map_sensor;
+  } else if (const PlyElement* camera = ply_pose_camera(header)) {
+    const std::uint64_t start = starts[static_cast<std::size_t>(camera - header.elements.data())];
+    // Binary sizes are checked exactly, so every start is known unless a list element came
+    // first (then it was sized by its counts as well).
+    if (start != kUnknownOffset) {
+      T_map_sensor = pose_from_ply_camera(
+          *camera, read_binary_ply_camera(in, header, *camera, start, name), name);
+    }
   }
   pcl::PCLPointCloud2 cloud;
   pcl::PLYReader reader;
@@ -667,7 +699,9 @@ RangeMap read_ply(const fs::path& path, const std::string& name) {
     throw InputError("corrupt PLY file (" + printable_snippet(e.what(), 200) + ")", name);
   }
   if (rc < 0) throw InputError("corrupt or unsupported PLY file", name);
-  return from_cloud2(cloud, name);
+  RangeMap m = from_cloud2(cloud, name);
+  m.T_map_sensor = T_map_sensor;
+  return m;
 }
 
 RangeMap read_pcd(const fs::path& path, const std::string& name) {
@@ -740,8 +774,8 @@ void write_range_map(const RangeMap& map, const std::string& path_or_dash, Cloud
     int rc = -1;
     if (format == CloudFormat::kPly) {
       pcl::PLYWriter w;
-      rc = w.write(p.string(), cloud, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity(), true,
-                   false);
+      // use_camera: the sensor's pose goes into PCL's camera element (ply_camera.hpp).
+      rc = w.write(p.string(), cloud, pcl_origin(map), pcl_orientation(map), true, true);
     } else {
       pcl::PCDWriter w;
       rc = w.writeASCII(p.string(), cloud, pcl_origin(map), pcl_orientation(map), 9);
@@ -769,13 +803,6 @@ void write_range_map(const RangeMap& map, const std::string& path_or_dash, Cloud
     return;
   }
   write_path_atomically(path_or_dash, write_to);
-}
-
-bool keeps_sensor_pose(const RangeMap& map, CloudFormat format) {
-  // PCL's PLY reader does not return the camera element its writer writes (PLYReader::read
-  // copies its arguments into the element instead), so PLY keeps no sensor pose.
-  return format != CloudFormat::kPly ||
-         map.T_map_sensor.isApprox(Eigen::Isometry3d::Identity(), 0.0);
 }
 
 CloudFormat parse_cloud_format(const std::string& name) {

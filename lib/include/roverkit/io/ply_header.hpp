@@ -30,6 +30,15 @@ struct PlyHeader {
   std::uint64_t header_lines = 0;  ///< lines up to and including end_header
 };
 
+/// Bytes of a PLY scalar type (char ... double, int8 ... float64); 0 for an unknown type.
+int ply_type_size(const std::string& type);
+/// True for PLY's signed integer types.
+bool is_signed_ply_type(const std::string& type);
+
+/// An element's start that check_ply_size could not know (ascii, or after a list element read
+/// without a body).
+inline constexpr std::uint64_t kUnknownOffset = ~std::uint64_t{0};
+
 /// Parses the header from the start of `in` (through end_header). Throws InputError naming the
 /// line for unknown keywords or types, a missing vertex element, a vertex element without float
 /// x, y, z or with a list property, counts over 1e9, or a missing end_header.
@@ -39,7 +48,8 @@ PlyHeader parse_ply_header(std::istream& in, const std::string& file);
 /// elements with list properties are sized by reading their counts from `body` (the file, any
 /// position), or, without it, only the elements before the first such element are checked and
 /// only for truncation. Ascii: at least two characters per value (the reader checks the rows).
-void check_ply_size(const PlyHeader& header, std::uint64_t file_bytes, const std::string& file,
-                    std::istream* body = nullptr);
+/// Returns each element's first byte in the file (binary; kUnknownOffset where not known).
+std::vector<std::uint64_t> check_ply_size(const PlyHeader& header, std::uint64_t file_bytes,
+                                          const std::string& file, std::istream* body = nullptr);
 
 }  // namespace roverkit::io

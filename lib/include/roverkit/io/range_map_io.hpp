@@ -18,16 +18,16 @@ enum class CloudFormat { kPcdBinary, kPcdAscii, kPly };
 /// width, more or fewer rows than the header's count (file:line), binary data longer or shorter
 /// than the header says (PCL's zero padding after binary PCD data excepted), a field given
 /// twice, or a finite point whose sigma (a 1-sigma range uncertainty) is negative or not finite.
-/// A sigma of 0 is read as it is (registration then ignores the map's sigma).
+/// A sigma of 0 is read as it is (registration then ignores the map's sigma). The sensor's pose
+/// (RangeMap::T_map_sensor) comes from PCD's VIEWPOINT or PLY's camera element (ply_camera.hpp);
+/// identity without one.
 RangeMap read_range_map(const std::string& path_or_dash);
 /// Writes atomically (or to standard output for `-`). Binary PCD is written by roverkit, to a
 /// file or to standard output alike: exactly the header and the records (no zero padding, which
-/// PCL's own writer leaves), byte for byte what PCL's reader expects.
+/// PCL's own writer leaves), byte for byte what PCL's reader expects. The sensor's pose goes
+/// into every format: binary PCD exactly, ascii PCD and PLY (single precision) as PCL writes it.
 void write_range_map(const RangeMap& map, const std::string& path_or_dash,
                      CloudFormat format = CloudFormat::kPcdBinary);
-/// Whether `format` keeps the map's sensor pose (RangeMap::T_map_sensor): PCD as VIEWPOINT; PLY
-/// keeps none, which matters where the pose is not the identity (a writer should say so).
-bool keeps_sensor_pose(const RangeMap& map, CloudFormat format);
 /// Parses "pcd", "pcd-ascii", "ply" (UsageError otherwise).
 CloudFormat parse_cloud_format(const std::string& name);
 

@@ -1,7 +1,7 @@
 // libFuzzer target: PLY range maps through read_range_map (PCL's PLYReader behind our checks).
 // Bad input must end in a roverkit::Error; a crash or sanitizer report in our code, or points
-// that are not finite, are findings. PCL is not instrumented: this finds its crashes, not its
-// silent overruns.
+// that are not finite, or a sensor pose that is not rigid, are findings. PCL is not instrumented:
+// this finds its crashes, not its silent overruns.
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -24,6 +24,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const roverkit::RangeMap m = roverkit::io::read_range_map(file.path().string());
     for (std::size_t i = 0; i < m.size(); ++i) {
       if (!m.is_finite(i)) bug("a non-finite point survived reading");
+    }
+    // The camera element's pose (io/ply_camera) is a finite rigid transform.
+    const Eigen::Matrix3d R = m.T_map_sensor.linear();
+    if (!m.T_map_sensor.matrix().allFinite() ||
+        (R * R.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-9 ||
+        !(R.determinant() > 0.0)) {
+      bug("the sensor pose read is not a finite rotation and translation");
     }
   });
   return 0;

@@ -39,6 +39,27 @@ roverkit_add_cli_test(reg_bad_robust EXIT 2 STDERR "robust" ABSENT "@W@/T.yaml*"
                       COMMAND ${REG} --fixed ${BUN} --moving ${BUN} --robust median -o @W@/T.yaml)
 roverkit_add_cli_test(reg_bad_stop_factor EXIT 2 STDERR "--stop-factor must be in \\(0, 1\\)" ABSENT "@W@/T.yaml*"
                       COMMAND ${REG} --fixed ${BUN} --moving ${BUN} --stop-factor 0 -o @W@/T.yaml)
+# --aligned: the moving map moved into the fixed frame by the result (PLY for a .ply name);
+# registered onto the fixed map again it gives the identity. Written also when the registration
+# does not converge; refused before any work where it would collide with -o or an input.
+roverkit_add_cli_test(reg_aligned_is_the_moving_map_moved EXIT 0 STDOUT "^ply\naligned ok\n$"
+                      COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/register_aligned.sh @BIN@ ${SHARED} @W@)
+roverkit_add_cli_test(reg_aligned_written_when_not_converged EXIT 1 STDERR "did not converge"
+                      PRESENT "@W@/T.yaml" "@W@/al.pcd"
+                      COMMAND ${REG} -q --fixed ${BUN} --moving ${BUN} --init ${RD}/shift_1cm.yaml --max-iterations 1 -o @W@/T.yaml --aligned @W@/al.pcd)
+roverkit_add_cli_test(reg_aligned_and_output_on_stdout EXIT 2
+                      STDERR "^register: error: -o - and --aligned - would both go to standard output: give one a file \\(see --help\\)\n$"
+                      COMMAND ${REG} --fixed ${BUN} --moving ${BUN} -o - --aligned -)
+roverkit_add_cli_test(reg_aligned_is_the_output EXIT 2
+                      STDERR "^register: error: --aligned names the same file as -o or its resolved config, in .*T.yaml.config.yaml \\(see --help\\)\n$"
+                      ABSENT "@W@/T.yaml*"
+                      COMMAND ${REG} --fixed ${BUN} --moving ${BUN} -o @W@/T.yaml --aligned @W@/T.yaml.config.yaml)
+roverkit_add_cli_test(reg_aligned_is_an_input EXIT 2 STDERR "the output is an input \\(--moving\\)"
+                      ABSENT "@W@/T.yaml*"
+                      COMMAND sh -c "cp ${BUN} @W@/m.ply && @BIN@/${REG} --fixed ${BUN} --moving @W@/m.ply -o @W@/T.yaml --aligned @W@/m.ply")
+roverkit_add_cli_test(reg_aligned_with_dataset EXIT 2
+                      STDERR "--dataset registers its own maps: no --fixed, --moving, --init or --aligned"
+                      COMMAND ${REG} --dataset @W@ --aligned @W@/al.pcd)
 roverkit_add_cli_test(reg_bad_xyzrpy EXIT 2 STDERR "init-xyzrpy" ABSENT "@W@/T.yaml*"
                       COMMAND ${REG} --fixed ${BUN} --moving ${BUN} --init-xyzrpy 1,2,3 -o @W@/T.yaml)
 roverkit_add_cli_test(reg_bad_pairs_back EXIT 2 STDERR "--pairs-back must be in \\[1, 16\\]"
@@ -122,10 +143,10 @@ roverkit_add_cli_test(reg_init_conflict_config EXIT 2
                       SETUP "printf 'init_xyzrpy: \"0,0,0,0,0,0\"\\n' > c.yaml" ABSENT "@W@/T.yaml*"
                       COMMAND ${REG} --config c.yaml --fixed ${BUN} --moving ${BUN} --init ${CLI_DATA}/transform.yaml -o @W@/T.yaml)
 roverkit_add_cli_test(reg_dataset_conflict EXIT 2
-                      STDERR "^register: error: --dataset registers its own maps: no --fixed, --moving or --init \\(see --help\\)\n$"
+                      STDERR "^register: error: --dataset registers its own maps: no --fixed, --moving, --init or --aligned \\(see --help\\)\n$"
                       COMMAND ${REG} --dataset ds --fixed ${BUN})
 roverkit_add_cli_test(reg_dataset_conflict_config EXIT 2
-                      STDERR "^register: error: dataset registers its own maps: no --fixed, --moving or --init, in c.yaml:1\n$"
+                      STDERR "^register: error: dataset registers its own maps: no --fixed, --moving, --init or --aligned, in c.yaml:1\n$"
                       SETUP "printf 'dataset: ds\\n' > c.yaml"
                       COMMAND ${REG} --config c.yaml --fixed ${BUN})
 

@@ -31,13 +31,9 @@ inline RangeMap wavy_grid(int n = 40, double step = 0.01) {
   return m;
 }
 
-/// in with every point mapped by T (in doubles, stored back as floats), and its sensor pose.
+/// in with every point mapped by T, and its sensor pose (RangeMap::transformed).
 inline RangeMap transformed(const RangeMap& in, const Eigen::Isometry3d& T) {
-  RangeMap out = in;
-  for (Eigen::Index i = 0; i < in.points.cols(); ++i)
-    out.points.col(i) = (T * in.points.col(i).cast<double>()).cast<float>();
-  out.T_map_sensor = T * in.T_map_sensor;  // the same sensor, in the new frame
-  return out;
+  return in.transformed(T);
 }
 
 /// in with its points moved by `offset` and its sensor left where it was (off the sensor's

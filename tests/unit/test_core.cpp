@@ -681,6 +681,30 @@ TEST(RangeMap, InconsistentFieldsAreAnInternalError) {
   EXPECT_THROW(s.check_consistent(), InternalError);
 }
 
+// A change of frame moves the points and the sensor together: each point keeps its place
+// relative to the sensor, the fields stay, and the inverse change undoes it (to float rounding).
+TEST(RangeMap, TransformedMovesThePointsAndTheSensorPose) {
+  RangeMap m = numbered_map(5);
+  m.T_map_sensor = Eigen::Translation3d(0.22, 0.05, 0.2) *
+                   Eigen::AngleAxisd(-1.9, Eigen::Vector3d(0.6, -0.2, 0.77).normalized());
+  const Eigen::Isometry3d T = Eigen::Translation3d(1.5, -2.0, 0.3) *
+                              Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.1, 0.9, -0.4).normalized());
+  const RangeMap t = m.transformed(T);
+  ASSERT_EQ(t.size(), m.size());
+  EXPECT_EQ(t.intensity, m.intensity);
+  EXPECT_EQ(t.sigma, m.sigma);
+  EXPECT_TRUE(t.T_map_sensor.isApprox(T * m.T_map_sensor, 1e-15));
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    const auto c = static_cast<Eigen::Index>(i);
+    const Eigen::Vector3d in_sensor = m.T_map_sensor.inverse() * m.points.col(c).cast<double>();
+    const Eigen::Vector3d in_sensor_t = t.T_map_sensor.inverse() * t.points.col(c).cast<double>();
+    EXPECT_LT((in_sensor - in_sensor_t).norm(), 1e-5) << i;
+  }
+  const RangeMap back = t.transformed(T.inverse());
+  EXPECT_LT((back.points - m.points).cwiseAbs().maxCoeff(), 2e-6f);
+  EXPECT_TRUE(back.T_map_sensor.isApprox(m.T_map_sensor, 1e-12));
+}
+
 // ---- ordered_parallel: results in task order, exceptions as in a plain loop ----
 
 TEST(OrderedParallel, TakesResultsInTaskOrderWhateverTheJobs) {

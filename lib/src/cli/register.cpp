@@ -17,6 +17,7 @@
 #include "roverkit/core/pose.hpp"
 #include "roverkit/core/progress.hpp"
 #include "roverkit/fusion/wheel_odometry.hpp"
+#include "roverkit/io/atomic_file.hpp"
 #include "roverkit/io/dataset.hpp"
 #include "roverkit/io/odometry_csv.hpp"
 #include "roverkit/io/range_map_io.hpp"
@@ -313,6 +314,9 @@ void declare_options(OptionSet& opts, RegisterOptions& o) {
   opts.add_number_list("init-xyzrpy", &o.init_xyzrpy,
                        "initial T_fixed_moving as x,y,z,roll,pitch,yaw (m, rad)");
   opts.add("output", &o.output, "transform YAML ('-': standard output), or registration.csv with --dataset");
+  opts.add("aligned", &o.aligned,
+           "also write the moving map moved into the fixed frame by the result, with its sensor "
+           "pose (binary PCD; PLY for a .ply name), also when it does not converge");
   opts.alias("o", "output");
   opts.add("dataset", &o.dataset, "dataset directory: maps/ pairwise to registration.csv");
   opts.add("rover", &o.rover, "--dataset: rover YAML for the odometry guess (default: dataset.yaml's)");
@@ -381,11 +385,12 @@ void check_options(const RegisterOptions& o, const OptionSet& opts) {
     std::vector<std::string> with = {"dataset"};  // and the single-pair inputs given
     for (const auto& [name, value] :
          {std::pair{"fixed", &o.fixed}, std::pair{"moving", &o.moving}, std::pair{"init", &o.init},
-          std::pair{"init-xyzrpy", &o.init_xyzrpy}}) {
+          std::pair{"init-xyzrpy", &o.init_xyzrpy}, std::pair{"aligned", &o.aligned}}) {
       if (!value->empty()) with.emplace_back(name);
     }
     if (with.size() > 1)
-      opts.conflict("--dataset registers its own maps: no --fixed, --moving or --init", with);
+      opts.conflict("--dataset registers its own maps: no --fixed, --moving, --init or --aligned",
+                    with);
     return;
   }
   if (opts.from_command_line()) {
@@ -393,6 +398,19 @@ void check_options(const RegisterOptions& o, const OptionSet& opts) {
       throw UsageError("give --fixed, --moving and -o (or --dataset DIR)");
     }
     opts.check_output(o.output);
+    if (!o.aligned.empty()) {
+      if (io::is_stdio(o.aligned) && io::is_stdio(o.output)) {
+        opts.conflict("-o - and --aligned - would both go to standard output: give one a file",
+                      {"output", "aligned"});
+      }
+      io::check_output_path(o.aligned);
+      opts.check_not_an_input(o.aligned);
+      if (!io::is_special_output(o.output) &&
+          (io::same_file(o.aligned, o.output) ||
+           io::same_file(o.aligned, resolved_config_path(o.output).string()))) {
+        throw UsageError("--aligned names the same file as -o or its resolved config", o.aligned);
+      }
+    }
   }
   if (!o.init.empty() && !o.init_xyzrpy.empty())
     opts.conflict("give --init or --init-xyzrpy, not both", {"init", "init-xyzrpy"});
@@ -418,6 +436,11 @@ int run(int argc, char** argv) {
       o.fixed, o.moving, [&] { return registration::register_maps(fixed, moving, T_init, ro); });
   log_dropped(o.fixed, r.fixed_far_points, r.fixed_duplicate_points);
   log_dropped(o.moving, r.moving_far_points, r.moving_duplicate_points);
+  if (!o.aligned.empty()) {  // first: the larger file, and nothing else written if it fails
+    const bool ply = !io::is_stdio(o.aligned) && io::lower_extension(o.aligned) == ".ply";
+    io::write_range_map(moving.transformed(r.T_fixed_moving), o.aligned,
+                        ply ? io::CloudFormat::kPly : io::CloudFormat::kPcdBinary);
+  }
   io::write_transform_yaml(to_record(r, ro.mode), o.output);
   opts.write_resolved_config(o.output);
   log_info("rmse ", r.rmse_m, " m, ", r.inliers, " inliers, ", r.iterations, " iterations (",

@@ -36,4 +36,12 @@ std::size_t RangeMap::remove_non_finite() {
   return n - kept;
 }
 
+RangeMap RangeMap::transformed(const Eigen::Isometry3d& T_new_map) const {
+  RangeMap out = *this;
+  for (Eigen::Index i = 0; i < points.cols(); ++i)
+    out.points.col(i) = (T_new_map * points.col(i).cast<double>()).cast<float>();
+  out.T_map_sensor = T_new_map * T_map_sensor;  // the same sensor, in the new frame
+  return out;
+}
+
 }  // namespace roverkit

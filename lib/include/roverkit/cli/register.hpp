@@ -14,6 +14,10 @@ struct RegisterOptions {
   std::string init;         ///< initial T_fixed_moving, transform YAML
   std::string init_xyzrpy;  ///< initial T_fixed_moving as x,y,z,roll,pitch,yaw (m, rad)
   std::string output;       ///< transform YAML, or registration.csv with --dataset
+  /// The moving map moved into the fixed frame by the result (RangeMap::transformed, its
+  /// sensor pose too), for a look at the fit: binary PCD, PLY for a .ply name; "" for none.
+  /// Written with the transform YAML, also when the registration does not converge.
+  std::string aligned;
   std::string dataset;      ///< dataset directory
   std::string rover;        ///< --dataset: rover YAML (default: dataset.yaml's rover)
   /// --dataset: pairs whose odometry turns more than this are also registered from 0.75x and

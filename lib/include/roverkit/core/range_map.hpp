@@ -33,6 +33,10 @@ struct RangeMap {
   bool is_finite(std::size_t i) const;
   /// Removes points for which is_finite() is false; returns how many went.
   std::size_t remove_non_finite();
+  /// The same map in another frame: every point mapped by T_new_map (in doubles, stored back
+  /// as floats) and the sensor pose with it (T_new_map * T_map_sensor); intensity and sigma as
+  /// they are. register --aligned writes the moving map so, by T_fixed_moving.
+  RangeMap transformed(const Eigen::Isometry3d& T_new_map) const;
 };
 
 }  // namespace roverkit

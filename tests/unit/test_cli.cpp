@@ -593,7 +593,7 @@ TEST(CheckConfig, EachToolChecksValuesNotPresence) {
       {check_register_config, "init: \"T.yaml\"\ninit_xyzrpy: \"0,0,0,0,0,0\"\n",
        "give init or init_xyzrpy, not both (init at line 1), in c:2"},
       {check_register_config, "dataset: \"ds\"\ninit_xyzrpy: \"0,0,0,0,0,0\"\n",
-       "dataset registers its own maps: no --fixed, --moving or --init (dataset at line 1), in "
+       "dataset registers its own maps: no --fixed, --moving, --init or --aligned (dataset at line 1), in "
        "c:2"},
       {check_evaluate_trajectory_config, "align: \"sim3\"\n", ""},
       {check_evaluate_trajectory_config, "delta: 0\n", "delta must be > 0, in c:1"},

@@ -680,8 +680,7 @@ RangeMap read_ply(const fs::path& path, const std::string& name) {
     T_map_sensor = m.T_map_sensor;
   } else if (const PlyElement* camera = ply_pose_camera(header)) {
     const std::uint64_t start = starts[static_cast<std::size_t>(camera - header.elements.data())];
-    // Binary sizes are checked exactly, so every start is known unless a list element came
-    // first (then it was sized by its counts as well).
+    // check_ply_size read the list counts from the body, so every start is known.
     if (start != kUnknownOffset) {
       T_map_sensor = pose_from_ply_camera(
           *camera, read_binary_ply_camera(in, header, *camera, start, name), name);

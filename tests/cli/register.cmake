@@ -39,6 +39,10 @@ roverkit_add_cli_test(reg_bad_robust EXIT 2 STDERR "robust" ABSENT "@W@/T.yaml*"
                       COMMAND ${REG} --fixed ${BUN} --moving ${BUN} --robust median -o @W@/T.yaml)
 roverkit_add_cli_test(reg_bad_stop_factor EXIT 2 STDERR "--stop-factor must be in \\(0, 1\\)" ABSENT "@W@/T.yaml*"
                       COMMAND ${REG} --fixed ${BUN} --moving ${BUN} --stop-factor 0 -o @W@/T.yaml)
+# --verbose: one line per pyramid level after the summary, the finest (level 0) last.
+roverkit_add_cli_test(reg_verbose_levels EXIT 0
+                      STDERR "converged, [^\n]* s\n(register: info: level [1-9][^\n]*\n)+register: info: level 0: voxel [0-9.e-]+ mm, gate [0-9.e-]+ mm, 40256 / 40256 points, [0-9]+ steps?, [0-9]+ pairs, moved [0-9.e-]+ mm, [0-9.e-]+ ms\n$"
+                      COMMAND ${REG} -v --fixed ${BUN} --moving ${BUN} --init ${RD}/shift_1cm.yaml -o @W@/T.yaml)
 # --aligned: the moving map moved into the fixed frame by the result (PLY for a .ply name);
 # registered onto the fixed map again it gives the identity. Written also when the registration
 # does not converge; refused before any work where it would collide with -o or an input.

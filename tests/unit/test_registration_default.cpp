@@ -191,6 +191,49 @@ TEST(RegisterDefault, KnownOffsetOnBumpyScene) {
   EXPECT_FALSE(r.degenerate) << r.covariance.weak_directions;
 }
 
+// The level reports (register --verbose) account for the run: one per level, coarsest first,
+// the voxels and gates not growing towards the finest, the steps summing to total_iterations,
+// the finest level's steps and settling being iterations and converged, and the levels' motions
+// adding up to at least the offset's (each is a net motion, so their sum bounds the whole).
+TEST(RegisterDefault, LevelReportsAccountForTheRun) {
+  const RangeMap fixed = bumpy_grid();
+  const Eigen::Isometry3d T_true =
+      Eigen::Translation3d(Eigen::Vector3d(0.6, -0.5, 0.62).normalized() * 0.05) *
+      Eigen::AngleAxisd(deg_to_rad(5.0), Eigen::Vector3d(0.3, -0.4, 1).normalized());
+  const RegistrationResult r =
+      register_maps(fixed, transformed(fixed, T_true.inverse()), Eigen::Isometry3d::Identity());
+  ASSERT_TRUE(r.converged) << r.failure;
+  ASSERT_EQ(r.level_reports.size(), static_cast<std::size_t>(r.levels));
+  int steps = 0;
+  double moved = 0.0;
+  for (std::size_t k = 0; k < r.level_reports.size(); ++k) {
+    const LevelReport& l = r.level_reports[k];
+    EXPECT_GT(l.steps, 0) << k;
+    EXPECT_GT(l.pairs, 0u) << k;
+    EXPECT_GE(l.seconds, 0.0) << k;
+    if (k > 0) {
+      EXPECT_LE(l.voxel_m, r.level_reports[k - 1].voxel_m) << k;
+      EXPECT_LT(l.gate_m, r.level_reports[k - 1].gate_m) << k;
+    }
+    steps += l.steps;
+    moved += l.moved_m;
+  }
+  const LevelReport& finest = r.level_reports.back();
+  EXPECT_FALSE(finest.widened);
+  EXPECT_EQ(finest.fixed_points, fixed.size());
+  EXPECT_EQ(finest.pairs, r.inliers);
+  EXPECT_EQ(steps, r.total_iterations);
+  EXPECT_EQ(finest.steps, r.iterations);
+  EXPECT_TRUE(finest.settled);
+  // 5 cm and 5 deg about the points' centroid: at least the 5 cm.
+  EXPECT_GT(moved, 0.05);
+  // The paper mode has no pyramid and reports none.
+  RegistrationOptions paper;
+  paper.mode = "paper";
+  EXPECT_TRUE(
+      register_maps(fixed, fixed, Eigen::Isometry3d::Identity(), paper).level_reports.empty());
+}
+
 // Blended normals (the fixed and the moving point's PCA normal, weighted by inverse range
 // variance): on noise-free maps both normals describe one surface, so the same offset is found as
 // exactly, with sigma (the weights) and without (equal weights), and a cloud onto itself still

@@ -100,6 +100,20 @@ void log_dropped(const std::string& file, std::size_t far, std::size_t duplicate
 /// The --init file's T_fixed_moving (design.md: `T_a_b` maps frame b into frame a). A file of
 /// T_moving_fixed (another registration's, the other way round) is inverted; any other pair of
 /// frames is not a guess of this registration.
+/// One --verbose line per pyramid level, coarsest first: what each did (for tuning the pyramid,
+/// the gates and the stops).
+void log_levels(const registration::RegistrationResult& r) {
+  const std::size_t n = r.level_reports.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const registration::LevelReport& l = r.level_reports[k];
+    log_info("level ", n - 1 - k, l.widened ? " (widened)" : "", ": voxel ", l.voxel_m * 1e3,
+             " mm, gate ", l.gate_m * 1e3, " mm, ", l.fixed_points, " / ", l.moving_points,
+             " points, ", l.steps, l.steps == 1 ? " step" : " steps",
+             l.settled ? "" : " (not settled)", ", ", l.pairs, " pairs, moved ", l.moved_m * 1e3,
+             " mm, ", l.seconds * 1e3, " ms");
+  }
+}
+
 Eigen::Isometry3d initial_guess(const std::string& path) {
   const io::TransformRecord r = io::read_transform_yaml(path);  // rigid, or InputError
   if (r.to_frame == "fixed" && r.from_frame == "moving") return r.T;
@@ -446,6 +460,7 @@ int run(int argc, char** argv) {
   log_info("rmse ", r.rmse_m, " m, ", r.inliers, " inliers, ", r.iterations, " iterations (",
            r.total_iterations, " over ", r.levels, " levels), ", r.converged ? "converged" : "NOT converged",
            r.degenerate ? ", DEGENERATE along " + r.covariance.weak_directions : std::string(), ", ", r.seconds, " s");
+  log_levels(r);
   if (!r.converged) {
     throw ComputationError("registration did not converge: " + r.failure + " (diagnostics written, converged: false)",
                            o.output);

@@ -387,6 +387,8 @@ RegistrationResult register_maps(const PreparedMap& fixed_map, const PreparedMap
     std::vector<Eigen::Isometry3d> history;  // T_c after each of those steps
     const double f = l == 0 ? options.stop_factor : kCoarseStopMultiple * options.stop_factor;
     const double stop_m = f * level.voxel_m;
+    const Eigen::Isometry3d T_level_start = T_c;
+    const auto level_start = std::chrono::steady_clock::now();
     bool level_done = false;
     int it = 0;
     for (; it < options.max_iterations; ++it) {
@@ -475,6 +477,22 @@ RegistrationResult register_maps(const PreparedMap& fixed_map, const PreparedMap
           break;
         }
       }
+    }
+    {
+      LevelReport report;
+      report.voxel_m = level.voxel_m;
+      report.gate_m = level.gate_m;
+      report.widened = level.widened;
+      report.fixed_points = level.fans->size();
+      report.moving_points = static_cast<std::size_t>(level.moving->size());
+      report.pairs = pairs.size();
+      report.steps = it;
+      report.settled = level_done;
+      const Eigen::Isometry3d net = T_c * T_level_start.inverse();
+      report.moved_m = net.translation().norm() + rotation_angle(net.linear()) * r_rms;
+      report.seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - level_start).count();
+      result.level_reports.push_back(report);
     }
     if (l == 0) {
       result.iterations = it;

@@ -147,6 +147,22 @@ class OverlapError : public MapInputError {
   explicit OverlapError(const std::string& what) : MapInputError(Map::kMoving, what) {}
 };
 
+/// What one pyramid level did (the default mode), for logs and tuning.
+struct LevelReport {
+  double voxel_m = 0.0;          ///< The level's voxel (the finest: the point spacing) [m].
+  double gate_m = 0.0;           ///< Pairs farther apart than this were dropped [m].
+  bool widened = false;          ///< A copy of the level below with a wider gate (the top).
+  std::size_t fixed_points = 0;  ///< The level's clouds.
+  std::size_t moving_points = 0;
+  std::size_t pairs = 0;  ///< Pairs at the level's last step.
+  int steps = 0;          ///< Steps taken at the level.
+  bool settled = false;   ///< Its stop rule (or stall test) held before max_iterations.
+  /// How far the level moved the estimate: |dt| + angle x r_rms of its net motion, with r_rms
+  /// the moving points' RMS radius about the fixed centroid [m].
+  double moved_m = 0.0;
+  double seconds = 0.0;  ///< Wall time of its steps, its clouds and fans not included [s].
+};
+
 /// Outcome of a registration; non-convergence is a status, not an exception.
 struct RegistrationResult {
   /// Maps moving points into the fixed frame: p_fixed = T_fixed_moving * p_moving [m].
@@ -157,6 +173,8 @@ struct RegistrationResult {
   int iterations = 0;       ///< Steps at the finest level (1 when the first is already small).
   int total_iterations = 0; ///< Steps over all levels.
   int levels = 1;           ///< Pyramid levels used (the paper mode: 1).
+  /// The default mode's levels, coarsest first (as they ran); empty for the paper mode.
+  std::vector<LevelReport> level_reports;
   bool converged = false;   ///< The stop rule held with enough inliers (see `failure`).
   std::string failure;      ///< Why converged is false, in words; empty when converged.
   /// Covariance over (x y z roll pitch yaw) of T_fixed_moving and the degeneracy test; the

@@ -589,4 +589,16 @@ void OptionSet::check_output(const std::string& output_path,
   }
 }
 
+void OptionSet::check_second_output(const std::string& name, const std::string& path,
+                                    const std::string& main_output) const {
+  if (path.empty()) return;
+  io::check_output_path(path);
+  check_not_an_input(path);
+  if (!io::is_special_output(main_output) &&
+      (io::same_file(path, main_output) ||
+       io::same_file(path, resolved_config_path(main_output).string()))) {
+    throw UsageError("--" + name + " names the same file as -o or its resolved config", path);
+  }
+}
+
 }  // namespace roverkit::cli

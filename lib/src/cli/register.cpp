@@ -412,19 +412,11 @@ void check_options(const RegisterOptions& o, const OptionSet& opts) {
       throw UsageError("give --fixed, --moving and -o (or --dataset DIR)");
     }
     opts.check_output(o.output);
-    if (!o.aligned.empty()) {
-      if (io::is_stdio(o.aligned) && io::is_stdio(o.output)) {
-        opts.conflict("-o - and --aligned - would both go to standard output: give one a file",
-                      {"output", "aligned"});
-      }
-      io::check_output_path(o.aligned);
-      opts.check_not_an_input(o.aligned);
-      if (!io::is_special_output(o.output) &&
-          (io::same_file(o.aligned, o.output) ||
-           io::same_file(o.aligned, resolved_config_path(o.output).string()))) {
-        throw UsageError("--aligned names the same file as -o or its resolved config", o.aligned);
-      }
-    }
+    opts.check_second_output("aligned", o.aligned, o.output);
+  }
+  if (io::is_stdio(o.output) && io::is_stdio(o.aligned)) {
+    opts.conflict("-o - and --aligned - would both go to standard output: give one a file",
+                  {"output", "aligned"});
   }
   if (!o.init.empty() && !o.init_xyzrpy.empty())
     opts.conflict("give --init or --init-xyzrpy, not both", {"init", "init-xyzrpy"});

@@ -737,15 +737,7 @@ void check_format_against_output(const Stereo2RangeOptions& o, const OptionSet& 
 /// One pair's output files: writable, and not one file twice.
 void check_pair_output_files(const Stereo2RangeOptions& o, const OptionSet& opts) {
   opts.check_output(o.output);
-  if (!o.disparity.empty()) {
-    io::check_output_path(o.disparity);
-    opts.check_not_an_input(o.disparity);
-  }
-  if (!o.disparity.empty() && !io::is_special_output(o.output) &&
-      (io::same_file(o.disparity, o.output) ||
-       io::same_file(o.disparity, resolved_config_path(o.output).string()))) {
-    throw UsageError("--disparity names the same file as -o or its resolved config", o.disparity);
-  }
+  opts.check_second_output("disparity", o.disparity, o.output);
 }
 
 /// The checks of the parsed options before any file is read (the images' size and channels

@@ -98,6 +98,13 @@ class OptionSet {
   /// path.
   void check_output(const std::string& output_path,
                     const std::vector<io::NamedPath>& extra_inputs = {}) const;
+  /// The checks of a second output file beside `main_output` (-o), such as --disparity: `path`
+  /// can be written and is not an input (as check_output), and is not `main_output` or its
+  /// resolved config (UsageError "--<name> names the same file as -o or its resolved config").
+  /// Nothing for an empty path. That both are `-` is the caller's conflict() (it holds for a
+  /// config too).
+  void check_second_output(const std::string& name, const std::string& path,
+                           const std::string& main_output) const;
   /// UsageError when `output_path` names the file of an inputs() option or one of
   /// `extra_inputs` (those a dataset implies): the run would replace what it reads.
   void check_not_an_input(const std::string& output_path,

@@ -31,15 +31,10 @@ inline RangeMap wavy_grid(int n = 40, double step = 0.01) {
   return m;
 }
 
-/// in with every point mapped by T, and its sensor pose (RangeMap::transformed).
-inline RangeMap transformed(const RangeMap& in, const Eigen::Isometry3d& T) {
-  return in.transformed(T);
-}
-
 /// in with its points moved by `offset` and its sensor left where it was (off the sensor's
 /// origin, where the minimum-range filter drops a point at (0, 0, 0)).
 inline RangeMap shifted_points(const RangeMap& in, const Eigen::Vector3d& offset) {
-  RangeMap out = transformed(in, Eigen::Isometry3d(Eigen::Translation3d(offset)));
+  RangeMap out = in.transformed(Eigen::Isometry3d(Eigen::Translation3d(offset)));
   out.T_map_sensor = in.T_map_sensor;
   return out;
 }

@@ -78,7 +78,6 @@ RangeMap bumpy_grid(int n = 60, double step = 0.01) {
 
 using test::bun000;
 using test::shifted_points;
-using test::transformed;
 
 using test::bun045;
 const RangeMap& bun000_3mm() {
@@ -177,7 +176,7 @@ TEST(RegisterDefault, KnownOffsetOnBumpyScene) {
   const Eigen::Isometry3d T_true =
       Eigen::Translation3d(Eigen::Vector3d(0.6, -0.5, 0.62).normalized() * 0.05) *
       Eigen::AngleAxisd(deg_to_rad(5.0), Eigen::Vector3d(0.3, -0.4, 1).normalized());
-  const RangeMap moving = transformed(fixed, T_true.inverse());
+  const RangeMap moving = fixed.transformed(T_true.inverse());
   const RegistrationResult r = register_maps(fixed, moving, Eigen::Isometry3d::Identity());
   double dr = 0, dt = 0;
   pose_error(r.T_fixed_moving, T_true, dr, dt);
@@ -201,7 +200,7 @@ TEST(RegisterDefault, LevelReportsAccountForTheRun) {
       Eigen::Translation3d(Eigen::Vector3d(0.6, -0.5, 0.62).normalized() * 0.05) *
       Eigen::AngleAxisd(deg_to_rad(5.0), Eigen::Vector3d(0.3, -0.4, 1).normalized());
   const RegistrationResult r =
-      register_maps(fixed, transformed(fixed, T_true.inverse()), Eigen::Isometry3d::Identity());
+      register_maps(fixed, fixed.transformed(T_true.inverse()), Eigen::Isometry3d::Identity());
   ASSERT_TRUE(r.converged) << r.failure;
   ASSERT_EQ(r.level_reports.size(), static_cast<std::size_t>(r.levels));
   int steps = 0;
@@ -254,7 +253,7 @@ TEST(RegisterDefault, BlendedNormalsFindTheKnownOffset) {
       for (std::size_t i = 0; i < f.size(); ++i)
         f.sigma[i] = 0.001f + 0.004f * f.points.col(static_cast<Eigen::Index>(i)).squaredNorm();
     }
-    RangeMap moving = transformed(f, T_true.inverse());
+    RangeMap moving = f.transformed(T_true.inverse());
     moving.sigma = f.sigma;
     const RegistrationResult r = register_maps(f, moving, Eigen::Isometry3d::Identity(), o);
     expect_found(r, T_true);
@@ -273,7 +272,7 @@ TEST(RegisterDefault, FirstCoarseLevelFallsBackToTwiceTheSpacing) {
   two.first_coarse_factor = 2.0;
   {
     const RangeMap fixed = bumpy_grid(60);
-    const RangeMap moving = transformed(fixed, T_true.inverse());
+    const RangeMap moving = fixed.transformed(T_true.inverse());
     const RegistrationResult r4 = register_maps(fixed, moving, Eigen::Isometry3d::Identity());
     const RegistrationResult r2 = register_maps(fixed, moving, Eigen::Isometry3d::Identity(), two);
     EXPECT_TRUE(r4.converged) << r4.failure;
@@ -283,7 +282,7 @@ TEST(RegisterDefault, FirstCoarseLevelFallsBackToTwiceTheSpacing) {
   }
   {
     const RangeMap fixed = bumpy_grid(150);
-    const RangeMap moving = transformed(fixed, T_true.inverse());
+    const RangeMap moving = fixed.transformed(T_true.inverse());
     const RegistrationResult r4 = register_maps(fixed, moving, Eigen::Isometry3d::Identity());
     const RegistrationResult r2 = register_maps(fixed, moving, Eigen::Isometry3d::Identity(), two);
     expect_found(r4, T_true);
@@ -295,7 +294,7 @@ TEST(RegisterDefault, BestOfGuessesKeepsTheConvergedLowestRmse) {
   const RangeMap fixed = bumpy_grid();
   const Eigen::Isometry3d T_true =
       Eigen::Translation3d(0.02, -0.01, 0.0) * Eigen::AngleAxisd(deg_to_rad(4.0), Eigen::Vector3d::UnitZ());
-  const RangeMap moving = transformed(fixed, T_true.inverse());
+  const RangeMap moving = fixed.transformed(T_true.inverse());
   RegistrationOptions o;
   o.max_iterations = 3;  // the far guess cannot converge in 3 steps a level, the near one can
   std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> guesses = {
@@ -319,7 +318,7 @@ TEST(RegisterDefault, BestOfGuessesKeepsTheConvergedLowestRmse) {
 TEST(RegisterDefault, BestOfGuessesPassesOverAGuessWithoutOverlap) {
   const RangeMap fixed = bumpy_grid();
   const Eigen::Isometry3d T_true(Eigen::Translation3d(0.01, 0.0, 0.0));
-  const RangeMap moving = transformed(fixed, T_true.inverse());
+  const RangeMap moving = fixed.transformed(T_true.inverse());
   const Eigen::Isometry3d away(Eigen::Translation3d(50.0, 0.0, 0.0));  // no point within any gate
   std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> guesses = {away,
                                                                                          T_true};
@@ -475,7 +474,7 @@ TEST(RegisterDefault, SensorPoseMovesWithTheFrame) {
       Eigen::AngleAxisd(deg_to_rad(-65.0), Eigen::Vector3d(-0.2, 0.4, 1).normalized());
   const Eigen::Isometry3d expected = G * r.T_fixed_moving * H.inverse();
   const Eigen::Isometry3d init = G * start * H.inverse();
-  const RangeMap fixed_g = transformed(fixed, G), moving_h = transformed(moving, H);
+  const RangeMap fixed_g = fixed.transformed(G), moving_h = moving.transformed(H);
   const RegistrationResult k = register_maps(fixed_g, moving_h, init, o);
   // The same maps with the sensor poses of the old frames: rays from the wrong places.
   RangeMap fixed_stale = fixed_g, moving_stale = moving_h;
@@ -928,7 +927,7 @@ TEST(RegisterDefault, PlaneWithRocksIsNotDegenerate) {
                           float(height(0.005 + i * 0.01, 0.005 + j * 0.01)));
   const Eigen::Isometry3d T_true = Eigen::Translation3d(0.004, -0.003, 0.002) *
                                    Eigen::AngleAxisd(deg_to_rad(1.0), Eigen::Vector3d::UnitZ());
-  const RangeMap moving = transformed(fixed, T_true.inverse());
+  const RangeMap moving = fixed.transformed(T_true.inverse());
   const RegistrationResult r = register_maps(fixed, moving, Eigen::Isometry3d::Identity());
   std::printf("[ rocks ] converged %d, degenerate %d, weak \"%s\", ratio %.3g\n", int(r.converged),
               int(r.degenerate), r.covariance.weak_directions.c_str(), r.covariance.eigen_ratio);
@@ -1083,7 +1082,7 @@ TEST(RegisterDefault, MaxIterationsOneFromAnOffsetDoesNotConverge) {
   const Eigen::Isometry3d T_true =
       Eigen::Translation3d(0.03, -0.02, 0.01) *
       Eigen::AngleAxisd(deg_to_rad(5.0), Eigen::Vector3d(0.3, -0.4, 1).normalized());
-  const RangeMap moving = transformed(fixed, T_true.inverse());
+  const RangeMap moving = fixed.transformed(T_true.inverse());
   RegistrationOptions opt;
   opt.max_iterations = 1;
   const RegistrationResult r = register_maps(fixed, moving, Eigen::Isometry3d::Identity(), opt);

@@ -34,8 +34,6 @@ using test::wavy_grid;
 
 using test::bun000;
 using test::shifted_points;
-using test::transformed;
-
 
 TEST(SurfaceFans, PlaneGivesFacesAndProjections) {
   RangeMap flat = wavy_grid(20, 0.01);
@@ -132,7 +130,7 @@ TEST(RegisterPaper, KnownSmallOffsetConverges) {
   const RangeMap fixed = wavy_grid();
   const Eigen::Isometry3d T_true = Eigen::Translation3d(0.003, -0.002, 0.001) *
                                    Eigen::AngleAxisd(deg_to_rad(2.0), Eigen::Vector3d(0.2, 0.3, 1).normalized());
-  const RangeMap moving = transformed(fixed, T_true.inverse());
+  const RangeMap moving = fixed.transformed(T_true.inverse());
   RegistrationOptions opt;
   opt.max_iterations = 200;
   opt.stop_rotation_deg = 1e-3;
@@ -160,7 +158,7 @@ TEST(RegisterPaper, RelativeStopIsScaleFree) {
   const RangeMap fixed = wavy_grid();
   const Eigen::Isometry3d T_true = Eigen::Translation3d(0.002, 0.001, 0.0) *
                                    Eigen::AngleAxisd(deg_to_rad(1.0), Eigen::Vector3d::UnitZ());
-  const RangeMap moving = transformed(fixed, T_true.inverse());
+  const RangeMap moving = fixed.transformed(T_true.inverse());
   RegistrationOptions opt;
   opt.relative_stop = true;
   opt.max_iterations = 200;
@@ -185,7 +183,7 @@ TEST(RegisterPaper, BunnyOntoAMovedCopyOfItself) {
   ASSERT_GT(fixed.size(), 40000u);
   const Eigen::Isometry3d T_true = Eigen::Translation3d(Eigen::Vector3d(3, -2, 3).normalized() * 0.005) *
                                    Eigen::AngleAxisd(deg_to_rad(5.0), Eigen::Vector3d(1, 2, 3).normalized());
-  const RangeMap moving = transformed(fixed, T_true.inverse());
+  const RangeMap moving = fixed.transformed(T_true.inverse());
   // The paper's thresholds (0.01 deg, 0.1 mm per step) stop the linear slide along the surface
   // early; tighter ones (0.001 deg, 1 um) reach the goal.
   for (const bool tight : {false, true}) {

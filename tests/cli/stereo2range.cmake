@@ -267,6 +267,10 @@ roverkit_add_cli_test(s2r_dataset_options_changed EXIT 0
 # --format pcd for the default) keep the maps up to date.
 roverkit_add_cli_test(s2r_dataset_same_options_up_to_date EXIT 0 STDERR "info: 0 maps written, 5 up to date, 0 empty"
                       COMMAND sh -c "cp -r ${EX4} ds && @BIN@/${S2R} -q --dataset ds --jobs 1 && @BIN@/${S2R} -v --dataset ./ds --jobs 3 --format pcd")
+# Ascii PCD maps keep their VIEWPOINT exactly too (PCL's ascii writer had kept 6 digits, and
+# every map was remade on every run).
+roverkit_add_cli_test(s2r_dataset_ascii_up_to_date EXIT 0 STDERR "info: 0 maps written, 5 up to date, 0 empty"
+                      COMMAND sh -c "cp -r ${EX4} ds && @BIN@/${S2R} -q --dataset ds --format pcd-ascii && @BIN@/${S2R} -v --dataset ds --format pcd-ascii")
 roverkit_add_cli_test(s2r_dataset_record_missing EXIT 0
                       STDERR "info: ds/maps.config.yaml is missing: every map is remade.*info: 5 maps written, 0 up to date, 0 empty"
                       PRESENT "@W@/ds/maps.config.yaml"

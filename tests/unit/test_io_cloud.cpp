@@ -159,8 +159,8 @@ INSTANTIATE_TEST_SUITE_P(
       return std::string(f) + (p.param.intensity ? "_intensity" : "") + (p.param.sigma ? "_sigma" : "");
     });
 
-// The sensor's pose (PCD VIEWPOINT, PLY's camera element) comes back: exactly from binary PCD
-// (shortest round-trip digits), to float precision from PCL's ascii PCD and PLY writers.
+// The sensor's pose (PCD VIEWPOINT, PLY's camera element) comes back: exactly from PCD, binary
+// or ascii (shortest round-trip digits), to float precision from PCL's PLY writer.
 class SensorPoseRoundTrip : public ::testing::TestWithParam<CloudFormat> {};
 
 TEST_P(SensorPoseRoundTrip, ComesBack) {
@@ -175,9 +175,9 @@ TEST_P(SensorPoseRoundTrip, ComesBack) {
   if (GetParam() == CloudFormat::kPly) {
     EXPECT_THAT(read_file(path), HasSubstr("\nelement camera 1\n"));
   }
-  const double tol = GetParam() == CloudFormat::kPcdBinary ? 1e-15 : 1e-6;
+  const double tol = GetParam() == CloudFormat::kPly ? 1e-6 : 1e-15;
   EXPECT_LT((back.T_map_sensor.matrix() - m.T_map_sensor.matrix()).cwiseAbs().maxCoeff(), tol);
-  if (GetParam() == CloudFormat::kPcdBinary) {
+  if (GetParam() != CloudFormat::kPly) {
     // Identity when written without one (the header PCL writes).
     m.T_map_sensor.setIdentity();
     write_range_map(m, path, GetParam());

@@ -632,12 +632,14 @@ pcl::PCLPointCloud2 to_cloud2(const RangeMap& m) {
   return c;
 }
 
-// Binary PCD is a text header (the one PCL's PCDWriter::writeBinary writes) and the packed
-// records, written here directly: going through PCL cost ~17 ms per hazcam map
-// (bench_stereo_sim), and PCL's writer (through a memory-mapped file) leaves zero padding after
-// the data, which went to standard output too. The caller checks the stream.
-void write_binary_pcd(const pcl::PCLPointCloud2& cloud, const Eigen::Isometry3d& T_map_sensor,
-                      std::ostream& out) {
+// PCD is written here, not by PCL: a text header (the one PCL's PCDWriter writes) and the
+// records, binary (packed) or ascii (each float in its shortest round-trip digits). Going through
+// PCL cost ~17 ms per hazcam map (bench_stereo_sim); its binary writer (through a memory-mapped
+// file) leaves zero padding after the data, which went to standard output too, and its ascii
+// writer keeps VIEWPOINT to 6 digits (stereo2range --dataset then never found its maps up to
+// date) and does not check its stream. The caller checks the stream.
+void write_pcd(const pcl::PCLPointCloud2& cloud, const Eigen::Isometry3d& T_map_sensor, bool ascii,
+               std::ostream& out) {
   out << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS";
   for (const auto& f : cloud.fields) out << ' ' << f.name;
   out << "\nSIZE";
@@ -652,9 +654,27 @@ void write_binary_pcd(const pcl::PCLPointCloud2& cloud, const Eigen::Isometry3d&
   out << "\nWIDTH " << cloud.width << "\nHEIGHT 1\nVIEWPOINT " << format_double(t.x()) << ' '
       << format_double(t.y()) << ' ' << format_double(t.z()) << ' ' << format_double(q.w()) << ' '
       << format_double(q.x()) << ' ' << format_double(q.y()) << ' ' << format_double(q.z())
-      << "\nPOINTS " << cloud.width << "\nDATA binary\n";
-  out.write(reinterpret_cast<const char*>(cloud.data.data()),
-            static_cast<std::streamsize>(cloud.data.size()));
+      << "\nPOINTS " << cloud.width << (ascii ? "\nDATA ascii\n" : "\nDATA binary\n");
+  if (!ascii) {
+    out.write(reinterpret_cast<const char*>(cloud.data.data()),
+              static_cast<std::streamsize>(cloud.data.size()));
+    return;
+  }
+  const std::size_t fields = cloud.fields.size();
+  std::string line;
+  char buf[32];
+  for (std::size_t i = 0; i < cloud.width; ++i) {
+    line.clear();
+    for (std::size_t f = 0; f < fields; ++f) {
+      float v = 0.f;
+      std::memcpy(&v, cloud.data.data() + i * cloud.point_step + 4 * f, 4);
+      const auto end = std::to_chars(buf, buf + sizeof buf, v).ptr;  // shortest round trip
+      if (f > 0) line += ' ';
+      line.append(buf, end);
+    }
+    line += '\n';
+    out.write(line.data(), static_cast<std::streamsize>(line.size()));
+  }
 }
 
 bool starts_with_ply(const fs::path& path) {
@@ -762,26 +782,21 @@ void write_range_map(const RangeMap& map, const std::string& path_or_dash, Cloud
   if (map.empty()) throw ComputationError("range map is empty: nothing written", path_or_dash);
   const pcl::PCLPointCloud2 cloud = to_cloud2(map);
   if (cloud.width == 0) throw ComputationError("range map has no finite point: nothing written", path_or_dash);
-  if (format == CloudFormat::kPcdBinary) {
+  if (format != CloudFormat::kPly) {
     // Standard output gets exactly what -o FILE writes: the header and the records, no padding.
-    write_binary_output(path_or_dash,
-                        [&](std::ostream& out) { write_binary_pcd(cloud, map.T_map_sensor, out); });
+    write_binary_output(path_or_dash, [&](std::ostream& out) {
+      write_pcd(cloud, map.T_map_sensor, format == CloudFormat::kPcdAscii, out);
+    });
     return;
   }
-  // Ascii PCD and PLY through PCL, to a file (also for standard output).
+  // PLY through PCL, to a file (also for standard output).
   const auto write_to = [&](const fs::path& p) {
-    int rc = -1;
-    if (format == CloudFormat::kPly) {
-      pcl::PLYWriter w;
-      // use_camera: the sensor's pose goes into PCL's camera element (ply_camera.hpp).
-      rc = w.write(p.string(), cloud, pcl_origin(map), pcl_orientation(map), true, true);
-    } else {
-      pcl::PCDWriter w;
-      rc = w.writeASCII(p.string(), cloud, pcl_origin(map), pcl_orientation(map), 9);
-    }
+    pcl::PLYWriter w;
+    // use_camera: the sensor's pose goes into PCL's camera element (ply_camera.hpp).
+    const int rc = w.write(p.string(), cloud, pcl_origin(map), pcl_orientation(map), true, true);
     if (rc < 0) throw OutputError("cannot write the range map", path_or_dash);
-    // PCL's ascii PCD and PLY writers do not check their stream (a full disk reports success):
-    // read the file back and count the points before it may replace anything.
+    // PCL's PLY writer does not check its stream (a full disk reports success): read the file
+    // back and count the points before it may replace anything.
     std::size_t points = 0;
     try {
       points = read_path(p, p.string()).size();

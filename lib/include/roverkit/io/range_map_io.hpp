@@ -22,10 +22,11 @@ enum class CloudFormat { kPcdBinary, kPcdAscii, kPly };
 /// (RangeMap::T_map_sensor) comes from PCD's VIEWPOINT or PLY's camera element (ply_camera.hpp);
 /// identity without one.
 RangeMap read_range_map(const std::string& path_or_dash);
-/// Writes atomically (or to standard output for `-`). Binary PCD is written by roverkit, to a
-/// file or to standard output alike: exactly the header and the records (no zero padding, which
-/// PCL's own writer leaves), byte for byte what PCL's reader expects. The sensor's pose goes
-/// into every format: binary PCD exactly, ascii PCD and PLY (single precision) as PCL writes it.
+/// Writes atomically (or to standard output for `-`). PCD, binary or ascii, is written by
+/// roverkit, to a file or to standard output alike: exactly PCL's header and the records (no
+/// zero padding, which PCL's binary writer leaves; ascii values in shortest round-trip digits),
+/// what PCL's reader expects. The sensor's pose goes into every format: PCD's VIEWPOINT
+/// exactly, PLY's camera element (PCL's writer) in single precision.
 void write_range_map(const RangeMap& map, const std::string& path_or_dash,
                      CloudFormat format = CloudFormat::kPcdBinary);
 /// Parses "pcd", "pcd-ascii", "ply" (UsageError otherwise).

@@ -19,32 +19,28 @@ constexpr const char* kNames[kPlyCameraValues] = {"view_px", "view_py", "view_pz
 // One binary scalar of PLY type `type` at p, as a double.
 double decode_scalar(const unsigned char* p, const std::string& type, bool big_endian) {
   const int size = ply_type_size(type);
+  const bool is_float =
+      type == "float" || type == "float32" || type == "double" || type == "float64";
+  if (!is_float) {
+    return static_cast<double>(decode_ply_integer(p, size, is_signed_ply_type(type), big_endian));
+  }
   unsigned char b[8] = {};
   for (int k = 0; k < size; ++k) b[k] = big_endian ? p[size - 1 - k] : p[k];  // to little endian
-  if (type == "float" || type == "float32") {
+  if (size == 4) {
     float f = 0.f;
     std::memcpy(&f, b, 4);
     return f;
   }
-  if (type == "double" || type == "float64") {
-    double d = 0.0;
-    std::memcpy(&d, b, 8);
-    return d;
-  }
-  std::uint64_t v = 0;
-  for (int k = size - 1; k >= 0; --k) v = (v << 8) | b[k];
-  if (is_signed_ply_type(type) && (v >> (8 * size - 1)) != 0) {
-    return static_cast<double>(static_cast<std::int64_t>(v) - (std::int64_t{1} << (8 * size)));
-  }
-  return static_cast<double>(v);
+  double d = 0.0;
+  std::memcpy(&d, b, 8);
+  return d;
 }
 
 // The double nearest the shortest decimal that reads back as f.
 double shortest_decimal(float f) {
-  char buf[32];
-  const auto end = std::to_chars(buf, buf + sizeof buf, f).ptr;
+  const std::string text = format_float(f);
   double d = 0.0;
-  std::from_chars(buf, end, d);
+  std::from_chars(text.data(), text.data() + text.size(), d);
   return d;
 }
 }  // namespace

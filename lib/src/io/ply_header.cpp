@@ -176,17 +176,8 @@ class BodyReader {
       len_ = static_cast<std::uint64_t>(std::max<std::streamsize>(in_.gcount(), 0));
       if (static_cast<std::uint64_t>(size) > len_) return false;
     }
-    const auto* p = reinterpret_cast<const unsigned char*>(buf_ + (offset - start_));
-    std::uint64_t v = 0;
-    for (int k = 0; k < size; ++k) {
-      const unsigned byte = big_endian ? p[k] : p[size - 1 - k];
-      v = (v << 8) | byte;
-    }
-    if (is_signed && size < 8 && (v >> (8 * size - 1)) != 0) {
-      out = static_cast<std::int64_t>(v) - (std::int64_t{1} << (8 * size));
-    } else {
-      out = static_cast<std::int64_t>(v);
-    }
+    out = decode_ply_integer(reinterpret_cast<const unsigned char*>(buf_ + (offset - start_)), size,
+                             is_signed, big_endian);
     return true;
   }
 
@@ -201,6 +192,18 @@ class BodyReader {
 
 bool is_signed_ply_type(const std::string& t) {
   return t == "char" || t == "int8" || t == "short" || t == "int16" || t == "int" || t == "int32";
+}
+
+std::int64_t decode_ply_integer(const unsigned char* p, int size, bool is_signed, bool big_endian) {
+  std::uint64_t v = 0;
+  for (int k = 0; k < size; ++k) {
+    const unsigned byte = big_endian ? p[k] : p[size - 1 - k];
+    v = (v << 8) | byte;
+  }
+  if (is_signed && size < 8 && (v >> (8 * size - 1)) != 0) {
+    return static_cast<std::int64_t>(v) - (std::int64_t{1} << (8 * size));
+  }
+  return static_cast<std::int64_t>(v);
 }
 
 std::vector<std::uint64_t> check_ply_size(const PlyHeader& h, std::uint64_t file_bytes,

@@ -339,9 +339,7 @@ struct PointSink {
   }
   static void check_sigma(float s, const std::string& which, const std::string& file, int line) {
     if (std::isfinite(s) && s >= 0.f) return;
-    char text[32];
-    const auto r = std::to_chars(text, text + sizeof text, s);  // shortest for the float
-    throw InputError("sigma" + which + " is " + std::string(text, r.ptr) +
+    throw InputError("sigma" + which + " is " + format_float(s) +
                          ": a 1-sigma range uncertainty (m) must be finite and not negative",
                      file, line);
   }
@@ -662,15 +660,13 @@ void write_pcd(const pcl::PCLPointCloud2& cloud, const Eigen::Isometry3d& T_map_
   }
   const std::size_t fields = cloud.fields.size();
   std::string line;
-  char buf[32];
   for (std::size_t i = 0; i < cloud.width; ++i) {
     line.clear();
     for (std::size_t f = 0; f < fields; ++f) {
       float v = 0.f;
       std::memcpy(&v, cloud.data.data() + i * cloud.point_step + 4 * f, 4);
-      const auto end = std::to_chars(buf, buf + sizeof buf, v).ptr;  // shortest round trip
       if (f > 0) line += ' ';
-      line.append(buf, end);
+      line += format_float(v);
     }
     line += '\n';
     out.write(line.data(), static_cast<std::streamsize>(line.size()));

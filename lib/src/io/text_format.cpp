@@ -76,6 +76,13 @@ std::string format_double(double v) {
   return std::string(buf, ptr);
 }
 
+std::string format_float(float v) {
+  char buf[32];
+  const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);  // 32 chars always suffice
+  if (ec != std::errc()) throw InternalError("to_chars failed on a float");
+  return std::string(buf, ptr);
+}
+
 std::string lower_extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));

@@ -1,7 +1,6 @@
 #include "roverkit/sim/triangle_mesh.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <random>
 #include <string>
@@ -64,13 +63,6 @@ void add_quad(TriangleMesh& m, int a, int b, int c, int d, float albedo) {
 
 
 std::string format_coordinate(double v) { return io::format_double(v == 0.0 ? 0.0 : v); }  // no "-0"
-
-std::string format_float(float v) {
-  char buf[32];
-  const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);  // shortest round-trip
-  if (ec != std::errc()) throw InternalError("to_chars failed on a float");
-  return std::string(buf, ptr);
-}
 
 }  // namespace
 
@@ -388,7 +380,8 @@ void write_mesh_ply(const TriangleMesh& mesh, const std::filesystem::path& path)
     }
     for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
       const Eigen::Vector3i& t = mesh.triangles[i];
-      out << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << ' ' << format_float(mesh.albedo[i]) << '\n';
+      out << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << ' ' << io::format_float(mesh.albedo[i])
+          << '\n';
     }
   });
 }

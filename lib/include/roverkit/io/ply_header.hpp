@@ -34,6 +34,9 @@ struct PlyHeader {
 int ply_type_size(const std::string& type);
 /// True for PLY's signed integer types.
 bool is_signed_ply_type(const std::string& type);
+/// The `size`-byte integer at `p` (a binary PLY body's list count or scalar), in big- or
+/// little-endian byte order, sign-extended where `is_signed`.
+std::int64_t decode_ply_integer(const unsigned char* p, int size, bool is_signed, bool big_endian);
 
 /// An element's start that check_ply_size could not know (ascii, or after a list element read
 /// without a body).

@@ -24,6 +24,8 @@ std::string printable_snippet(std::string_view text, std::size_t max_chars = 40)
 
 /// Shortest text that round-trips the double ("%.17g" semantics, classic locale).
 std::string format_double(double v);
+/// Shortest text that round-trips the float (0.22f as "0.22"), classic locale.
+std::string format_float(float v);
 
 /// Splits on any run of spaces/tabs (TUM, KITTI lines); empty tokens never appear.
 void split_whitespace(std::string_view line, std::vector<std::string_view>& tokens);

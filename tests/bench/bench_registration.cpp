@@ -7,6 +7,9 @@
 //   bench_registration [full] [roverkit] [synthetic] [repeat=K]
 //     full: add the full-resolution rows, 3 seeds; PCL takes 0.5-10 s a run there. roverkit: only
 //     roverkit's default mode in the bunny tables. synthetic: only the synthetic scaling rows.
+//     floor: only the floor table: what the anchor's time is made of, and what the least work a
+//     point-to-surface method must do costs here (one k-NN query per fixed point for its local
+//     surface, one nearest-point query per moving point per step) beside 1/10 of the anchor.
 //     repeat=K (default 3): roverkit's two rows and PCL point-to-plane run K times per seed and
 //     keep the fastest; the seeds run in the outer loop, every method for each in turn.
 //     Other arguments, e.g. --benchmark_*, are ignored.
@@ -40,6 +43,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <nanoflann.hpp>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -544,14 +548,115 @@ void synthetic_scaling(int seeds) {
               "include set-up)\n");
 }
 
+// --- the floor: the least work of any point-to-surface registration, beside 1/10 the anchor ---
+
+struct FloorCloud {
+  const Eigen::Matrix3Xd* pts = nullptr;
+  std::size_t kdtree_get_point_count() const { return static_cast<std::size_t>(pts->cols()); }
+  double kdtree_get_pt(std::size_t i, std::size_t d) const {
+    return (*pts)(static_cast<Eigen::Index>(d), static_cast<Eigen::Index>(i));
+  }
+  template <class Box>
+  bool kdtree_get_bbox(Box& /*bb*/) const {
+    return false;
+  }
+};
+using FloorTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, FloorCloud>,
+                                        FloorCloud, 3, std::uint32_t>;
+
+/// Median seconds of `reps` calls of f.
+template <class F>
+double median_time(int reps, F&& f) {
+  std::vector<double> ts;
+  for (int r = 0; r < reps; ++r) {
+    const auto t0 = Clock::now();
+    f();
+    ts.push_back(seconds_since(t0));
+  }
+  return median(ts);
+}
+
+/// One pair's floor rows: PCL point-to-plane's normals and ICP apart (seed 1's start), and with
+/// nanoflann (the fastest k-D tree here, roverkit's) the tree, a k-NN query per fixed point
+/// (k = 7: the fewest a 6-face fan or PCL's 10-NN normal needs, and roverkit's 11) and one
+/// nearest-point pass of the moving points at the reference pose. The floor assumes 3 steps,
+/// fewer than either method takes (PCL 5-6, roverkit's finest level 4-5 after its coarse ones).
+void floor_table(const char* title, const Pair& pair, const Eigen::Isometry3d& T_gt, int reps) {
+  const Eigen::Isometry3d T_init = perturbed_start(T_gt, centroid(pair.fixed), 10.0, 0.01, 1u);
+  const Eigen::Matrix4f guess = T_init.matrix().cast<float>();
+  volatile double sink = 0.0;
+  const double t_normals = median_time(reps, [&] {
+    const auto a = with_normals(pair.moving_pcl);
+    const auto b = with_normals(pair.fixed_pcl);
+    sink = sink + static_cast<double>(a->size() + b->size());
+  });
+  const auto src = with_normals(pair.moving_pcl);
+  const auto tgt = with_normals(pair.fixed_pcl);
+  const double t_icp = median_time(reps, [&] {
+    pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> icp;
+    pcl_common(icp, 0.005);
+    icp.setInputSource(src);
+    icp.setInputTarget(tgt);
+    pcl::PointCloud<pcl::PointNormal> out;
+    icp.align(out, guess);
+    sink = sink + static_cast<double>(out.size());
+  });
+  const double t_roverkit = median_time(reps, [&] {
+    sink = sink + registration::register_maps(pair.fixed, pair.moving, T_init).rmse_m;
+  });
+  const Eigen::Matrix3Xd fixed = pair.fixed.points.cast<double>();
+  const Eigen::Matrix3Xd moving = T_gt * pair.moving.points.cast<double>();
+  FloorCloud cloud{&fixed};
+  const double t_tree = median_time(reps, [&] {
+    FloorTree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+    sink = sink + static_cast<double>(tree.size(tree));
+  });
+  FloorTree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+  const auto knn_pass = [&](const Eigen::Matrix3Xd& q, std::size_t k) {
+    std::vector<std::uint32_t> idx(k);
+    std::vector<double> d2(k);
+    for (Eigen::Index i = 0; i < q.cols(); ++i) {
+      const Eigen::Vector3d p = q.col(i);
+      tree.knnSearch(p.data(), k, idx.data(), d2.data());
+      sink = sink + d2[k - 1];
+    }
+  };
+  const double t_knn7 = median_time(reps, [&] { knn_pass(fixed, 7); });
+  const double t_knn11 = median_time(reps, [&] { knn_pass(fixed, 11); });
+  const double t_nn = median_time(reps, [&] { knn_pass(moving, 1); });
+  const double anchor = t_normals + t_icp;
+  const double floor = t_tree + t_knn7 + 3.0 * t_nn;
+  std::printf("\n== floor, %s: fixed %zu / moving %zu points, seed 1's start, median of %d runs\n",
+              title, pair.fixed.size(), pair.moving.size(), reps);
+  std::printf("%-58s %10s\n", "part", "ms");
+  std::printf("%-58s %10.2f\n", "PCL point-to-plane: NormalEstimation (10-NN), both clouds",
+              t_normals * 1e3);
+  std::printf("%-58s %10.2f\n", "PCL point-to-plane: ICP, normals given", t_icp * 1e3);
+  std::printf("%-58s %10.2f\n", "PCL point-to-plane: total (the anchor)", anchor * 1e3);
+  std::printf("%-58s %10.2f\n", "  1/10 of the anchor (the issue's 10x)", anchor * 1e2);
+  std::printf("%-58s %10.2f\n", "roverkit default: total", t_roverkit * 1e3);
+  std::printf("%-58s %10.2f\n", "nanoflann: tree on the fixed cloud", t_tree * 1e3);
+  std::printf("%-58s %10.2f\n", "nanoflann: 7-NN of every fixed point", t_knn7 * 1e3);
+  std::printf("%-58s %10.2f\n", "nanoflann: 11-NN of every fixed point (roverkit's normals)",
+              t_knn11 * 1e3);
+  std::printf("%-58s %10.2f\n", "nanoflann: 1-NN of every moving point (one step)", t_nn * 1e3);
+  std::printf("%-58s %10.2f\n", "floor: tree + 7-NN of the fixed + 3 moving passes", floor * 1e3);
+  std::printf("-- floor / (1/10 anchor) %.2f; roverkit / floor %.2f; anchor / roverkit %.1fx\n",
+              floor / (anchor * 0.1), t_roverkit / floor, anchor / t_roverkit);
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool full = false, synthetic_only = false;
+  bool full = false, synthetic_only = false, floor_only = false;
   for (int i = 1; i < argc; ++i)
     if (std::strcmp(argv[i], "full") == 0) full = true;
     else if (std::strcmp(argv[i], "roverkit") == 0) g_roverkit_only = true;
     else if (std::strcmp(argv[i], "synthetic") == 0) synthetic_only = true;
+    else if (std::strcmp(argv[i], "floor") == 0)
+      floor_only = true;
     else if (std::strncmp(argv[i], "repeat=", 7) == 0)
       g_repeats = std::max(1, std::atoi(argv[i] + 7));
   try {
@@ -572,13 +677,20 @@ int main(int argc, char** argv) {
     const double voxel = 0.003;
     const Pair vox = make_pair(stereo::voxel_downsample(fixed, voxel),
                                stereo::voxel_downsample(moving, voxel));
+    if (floor_only) {
+      floor_table("3 mm voxel", vox, T_gt, 21);
+      floor_table("full resolution", make_pair(fixed, moving), T_gt, 5);
+      return 0;
+    }
     table("3 mm voxel (roverkit voxel_downsample)", vox, T_gt, 10.0, 0.01, 0.005, 10);
     // methods.md 2.6 runs the 10 cm starts with a 20 mm gate (a 5 mm gate cannot see 10 cm).
     table("3 mm voxel, far start", vox, T_gt, 10.0, 0.10, 0.020, 10);
     scaling(fixed, moving, T_gt, 3);
     synthetic_scaling(3);
+    floor_table("3 mm voxel", vox, T_gt, 11);
     if (full) {
       table("full resolution", make_pair(fixed, moving), T_gt, 10.0, 0.01, 0.005, 3);
+      floor_table("full resolution", make_pair(fixed, moving), T_gt, 3);
     } else {
       std::printf("\n(full-resolution rows skipped: run `bench_registration full`)\n");
     }

@@ -6,7 +6,8 @@
 //                                     `flat`: level ground without rocks, the same texture)
 // Environment knobs for experiments (defaults: stereo2range's): MODE (sgbm, sgbm_3way, hh, hh4),
 // NUM_DISP, RECT (opencv, generic), SIGMA_D [px], FINEST (texture scale [m]), CLEAN (no noise or
-// gain difference), VSYM (1: vertical-symmetric), REFINE (subpixel refinement window, 0: off),
+// gain difference), VSYM (1: vertical-symmetric), BAND (1: match_left_band), REFINE (subpixel
+// refinement window, 0: off),
 // SLANT (0: refinement windows not slanted).
 
 #include <algorithm>
@@ -84,6 +85,7 @@ int main(int argc, char** argv) {
   if (const char* m = std::getenv("RECT")) options.rectification.method = m;
   if (const char* m = std::getenv("MODE")) options.matcher.mode = m;
   if (const char* v = std::getenv("VSYM")) options.matcher.vertical_symmetric = std::atoi(v) != 0;
+  if (const char* b = std::getenv("BAND")) options.matcher.match_left_band = std::atoi(b) != 0;
   if (const char* sd = std::getenv("SIGMA_D")) options.range.sigma_disparity_px = std::atof(sd);
   if (const char* w = std::getenv("REFINE")) {  // subpixel refinement with this window (0: off)
     options.refinement.enabled = std::atoi(w) > 0;

@@ -1,6 +1,7 @@
 // Unit tests of stereo::compute_disparity (methods.md §1.3, §1.4, §1.6): a synthetic
 // fronto-parallel plane at a known subpixel disparity, the invalid conventions (+inf, the left
-// band), the explicit left-right check, the thread scope, options from YAML, and bad input.
+// band), the left band matched on padded images, the explicit left-right check, the thread scope,
+// options from YAML, and bad input.
 
 #include <gtest/gtest.h>
 
@@ -131,6 +132,65 @@ TEST(Matcher, InvalidPixelsArePositiveInfinityAndTheLeftBandIsInvalid) {
         }
       }
     EXPECT_GE(inf, (min_d + o.num_disparities) * d.rows);
+  }
+}
+
+// match_left_band: the band SGBM leaves out comes back where the right image sees its match
+// (u - d >= block / 2), within 0.2 px, the rest of the image as without it; where the right image
+// does not see the match, the band stays invalid.
+TEST(Matcher, LeftBandMatchesWhereTheRightImageSeesIt) {
+  cv::Mat left, right;
+  const double truth = 12.25;
+  plane_pair(256, 160, truth, 1, left, right);
+  for (const bool vertical_symmetric : {false, true}) {
+    for (const bool lr_check : {false, true}) {
+      SCOPED_TRACE(std::string("vertical_symmetric ") + (vertical_symmetric ? "on" : "off") +
+                   ", lr_check " + (lr_check ? "on" : "off"));
+      MatcherOptions o;
+      o.num_disparities = 32;
+      o.vertical_symmetric = vertical_symmetric;
+      o.left_right_check = lr_check;
+      const Stats without =
+          plane_stats(compute_disparity(left, right, o), truth, o.num_disparities);
+      o.match_left_band = true;
+      const cv::Mat d = compute_disparity(left, right, o);
+      ASSERT_EQ(d.size(), left.size());
+      const int half = o.block_size / 2;
+      // The band's columns whose match's block lies inside the right image.
+      const int first_seen = static_cast<int>(std::ceil(truth)) + half;
+      int band_seen = 0, band_valid = 0;
+      std::vector<double> band_err;
+      for (int v = 0; v < d.rows; ++v)
+        for (int u = 0; u < o.num_disparities; ++u) {
+          const float x = d.at<float>(v, u);
+          ASSERT_FALSE(std::isnan(x));
+          if (u >= first_seen) ++band_seen;
+          if (!std::isfinite(x)) {
+            ASSERT_GT(x, 0.0f);
+            continue;
+          }
+          // Never a match into the padding.
+          ASSERT_GE(static_cast<double>(u - half), static_cast<double>(x)) << u << "," << v;
+          band_err.push_back(std::abs(static_cast<double>(x) - truth));
+          ++band_valid;
+        }
+      ASSERT_GT(band_valid, 0.85 * band_seen);
+      std::nth_element(band_err.begin(), band_err.begin() + static_cast<long>(band_err.size() / 2),
+                       band_err.end());
+      const double band_median = band_err[band_err.size() / 2];
+      // SGBM's paths that enter from the padding leave the band's parabola fits a little rougher
+      // (0.125 against 0.0625 px here); the subpixel refinement takes both further.
+      EXPECT_LT(band_median, 0.2);
+      // Outside the band, as good as without the option.
+      const Stats s = plane_stats(d, truth, o.num_disparities);
+      EXPECT_GT(s.valid, 0.95 * without.valid);
+      EXPECT_LE(s.median_abs_err, without.median_abs_err + 0.02);
+      std::printf(
+          "[ info ] left band (vsym %d, lr %d): %d of %d band pixels the right image sees "
+          "valid, median |err| %.3f px (outside the band %.3f, without the option %.3f)\n",
+          vertical_symmetric, lr_check, band_valid, band_seen, band_median, s.median_abs_err,
+          without.median_abs_err);
+    }
   }
 }
 
@@ -332,7 +392,8 @@ TEST(MatcherOptions, P2NotAboveTheDefaultP1IsRefused) {
 
 TEST(MatcherOptions, ReadFromYaml) {
   io::YamlMap m(io::load_yaml_string("mode: hh\nblock_size: 7\nnum_disparities: 32\n"
-                                     "left_right_check: true\nlr_max_diff: 0.5\nthreads: 0\n",
+                                     "left_right_check: true\nlr_max_diff: 0.5\nthreads: 0\n"
+                                     "match_left_band: true\n",
                                      "matcher.yaml"),
                 "matcher.yaml");
   const MatcherOptions o = read_matcher_options(m);
@@ -342,6 +403,7 @@ TEST(MatcherOptions, ReadFromYaml) {
   EXPECT_TRUE(o.left_right_check);
   EXPECT_EQ(o.lr_max_diff, 0.5);
   EXPECT_EQ(o.threads, 0);
+  EXPECT_TRUE(o.match_left_band);
   EXPECT_EQ(o.uniqueness_ratio, MatcherOptions{}.uniqueness_ratio);  // defaults kept
 
   io::YamlMap empty(io::load_yaml_string("{}", "e.yaml"), "e.yaml");

@@ -66,6 +66,9 @@ void bind_stereo_options(OptionSet& opts, stereo::StereoOptions& s) {
   opts.add("vertical-symmetric", &m.vertical_symmetric,
            "also match the pair upside down and average (cancels SGBM's top-down path bias on the "
            "ground; doubles the matching time)");
+  opts.add("match-left-band", &m.match_left_band,
+           "also match the left columns SGBM leaves out (under min + num disparities), on images "
+           "padded on the left; keeps the band's points the right camera sees");
   opts.add("threads", &m.threads,
            "OpenCV threads while matching (1: single thread, 0: OpenCV's default)");
   stereo::RefinementOptions& f = s.refinement;
@@ -116,6 +119,7 @@ constexpr FieldKey kMatcherKeys[] = {
     {"left_right_check", "lr_check"},
     {"lr_max_diff", "lr_max_diff"},
     {"vertical_symmetric", "vertical_symmetric"},
+    {"match_left_band", "match_left_band"},
     {"threads", "threads"},
 };
 constexpr FieldKey kRefinementKeys[] = {

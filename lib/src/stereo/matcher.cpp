@@ -54,20 +54,30 @@ cv::Ptr<cv::StereoSGBM> make_sgbm(const MatcherOptions& o, int channels) {
                                 o.speckle_window_size, o.speckle_range, sgbm_mode(o.mode));
 }
 
+/// Columns of padding that match_left_band puts left of both images: SGBM's left band.
+int left_band_columns(const MatcherOptions& o) {
+  return o.match_left_band ? std::max(o.min_disparity + o.num_disparities, 0) : 0;
+}
+
 // CV_16S ×16 -> CV_32F px, +inf for SGBM's invalid value and outside SGBM's valid columns.
-cv::Mat to_float_disparity(const cv::Mat& raw, const MatcherOptions& o) {
+// `raw` was matched on images padded on the left by `pad` columns (match_left_band) and cropped
+// back: its band is valid where the match's block lies inside the right image.
+cv::Mat to_float_disparity(const cv::Mat& raw, const MatcherOptions& o, int pad) {
   constexpr float kInf = std::numeric_limits<float>::infinity();
   const int invalid = (o.min_disparity - 1) * 16;
   const int max_d = o.min_disparity + o.num_disparities;
   // SGBM computes columns [max(max_d, 0), width + min(min_disparity, 0)) only.
-  const int u0 = std::max(max_d, 0);
+  const int u0 = std::max(max_d - pad, 0);
   const int u1 = raw.cols + std::min(o.min_disparity, 0);
+  const int half = o.block_size / 2;
   cv::Mat out(raw.size(), CV_32FC1);
   for (int v = 0; v < raw.rows; ++v) {
     const short* r = raw.ptr<short>(v);
     float* d = out.ptr<float>(v);
     for (int u = 0; u < raw.cols; ++u) {
-      const bool ok = u >= u0 && u < u1 && r[u] != invalid && r[u] >= o.min_disparity * 16;
+      bool ok = u >= u0 && u < u1 && r[u] != invalid && r[u] >= o.min_disparity * 16;
+      // The match u - d with its block inside the right image, not in the padding (x16 fixed).
+      if (ok && pad > 0) ok = 16 * (u - half) >= r[u];
       d[u] = ok ? static_cast<float>(r[u]) / 16.0f : kInf;
     }
   }
@@ -143,6 +153,7 @@ MatcherOptions read_matcher_options(io::YamlMap& m) {
   o.left_right_check = m.get_bool("left_right_check", o.left_right_check);
   o.lr_max_diff = m.get_double("lr_max_diff", o.lr_max_diff);
   o.vertical_symmetric = m.get_bool("vertical_symmetric", o.vertical_symmetric);
+  o.match_left_band = m.get_bool("match_left_band", o.match_left_band);
   o.threads = m.get_int("threads", o.threads);
   m.finish();
   try {
@@ -206,24 +217,34 @@ cv::Mat compute_disparity(const cv::Mat& left_rect, const cv::Mat& right_rect,
   const cv::Ptr<cv::StereoSGBM> sgbm = make_sgbm(o, left_rect.channels());
   // The inputs are checked above; what OpenCV still refuses (e.g. memory for `hh`) is a failed
   // computation (exit 1), reported with OpenCV's reason.
+  // match_left_band: both images padded on the left with their edge columns, the result
+  // cropped back to the images' columns.
+  const int pad = left_band_columns(o);
   const auto match = [&](const cv::Mat& l, const cv::Mat& r) {
     cv::Mat raw;
     try {
-      sgbm->compute(l, r, raw);
+      if (pad == 0) {
+        sgbm->compute(l, r, raw);
+        return raw;
+      }
+      cv::Mat l_pad, r_pad;
+      cv::copyMakeBorder(l, l_pad, 0, 0, pad, 0, cv::BORDER_REPLICATE);
+      cv::copyMakeBorder(r, r_pad, 0, 0, pad, 0, cv::BORDER_REPLICATE);
+      sgbm->compute(l_pad, r_pad, raw);
     } catch (const cv::Exception& e) {
       throw ComputationError("OpenCV StereoSGBM (" + o.mode + ") failed: " + e.msg);
     }
-    return raw;
+    return cv::Mat(raw.colRange(pad, raw.cols).clone());
   };
   // SGBM on the pair (a, b) both flipped by cv::flip's `code`, the disparity flipped back.
   const auto match_flipped = [&](const cv::Mat& a, const cv::Mat& b, int code) {
     cv::Mat a_flip, b_flip, d;
     cv::flip(a, a_flip, code);
     cv::flip(b, b_flip, code);
-    cv::flip(to_float_disparity(match(a_flip, b_flip), o), d, code);
+    cv::flip(to_float_disparity(match(a_flip, b_flip), o, pad), d, code);
     return d;
   };
-  cv::Mat disparity = to_float_disparity(match(left_rect, right_rect), o);
+  cv::Mat disparity = to_float_disparity(match(left_rect, right_rect), o, pad);
   constexpr float kInf = std::numeric_limits<float>::infinity();
   if (o.vertical_symmetric) {
     // The same pair upside down: SGBM's top-down paths become bottom-up; the mean of the two

@@ -52,6 +52,7 @@ struct MatcherOptions {
   /// Number of disparities searched [px], a positive multiple of 16: d ∈ [min_disparity,
   /// min_disparity + num_disparities). Columns u < min_disparity + num_disparities are invalid.
   /// Stereo callers set it to ceil16(f·b/z_min); do not oversize it (methods.md §1.3).
+  /// match_left_band recovers what it can of that band.
   int num_disparities = 64;
   /// SGBM's built-in left-right check: max difference [px] between the left disparity and the one
   /// its match implies; >= 1. OpenCV 4.6 reads 0 or less as 1, so the check cannot be turned off.
@@ -86,6 +87,13 @@ struct MatcherOptions {
   /// 40.9 mm with sgbm, -2.0 mm with the 8-path hh (at 10x the time). Off by default here; see
   /// the stereo options of data/configs and docs/decisions.md for where it is used.
   bool vertical_symmetric = false;
+  /// Also match the left band that SGBM leaves out (columns u < min_disparity +
+  /// num_disparities, 176 of the hazcams' 640): both images are padded on the left by that many
+  /// columns of their edge pixels, matched, and cropped back; a disparity d at column u is kept
+  /// where its match's block lies inside the right image (u - d >= block_size / 2), so only the
+  /// band's points that the right camera sees come back (far ground, in the hazcams). Off by
+  /// default (OpenCV's behaviour); see data/configs/stereo-hazcam.yaml and docs/stereo.md.
+  bool match_left_band = false;
   /// OpenCV worker threads while matching (cv::setNumThreads, restored afterwards); 1 = single
   /// thread (the default, so that timings compare like with like); 0 = OpenCV's default.
   /// @note cv::setNumThreads is process-wide: do not match concurrently with other OpenCV work

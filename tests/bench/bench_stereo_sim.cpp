@@ -109,6 +109,9 @@ int main(int argc, char** argv) {
   // across the image warps each map, and registration turns that into yaw and sideways errors.
   std::vector<std::vector<double>> third_err[2] = {std::vector<std::vector<double>>(3),
                                                    std::vector<std::vector<double>>(3)};
+  // At 0-1, 1-2 and 2-3 m: the left band (u < num_disparities, where SGBM matches only with
+  // match_left_band) and the rest of the image.
+  std::vector<double> band_err[3], rest_err[3], band_sigma[3], rest_sigma[3];
   std::size_t points = 0, checked = 0, within2 = 0, gross = 0;
   double density_sum = 0.0;
   const std::filesystem::path tmp = std::filesystem::temp_directory_path() / "bench_stereo_sim";
@@ -186,6 +189,11 @@ int main(int argc, char** argv) {
       const std::size_t third =
           std::min<std::size_t>(2, static_cast<std::size_t>(3.0 * px.x() / pair.left.depth.cols));
       if (bin <= 1) third_err[bin][third].push_back(e);
+      if (bin <= 2) {
+        const bool in_band = px.x() < options.matcher.num_disparities;
+        (in_band ? band_err : rest_err)[bin].push_back(e);
+        (in_band ? band_sigma : rest_sigma)[bin].push_back(sigma_r);
+      }
     }
   }
   std::printf("\n%d simulated hazcam pairs (640x480, default pit): %zu points, %zu checked against the "
@@ -214,6 +222,24 @@ int main(int argc, char** argv) {
         "mm (%zu | %zu | %zu points)\n",
         b == 0 ? "\n" : "", b, b + 1, 1e3 * median(t[0]), 1e3 * median(t[1]), 1e3 * median(t[2]),
         t[0].size(), t[1].size(), t[2].size());
+  }
+  const auto robust_std = [](const std::vector<double>& v) {
+    const double med = median(v);
+    std::vector<double> dev;
+    for (double e : v) dev.push_back(std::abs(e - med));
+    return 1.4826 * median(dev);
+  };
+  std::printf(
+      "\n  left band u < %d px | rest of the image: median error, robust std, std / median "
+      "sigma, points\n",
+      options.matcher.num_disparities);
+  for (int b = 0; b < 3; ++b) {
+    if (band_err[b].size() < 50 || rest_err[b].size() < 50) continue;
+    const double sb = robust_std(band_err[b]), sr = robust_std(rest_err[b]);
+    std::printf("  %d-%d m: %.2f mm, %.1f mm, %.2f, %zu | %.2f mm, %.1f mm, %.2f, %zu\n", b, b + 1,
+                1e3 * median(band_err[b]), 1e3 * sb, sb / median(band_sigma[b]), band_err[b].size(),
+                1e3 * median(rest_err[b]), 1e3 * sr, sr / median(rest_sigma[b]),
+                rest_err[b].size());
   }
   const double path = median(t_path), raw = median(t_sgbm);
   std::printf("\n  time per pair (median of %d), one thread: whole path %.1f ms, raw SGBM %.1f ms, "

@@ -18,6 +18,10 @@ speckle_range: 1
 lr_check: false
 vertical_symmetric: true   # not the default: the upside-down second pass cancels SGBM's top-down path
                            # bias on the ground (1-2 m: 11 mm long -> -2.5 mm), at twice the matching time
+# SGBM's left 176 columns stay empty: matched on padded images they add 18 % points, but points
+# 1.3-1.5x noisier against their sigma that shift the registered heading by about -0.5 deg a run
+# (paper-35 registration alone: 9 -> 7 of 10 seeds within 0.5 deg; docs/stereo.md).
+match_left_band: false
 threads: 1
 # Subpixel refinement past SGBM's parabola (not the default): Gauss-Newton on a 9 px window slanted
 # by the disparity's slope across it. bench_stereo_sim 4 (the same run): robust range std 0-1 m

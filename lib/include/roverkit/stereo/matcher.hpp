@@ -91,8 +91,9 @@ struct MatcherOptions {
   /// num_disparities, 176 of the hazcams' 640): both images are padded on the left by that many
   /// columns of their edge pixels, matched, and cropped back; a disparity d at column u is kept
   /// where its match's block lies inside the right image (u - d >= block_size / 2), so only the
-  /// band's points that the right camera sees come back (far ground, in the hazcams). Off by
-  /// default (OpenCV's behaviour); see data/configs/stereo-hazcam.yaml and docs/stereo.md.
+  /// band's points that the right camera sees come back (on the hazcams most of the band: 18 %
+  /// more points). Off by default (OpenCV's behaviour) and in data/configs/stereo-hazcam.yaml,
+  /// whose registered headings it shifts (docs/stereo.md, "The left band").
   bool match_left_band = false;
   /// OpenCV worker threads while matching (cv::setNumThreads, restored afterwards); 1 = single
   /// thread (the default, so that timings compare like with like); 0 = OpenCV's default.

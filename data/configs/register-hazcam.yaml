@@ -20,6 +20,13 @@ pairs_back: 2
 # the EKF 0.32 -> 0.31 deg, 1.39 -> 1.12 cm, ANEES 4.0 -> 3.3 (covariance_scale below); the rows'
 # forward error -0.26 % -> +0.05 %. With the rover-origin rays blended had moved seed 1 to +0.71.
 normals: blended
+# Walker's step alone above the finest level (the default is hybrid: Walker's, then point-to-plane
+# once a level settles). The odometry's guess leaves the coarse levels little to cross, and the
+# rows are as good either way (paper-35 seeds 1-20, per-row yaw rms 0.142 / 0.114 / 0.102 deg on
+# drives / left / right turns against 0.144 / 0.118 / 0.090 with hybrid), but the chained heading
+# moves: hybrid puts paper-35's registration-only heading at -0.21 deg mean (rms 0.41, 14 of 20
+# within 0.5 deg) against +0.05 (rms 0.32, 18 of 20), and lsr-6m's at +0.34 against +0.89.
+coarse_solver: dual_quaternion
 # The raw maps (about 190k points, dense near the rover, noisy far out) at 1 cm voxels: the raw
 # near-field spacing makes the stop rule chase stereo noise (5 s a pair), and their noise
 # fools the degeneracy test on a flat patch (eigen ratio 3.8e-4 raw, 4e-6..7e-6 at 1 cm).

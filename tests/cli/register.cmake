@@ -192,3 +192,8 @@ roverkit_add_cli_test(reg_dataset_pair_without_overlap EXIT 1
 roverkit_add_cli_test(reg_dataset_stray_map EXIT 0 STDERR "000009.pcd: no odometry row for step 9: left out"
                       SETUP "${REG_MAPS} && cp ds/maps/000004.pcd ds/maps/000009.pcd"
                       COMMAND sh -c "@BIN@/${REG} --dataset ds -o r.csv 2>&1 >/dev/null | grep 'left out' >&2 && test $(wc -l < r.csv) -eq 5")
+# Two raw hazcam maps (example-4 frames 0 and 1, 13.8 cm apart) without a guess, default options:
+# the hybrid coarse levels cross the 13.8 cm (Walker's steps alone crept 16 mm at the top level
+# and the finest level then slid for 150 iterations to 8 deg off, exit 1).
+roverkit_add_cli_test(reg_raw_hazcam_maps_without_guess EXIT 0 STDOUT "converged, x 0.13[789]"
+                      COMMAND sh -c "cp -r ${PROJECT_SOURCE_DIR}/data/datasets/example-4 ds && @BIN@/stereo2range -q --dataset ds && @BIN@/${REG} -q --fixed ds/maps/000000.pcd --moving ds/maps/000001.pcd -o T.yaml && grep -q 'converged: true' T.yaml && echo converged, x $(grep '^T_fixed_moving:' T.yaml | cut -d, -f4)")

@@ -233,6 +233,49 @@ TEST(RegisterDefault, LevelReportsAccountForTheRun) {
       register_maps(fixed, fixed, Eigen::Isometry3d::Identity(), paper).level_reports.empty());
 }
 
+// coarse_solver: hybrid (the default) takes Walker's steps at a coarse level until it settles,
+// then point-to-plane steps; the widened copies at the top take Walker's alone. The other two
+// take one kind of step; every choice lands on the same optimum.
+TEST(RegisterDefault, HybridCoarseLevelsFinishWithPointToPlane) {
+  const RangeMap fixed = bumpy_grid();
+  const Eigen::Isometry3d T_true =
+      Eigen::Translation3d(Eigen::Vector3d(0.6, -0.5, 0.62).normalized() * 0.05) *
+      Eigen::AngleAxisd(deg_to_rad(5.0), Eigen::Vector3d(0.3, -0.4, 1).normalized());
+  const RangeMap moving = fixed.transformed(T_true.inverse());
+  for (const char* coarse : {"hybrid", "dual_quaternion", "point_to_plane"}) {
+    SCOPED_TRACE(coarse);
+    RegistrationOptions o;
+    o.coarse_solver = coarse;
+    const RegistrationResult r = register_maps(fixed, moving, Eigen::Isometry3d::Identity(), o);
+    ASSERT_TRUE(r.converged) << r.failure;
+    double dr = 0, dt = 0;
+    pose_error(r.T_fixed_moving, T_true, dr, dt);
+    EXPECT_LT(dt, 1e-5);
+    EXPECT_LT(dr, 1e-4);
+    int hybrid_levels = 0;
+    for (std::size_t k = 0; k + 1 < r.level_reports.size(); ++k) {  // the coarse levels
+      const LevelReport& l = r.level_reports[k];
+      if (std::string(coarse) == "point_to_plane") {
+        EXPECT_EQ(l.plane_steps, l.steps) << k;
+      } else if (std::string(coarse) == "dual_quaternion" || l.widened) {
+        EXPECT_EQ(l.plane_steps, 0) << k;
+      } else {
+        // At least one Walker step first, then point-to-plane ones once it settled.
+        EXPECT_LT(l.plane_steps, l.steps) << k;
+        if (l.settled) {
+          EXPECT_GT(l.plane_steps, 0) << k;
+        }
+        ++hybrid_levels;
+      }
+    }
+    if (std::string(coarse) == "hybrid") {
+      EXPECT_GT(hybrid_levels, 0);
+    }
+    // The finest level takes `solver`'s steps (point-to-plane by default).
+    EXPECT_EQ(r.level_reports.back().plane_steps, r.level_reports.back().steps);
+  }
+}
+
 // Blended normals (the fixed and the moving point's PCA normal, weighted by inverse range
 // variance): on noise-free maps both normals describe one surface, so the same offset is found as
 // exactly, with sigma (the weights) and without (equal weights), and a cloud onto itself still
@@ -296,7 +339,10 @@ TEST(RegisterDefault, BestOfGuessesKeepsTheConvergedLowestRmse) {
       Eigen::Translation3d(0.02, -0.01, 0.0) * Eigen::AngleAxisd(deg_to_rad(4.0), Eigen::Vector3d::UnitZ());
   const RangeMap moving = fixed.transformed(T_true.inverse());
   RegistrationOptions o;
-  o.max_iterations = 3;  // the far guess cannot converge in 3 steps a level, the near one can
+  // With Walker's steps alone above the finest level the far guess cannot converge in 3 steps a
+  // level, the near one can (the hybrid coarse solver converges from both).
+  o.coarse_solver = "dual_quaternion";
+  o.max_iterations = 3;
   std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> guesses = {
       Eigen::Isometry3d(Eigen::AngleAxisd(deg_to_rad(-6.0), Eigen::Vector3d::UnitZ())),
       T_true * Eigen::Isometry3d(Eigen::Translation3d(1e-4, 0.0, 0.0))};

@@ -109,6 +109,9 @@ void log_levels(const registration::RegistrationResult& r) {
     log_info("level ", n - 1 - k, l.widened ? " (widened)" : "", ": voxel ", l.voxel_m * 1e3,
              " mm, gate ", l.gate_m * 1e3, " mm, ", l.fixed_points, " / ", l.moving_points,
              " points, ", l.steps, l.steps == 1 ? " step" : " steps",
+             l.plane_steps > 0 && l.plane_steps < l.steps
+                 ? " (" + std::to_string(l.plane_steps) + " point-to-plane)"
+                 : std::string(),
              l.settled ? "" : " (not settled)", ", ", l.pairs, " pairs, moved ", l.moved_m * 1e3,
              " mm, ", l.seconds * 1e3, " ms");
   }
@@ -344,7 +347,10 @@ void declare_options(OptionSet& opts, RegisterOptions& o) {
            "--dataset: pairs registered at once, 0 for all cores (same rows and log)");
   opts.add_choice("mode", &ro.mode, {"default", "paper"}, "default (methods.md §2.3) or the paper's algorithm (§2.1)");
   opts.add_choice("solver", &ro.solver, {"point_to_plane", "dual_quaternion"}, "step at the finest level");
-  opts.add_choice("coarse-solver", &ro.coarse_solver, {"point_to_plane", "dual_quaternion"}, "step above the finest level");
+  opts.add_choice("coarse-solver", &ro.coarse_solver,
+                  {"point_to_plane", "dual_quaternion", "hybrid"},
+                  "step above the finest level (hybrid: Walker's until a level settles, then "
+                  "point-to-plane)");
   opts.add_choice("robust", &ro.robust, registration::robust_kernel_names(), "robust weights (methods.md §2.3 item 2)");
   opts.add_choice(
       "normals", &ro.normals, {"point", "face", "blended"},

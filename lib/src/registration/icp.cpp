@@ -182,8 +182,9 @@ void RegistrationOptions::check() const {
        "normals must be point, face or blended");
   need(solver == "point_to_plane" || solver == "dual_quaternion",
        "solver must be point_to_plane or dual_quaternion");
-  need(coarse_solver == "point_to_plane" || coarse_solver == "dual_quaternion",
-       "coarse_solver must be point_to_plane or dual_quaternion");
+  need(coarse_solver == "point_to_plane" || coarse_solver == "dual_quaternion" ||
+           coarse_solver == "hybrid",
+       "coarse_solver must be point_to_plane, dual_quaternion or hybrid");
   (void)parse_robust_kernel(robust);
   need(gate_m > 0.0 && std::isfinite(gate_m), "gate_m must be > 0 and finite");
   need(max_iterations >= 1, "max_iterations must be >= 1");
@@ -390,6 +391,11 @@ RegistrationResult register_maps(const PreparedMap& fixed_map, const PreparedMap
     const Eigen::Isometry3d T_level_start = T_c;
     const auto level_start = std::chrono::steady_clock::now();
     bool level_done = false;
+    // coarse_solver "hybrid": Walker's steps until the level settles, then point-to-plane steps
+    // from there until it settles again; the widened copies at the top keep Walker's alone.
+    const bool hybrid_level = l > 0 && options.coarse_solver == "hybrid" && !level.widened;
+    bool plane_phase = false;
+    int plane_steps = 0;
     int it = 0;
     for (; it < options.max_iterations; ++it) {
       match_all(level, T_c, threads, options.reject_boundary,
@@ -421,8 +427,9 @@ RegistrationResult register_maps(const PreparedMap& fixed_map, const PreparedMap
       }
       weigh(pairs);
       Eigen::Isometry3d dT = Eigen::Isometry3d::Identity();
-      const std::string& solver = l == 0 ? options.solver : options.coarse_solver;
-      if (solver == "point_to_plane") {
+      const bool plane_step = l == 0 ? options.solver == "point_to_plane"
+                                     : options.coarse_solver == "point_to_plane" || plane_phase;
+      if (plane_step) {
         const TargetSpread spread = target_spread(pairs);
         const PlaneStep step =
             point_to_plane_step(pairs, w, spread.centre, spread.rms_m, options.weak_step_ratio);
@@ -442,40 +449,49 @@ RegistrationResult register_maps(const PreparedMap& fixed_map, const PreparedMap
         if (!step.ok) break;
         dT = step.T;
       }
+      if (plane_step) ++plane_steps;
       T_c = dT * T_c;
       for (PairTerm& q : pairs) q.p = dT * q.p;  // the last pairs at the new estimate
       for (PairTerm& q : margin_pairs) q.p = dT * q.p;
       ++result.total_iterations;
       const double dtheta = rotation_angle(dT.linear());
       warm = dT.translation().norm() + 2.0 * dtheta * r_rms < 0.5 * level.voxel_m;
-      if (dT.translation().norm() < stop_m && dtheta * r_rms < stop_m) {
+      bool settled = dT.translation().norm() < stop_m && dtheta * r_rms < stop_m;
+      if (!settled) {
+        // Noisy maps (stereo) end in a limit cycle: the pairs flip and the estimate wanders by
+        // a fraction of the spacing without settling. Settled when the last kStallWindow steps
+        // all stayed under kStallFactor x the stop threshold and went nowhere: their net motion
+        // is under half their path (a slow but steady approach is not a stall).
+        recent.push_back(std::max(dT.translation().norm(), dtheta * r_rms));
+        history.push_back(T_c);
+        if (recent.size() > kStallWindow) {
+          recent.erase(recent.begin());
+          history.erase(history.begin());
+        }
+        if (recent.size() == kStallWindow &&
+            *std::max_element(recent.begin(), recent.end()) < kStallFactor * stop_m) {
+          // Net motion of the points over the window: T_c(now) T_c(window start)^-1, about the
+          // centred origin (the fixed centroid).
+          const Eigen::Isometry3d net = T_c * history.front().inverse();
+          double path = 0.0;
+          for (std::size_t k = 1; k < recent.size(); ++k) path += recent[k];
+          const double moved =
+              std::max(net.translation().norm(), rotation_angle(net.linear()) * r_rms);
+          settled = moved < 0.5 * path;
+        }
+      }
+      if (settled) {
+        if (hybrid_level && !plane_phase) {
+          // Walker's steps have found the basin: point-to-plane steps slide along the surface
+          // from there, where Walker's on closest points creeps (a fresh stall window).
+          plane_phase = true;
+          recent.clear();
+          history.clear();
+          continue;
+        }
         level_done = true;
         ++it;
         break;
-      }
-      // Noisy maps (stereo) end in a limit cycle: the pairs flip and the estimate wanders by
-      // a fraction of the spacing without settling. Converged when the last kStallWindow steps
-      // all stayed under kStallFactor x the stop threshold and went nowhere: their net motion
-      // is under half their path (a slow but steady approach is not a stall).
-      recent.push_back(std::max(dT.translation().norm(), dtheta * r_rms));
-      history.push_back(T_c);
-      if (recent.size() > kStallWindow) {
-        recent.erase(recent.begin());
-        history.erase(history.begin());
-      }
-      if (recent.size() == kStallWindow &&
-          *std::max_element(recent.begin(), recent.end()) < kStallFactor * stop_m) {
-        // Net motion of the points over the window: T_c(now) T_c(window start)^-1, about the
-        // centred origin (the fixed centroid).
-        const Eigen::Isometry3d net = T_c * history.front().inverse();
-        double path = 0.0;
-        for (std::size_t k = 1; k < recent.size(); ++k) path += recent[k];
-        const double moved = std::max(net.translation().norm(), rotation_angle(net.linear()) * r_rms);
-        if (moved < 0.5 * path) {
-          level_done = true;
-          ++it;
-          break;
-        }
       }
     }
     {
@@ -487,6 +503,7 @@ RegistrationResult register_maps(const PreparedMap& fixed_map, const PreparedMap
       report.moving_points = static_cast<std::size_t>(level.moving->size());
       report.pairs = pairs.size();
       report.steps = it;
+      report.plane_steps = plane_steps;
       report.settled = level_done;
       const Eigen::Isometry3d net = T_c * T_level_start.inverse();
       report.moved_m = net.translation().norm() + rotation_angle(net.linear()) * r_rms;

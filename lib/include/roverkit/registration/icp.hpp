@@ -28,11 +28,16 @@ struct RegistrationOptions {
   /// Default mode's step at the finest level: "point_to_plane" (Gauss-Newton on n^T (p - c),
   /// 2.3 item 5) or "dual_quaternion" (Walker's closed form on the pairs, as the paper).
   std::string solver = "point_to_plane";
-  /// The step above the finest level. Walker's closed form there: Gauss-Newton on voxel
-  /// centroids under a wide gate can leap to a wrong basin (bunny from 10 deg + 10 cm: 8/10
-  /// with dual_quaternion against 5/10 with point_to_plane; paper-35: one pair 37 deg off
-  /// with point_to_plane on the levels under their natural gate).
-  std::string coarse_solver = "dual_quaternion";
+  /// The step above the finest level: "dual_quaternion" (Walker's closed form), "point_to_plane"
+  /// (Gauss-Newton) or "hybrid": Walker's until the level settles, then point-to-plane from
+  /// there until it settles again (the widened copies at the pyramid's top: Walker's alone).
+  /// Gauss-Newton alone on voxel centroids under a wide gate can leap to a wrong basin (bunny
+  /// from 10 deg + 10 cm: 5/10, against 9/10 with Walker's; paper-35: one pair 37 deg off);
+  /// Walker's on closest points creeps along a surface, which the coarse levels of a terrain
+  /// need to cross (example-4's raw maps without a guess: 16 mm of the 138 mm at the top level,
+  /// then a slide at the finest level to 8 deg off). Hybrid: the bunny's far start 10/10, that
+  /// pair converged (docs/registration.md, fifth session).
+  std::string coarse_solver = "hybrid";
   /// Default mode's residual direction: "point" (the PCA normal of the nearest fixed point, from
   /// its normal_neighbours), "face" (the normal of the fan face the closest point lies on) or
   /// "blended": the fixed point's and the moving point's PCA normals averaged with weights
@@ -156,6 +161,7 @@ struct LevelReport {
   std::size_t moving_points = 0;
   std::size_t pairs = 0;  ///< Pairs at the level's last step.
   int steps = 0;          ///< Steps taken at the level.
+  int plane_steps = 0;    ///< Of those, point-to-plane steps (a hybrid level's after Walker's).
   bool settled = false;   ///< Its stop rule (or stall test) held before max_iterations.
   /// How far the level moved the estimate: |dt| + angle x r_rms of its net motion, with r_rms
   /// the moving points' RMS radius about the fixed centroid [m].

@@ -41,6 +41,15 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+/// 1.4826 x the median absolute deviation from the median: the std of the Gaussian core.
+double robust_std(const std::vector<double>& v) {
+  const double med = median(v);
+  std::vector<double> dev;
+  dev.reserve(v.size());
+  for (double e : v) dev.push_back(std::abs(e - med));
+  return 1.4826 * median(dev);
+}
+
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
@@ -208,9 +217,7 @@ int main(int argc, char** argv) {
   for (std::size_t b = 0; b < bin_err.size(); ++b) {
     if (bin_err[b].size() < 50) continue;
     const double med = median(bin_err[b]);
-    std::vector<double> dev;
-    for (double e : bin_err[b]) dev.push_back(std::abs(e - med));
-    const double rstd = 1.4826 * median(dev);
+    const double rstd = robust_std(bin_err[b]);
     const double ms = median(bin_sigma[b]);
     std::printf("  %zu-%zu m%s | %6zu | %8.1f mm | %8.1f mm | %8.1f mm | %5.2f\n", b, b + 1,
                 b == 5 ? "+" : " ", bin_err[b].size(), 1e3 * med, 1e3 * rstd, 1e3 * ms, rstd / ms);
@@ -223,12 +230,6 @@ int main(int argc, char** argv) {
         b == 0 ? "\n" : "", b, b + 1, 1e3 * median(t[0]), 1e3 * median(t[1]), 1e3 * median(t[2]),
         t[0].size(), t[1].size(), t[2].size());
   }
-  const auto robust_std = [](const std::vector<double>& v) {
-    const double med = median(v);
-    std::vector<double> dev;
-    for (double e : v) dev.push_back(std::abs(e - med));
-    return 1.4826 * median(dev);
-  };
   std::printf(
       "\n  left band u < %d px | rest of the image: median error, robust std, std / median "
       "sigma, points\n",

@@ -208,6 +208,19 @@ pcl::PointCloud<pcl::PointNormal>::Ptr with_normals(
   return clean;
 }
 
+/// PCL point-to-plane ICP of `src` onto `tgt` (normals given) from `guess`, the bench's stops.
+Eigen::Isometry3d align_pcl_plane(const pcl::PointCloud<pcl::PointNormal>::Ptr& src,
+                                  const pcl::PointCloud<pcl::PointNormal>::Ptr& tgt,
+                                  const Eigen::Matrix4f& guess, double gate_m) {
+  pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> icp;
+  pcl_common(icp, gate_m);
+  icp.setInputSource(src);
+  icp.setInputTarget(tgt);
+  pcl::PointCloud<pcl::PointNormal> out;
+  icp.align(out, guess);
+  return to_iso(icp.getFinalTransformation());
+}
+
 Run run_one(Method method, const Pair& pair, const Eigen::Isometry3d& T_init,
             const Eigen::Isometry3d& T_gt, double gate_m) {
   const Eigen::Matrix4f guess = T_init.matrix().cast<float>();
@@ -250,18 +263,10 @@ Run run_one(Method method, const Pair& pair, const Eigen::Isometry3d& T_init,
       est = to_iso(icp.getFinalTransformation());
       break;
     }
-    case Method::kPclPlane: {
-      const auto src = with_normals(pair.moving_pcl);
-      const auto tgt = with_normals(pair.fixed_pcl);
-      pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> icp;
-      pcl_common(icp, gate_m);
-      icp.setInputSource(src);
-      icp.setInputTarget(tgt);
-      pcl::PointCloud<pcl::PointNormal> out;
-      icp.align(out, guess);
-      est = to_iso(icp.getFinalTransformation());
+    case Method::kPclPlane:
+      est = align_pcl_plane(with_normals(pair.moving_pcl), with_normals(pair.fixed_pcl), guess,
+                            gate_m);
       break;
-    }
     case Method::kPclGicp: {
       pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> gicp;
       pcl_common(gicp, gate_m);
@@ -585,6 +590,7 @@ double median_time(int reps, F&& f) {
 void floor_table(const char* title, const Pair& pair, const Eigen::Isometry3d& T_gt, int reps) {
   const Eigen::Isometry3d T_init = perturbed_start(T_gt, centroid(pair.fixed), 10.0, 0.01, 1u);
   const Eigen::Matrix4f guess = T_init.matrix().cast<float>();
+  const double gate_m = 0.005;  // the bunny tables' gate from this start
   volatile double sink = 0.0;
   const double t_normals = median_time(reps, [&] {
     const auto a = with_normals(pair.moving_pcl);
@@ -593,18 +599,12 @@ void floor_table(const char* title, const Pair& pair, const Eigen::Isometry3d& T
   });
   const auto src = with_normals(pair.moving_pcl);
   const auto tgt = with_normals(pair.fixed_pcl);
-  const double t_icp = median_time(reps, [&] {
-    pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> icp;
-    pcl_common(icp, 0.005);
-    icp.setInputSource(src);
-    icp.setInputTarget(tgt);
-    pcl::PointCloud<pcl::PointNormal> out;
-    icp.align(out, guess);
-    sink = sink + static_cast<double>(out.size());
-  });
-  const double t_roverkit = median_time(reps, [&] {
-    sink = sink + registration::register_maps(pair.fixed, pair.moving, T_init).rmse_m;
-  });
+  const double t_icp = median_time(
+      reps, [&] { sink = sink + align_pcl_plane(src, tgt, guess, gate_m).translation().x(); });
+  std::vector<double> t_rk;  // run_one's own time: the registration alone
+  for (int r = 0; r < reps; ++r)
+    t_rk.push_back(run_one(Method::kRoverkit, pair, T_init, T_gt, gate_m).seconds);
+  const double t_roverkit = median(t_rk);
   const Eigen::Matrix3Xd fixed = pair.fixed.points.cast<double>();
   const Eigen::Matrix3Xd moving = T_gt * pair.moving.points.cast<double>();
   FloorCloud cloud{&fixed};

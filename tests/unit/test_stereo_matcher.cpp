@@ -54,13 +54,15 @@ struct Stats {
   double median_abs_err = 0, rms_correct = 0;  // px; rms over pixels within 1 px
 };
 
-Stats plane_stats(const cv::Mat& d, double truth, int band) {
+/// Over columns [band, u_end) (u_end -1: to the last column).
+Stats plane_stats(const cv::Mat& d, double truth, int band, int u_end = -1) {
   Stats s;
   std::vector<double> err;
   double sse = 0;
   int correct = 0;
+  if (u_end < 0) u_end = d.cols;
   for (int v = 0; v < d.rows; ++v)
-    for (int u = band; u < d.cols; ++u) {
+    for (int u = band; u < u_end; ++u) {
       ++s.outside_band;
       const float x = d.at<float>(v, u);
       if (!std::isfinite(x)) continue;
@@ -158,8 +160,7 @@ TEST(Matcher, LeftBandMatchesWhereTheRightImageSeesIt) {
       const int half = o.block_size / 2;
       // The band's columns whose match's block lies inside the right image.
       const int first_seen = static_cast<int>(std::ceil(truth)) + half;
-      int band_seen = 0, band_valid = 0;
-      std::vector<double> band_err;
+      int band_seen = 0;
       for (int v = 0; v < d.rows; ++v)
         for (int u = 0; u < o.num_disparities; ++u) {
           const float x = d.at<float>(v, u);
@@ -171,15 +172,13 @@ TEST(Matcher, LeftBandMatchesWhereTheRightImageSeesIt) {
           }
           // Never a match into the padding.
           ASSERT_GE(static_cast<double>(u - half), static_cast<double>(x)) << u << "," << v;
-          band_err.push_back(std::abs(static_cast<double>(x) - truth));
-          ++band_valid;
         }
+      const Stats band = plane_stats(d, truth, 0, o.num_disparities);
+      const int band_valid = band.valid;
       ASSERT_GT(band_valid, 0.85 * band_seen);
-      std::nth_element(band_err.begin(), band_err.begin() + static_cast<long>(band_err.size() / 2),
-                       band_err.end());
-      const double band_median = band_err[band_err.size() / 2];
       // SGBM's paths that enter from the padding leave the band's parabola fits a little rougher
       // (0.125 against 0.0625 px here); the subpixel refinement takes both further.
+      const double band_median = band.median_abs_err;
       EXPECT_LT(band_median, 0.2);
       // Outside the band, as good as without the option.
       const Stats s = plane_stats(d, truth, o.num_disparities);
